@@ -1,0 +1,104 @@
+"""`glider-tools`: the host tools' command line. Every command takes --vehicle and --json.
+
+Exit codes: 0 ok, 2 bad input (vehicle file, arguments, infeasible request), with one clear
+message on stderr.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+
+from .vehicle import DEFAULT_VEHICLE, VehicleError, load_vehicle
+
+
+def _print(result: dict, as_json: bool) -> None:
+    if as_json:
+        print(json.dumps(result))
+    else:
+        for k, v in result.items():
+            print(f"{k:>18}: {v:.6g}" if isinstance(v, float) else f"{k:>18}: {v}")
+
+
+def cmd_polar(args, v) -> dict:
+    from .polar import polar_optimum
+    o = polar_optimum(v, args.uc, args.wc)
+    return {k: getattr(o, k) for k in ("C_L", "alpha", "V", "gamma", "V_r", "gamma_r",
+                                       "range_per_depth", "at_C_L_limit")}
+
+
+def cmd_range(args, v) -> dict:
+    from .glide import Current, glide_steady, glide_transient
+    if args.uc_surface is not None or args.uc_bottom is not None:
+        if args.uc_surface is None or args.uc_bottom is None:
+            raise ValueError("a linear profile needs both --uc-surface and --uc-bottom")
+        current = Current(args.uc_surface, args.uc_bottom, args.depth, args.wc)
+    else:
+        current = Current.uniform(args.uc, args.wc)
+    if args.strategy == "optimal":
+        from .optimal import solve_optimal
+        return solve_optimal(v, current, args.depth, args.terminal, args.v0, args.gamma0).as_dict()
+    if args.steady:
+        return glide_steady(v, args.strategy, current, args.depth).as_dict()
+    return glide_transient(v, args.strategy, current, args.depth, args.v0, args.gamma0).as_dict()
+
+
+def cmd_tables(args, v) -> dict:
+    from .codegen import write_generated
+    written = write_generated(v, args.out)
+    return {"written": [str(p) for p in written]}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from .glide import SEED_GAMMA0, SEED_V0
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--vehicle", default=str(DEFAULT_VEHICLE), help="vehicle TOML file")
+    common.add_argument("--json", action="store_true", help="print one JSON object")
+    p = argparse.ArgumentParser(prog="glider-tools", description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="command", required=True)
+
+    sp = sub.add_parser("polar", parents=[common], help="exact polar-tangent optimum")
+    sp.add_argument("--uc", type=float, default=0.0, help="horizontal current, m/s (tail > 0)")
+    sp.add_argument("--wc", type=float, default=0.0, help="vertical current, m/s (downdraft > 0)")
+    sp.set_defaults(run=cmd_polar)
+
+    sp = sub.add_parser("range", parents=[common], help="range and time to a depth")
+    sp.add_argument("--strategy", choices=("polar", "fit", "ldmax", "optimal"), default="polar")
+    sp.add_argument("--uc", type=float, default=0.0, help="uniform horizontal current, m/s")
+    sp.add_argument("--wc", type=float, default=0.0, help="vertical current, m/s")
+    sp.add_argument("--uc-surface", type=float, help="linear profile: current at the surface, m/s")
+    sp.add_argument("--uc-bottom", type=float, help="linear profile: current at --depth, m/s")
+    sp.add_argument("--depth", type=float, default=100.0, help="target depth, m")
+    sp.add_argument("--terminal", choices=("free", "steady"), default="steady",
+                    help="end condition of --strategy optimal")
+    sp.add_argument("--steady", action="store_true", help="steady-flight figure, no transient")
+    sp.add_argument("--v0", type=float, default=SEED_V0, help="initial inertial speed, m/s")
+    sp.add_argument("--gamma0", type=float, default=SEED_GAMMA0, help="initial inertial glide angle, rad")
+    sp.set_defaults(run=cmd_range)
+
+    sp = sub.add_parser("tables", parents=[common], help="write firmware/generated/ headers")
+    sp.add_argument("--out", default=None, help="output folder (default firmware/generated)")
+    sp.set_defaults(run=cmd_tables)
+    return p
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    for name in ("uc", "wc", "depth", "v0", "gamma0", "uc_surface", "uc_bottom"):
+        val = getattr(args, name, None)
+        if val is not None and not math.isfinite(val):
+            print(f"glider-tools: --{name.replace('_', '-')} must be finite, got {val}", file=sys.stderr)
+            return 2
+    try:
+        v = load_vehicle(args.vehicle)
+        result = args.run(args, v)
+    except (VehicleError, ValueError) as e:  # InfeasibleGlide is a ValueError
+        print(f"glider-tools: {e}", file=sys.stderr)
+        return 2
+    _print(result, args.json)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

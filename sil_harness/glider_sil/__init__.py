@@ -1,0 +1,1 @@
+"""gliderguide SIL harness: the plant, sensors, actuators, buses and lockstep runner."""

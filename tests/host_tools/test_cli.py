@@ -1,0 +1,44 @@
+"""The glider-tools command line, run as a user would (a subprocess)."""
+import json
+import subprocess
+import sys
+
+import pytest
+
+
+def run(*args):
+    return subprocess.run([sys.executable, "-m", "glider_tools.cli", *args], capture_output=True, text=True)
+
+
+def test_polar_json_keys_and_values():
+    p = run("polar", "--uc", "-0.2", "--wc", "0", "--json")
+    assert p.returncode == 0, p.stderr
+    out = json.loads(p.stdout)
+    assert {"C_L", "alpha", "V", "gamma", "V_r", "gamma_r", "range_per_depth"} <= out.keys()
+    assert out["range_per_depth"] == pytest.approx(1.0538, abs=1e-3)  # = Polar, steady, /100 m
+
+
+@pytest.mark.parametrize("args, expect", [
+    (["--strategy", "ldmax", "--uc", "0.2"], 369.0),                          # Table 3.3
+    (["--strategy", "polar", "--wc", "0.1", "--steady"], 139.8),              # Table 3.5
+    (["--strategy", "polar", "--uc-surface", "-0.3", "--uc-bottom", "0.15"], 183.8),  # Table 3.4
+    (["--strategy", "optimal", "--uc", "0.1", "--terminal", "free"], 305.73),
+])
+def test_range_json(args, expect):
+    p = run("range", *args, "--depth", "100", "--json")
+    assert p.returncode == 0, p.stderr
+    out = json.loads(p.stdout)
+    assert set(out) == {"range_m", "time_s"}
+    assert out["range_m"] == pytest.approx(expect, abs=0.1)
+
+
+@pytest.mark.parametrize("args, words", [
+    (["polar", "--uc", "nan"], "must be finite"),
+    (["range", "--depth", "-10"], "positive"),
+    (["polar", "--wc", "-0.3"], "updraft"),
+    (["polar", "--vehicle", "/nonexistent.toml"], "not found"),
+    (["range", "--uc-surface", "0.1"], "both --uc-surface and --uc-bottom"),
+])
+def test_bad_input_exit_2_with_message(args, words):
+    p = run(*args, "--json")
+    assert p.returncode == 2 and words in p.stderr and p.stdout == ""

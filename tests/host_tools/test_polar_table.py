@@ -1,0 +1,72 @@
+"""The generated polar-tangent table: the committed header, read back and looked up in
+single precision as the firmware does, stays within 0.2 % of the exact optimum."""
+import re
+
+import numpy as np
+import pytest
+
+from glider_tools.codegen import GENERATED_DIR, polar_table_hpp
+from glider_tools.polar import PolarShape, optimum_C_L_normalised, range_per_depth_normalised
+from glider_tools.polar_table import RANGE_BUDGET, PolarTable, build_table
+from glider_tools.vehicle import load_vehicle
+
+
+def parse_header(text: str) -> PolarTable:
+    def arr(name):
+        body = re.search(rf"{name}\[[^=]*=\s*\{{(.*?)\n\}};", text, re.S).group(1)
+        return np.array([float(x.rstrip("f")) for x in re.findall(r"-?[\d.]+(?:e-?\d+)?f", body)], dtype=np.float32)
+    un, wn = arr("un"), arr("wn")
+    return PolarTable(un, wn, arr("C_L").reshape(len(wn), len(un)), 0.0)
+
+
+@pytest.fixture(scope="module")
+def header_table():
+    return parse_header((GENERATED_DIR / "polar_table.hpp").read_text())
+
+
+def test_committed_table_within_budget_on_random_off_grid_currents(slocum, header_table):
+    shape = PolarShape.of(slocum)
+    rng = np.random.default_rng(20261214)
+    u = rng.uniform(*slocum.table_u_c, 3000)
+    w = rng.uniform(*slocum.table_w_c, 3000)
+    s = slocum.speed_scale
+    worst = 0.0
+    for uc, wc in zip(u, w):
+        un, wn = uc / s, wc / s
+        C_L, clamped = header_table.lookup_normalised(np.float32(un), np.float32(wn))
+        assert not clamped  # the m/s domain lies inside the normalised grid
+        best = optimum_C_L_normalised(shape, un, wn)
+        r_best = range_per_depth_normalised(shape, best, un, wn)
+        r_got = range_per_depth_normalised(shape, C_L, un, wn)
+        worst = max(worst, (r_best - r_got) / abs(r_best))
+    assert worst < RANGE_BUDGET  # 0.2 %; the generator aims at 0.1 %
+    print(f"worst relative range loss {worst:.2e}")
+
+
+def test_outside_the_table_clamps_and_flags(header_table):
+    for un, wn in [(-9.0, 0.0), (5.0, 0.2), (0.0, -3.0), (0.0, 9.0)]:
+        C_L, clamped = header_table.lookup_normalised(un, wn)
+        assert clamped and np.isfinite(C_L) and 0.01 - 1e-6 <= C_L <= 0.55 + 1e-6  # float32 bounds
+
+
+def _other(tmp_path, vehicle_text, m_net):
+    p = tmp_path / "other.toml"
+    p.write_text(vehicle_text.replace("C_D0 = 0.056 ", "C_D0 = 0.035 ").replace("K = 0.8248 ", "K = 0.6 ")
+                 .replace('name = "slocum"', 'name = "other"').replace("m_net = 0.25 ", f"m_net = {m_net} "))
+    return load_vehicle(p)
+
+
+def test_table_domain_where_the_glider_floats_is_refused(tmp_path, vehicle_text):
+    # A low-drag vehicle at 0.25 kg sinks at most 0.085 m/s at C_L_max: a 0.10 m/s updraft in
+    # the table domain would make range per depth unbounded. The generator says so.
+    from glider_tools.polar import InfeasibleGlide
+    with pytest.raises(InfeasibleGlide, match=r"table_w_c_min = -0.1 m/s"):
+        build_table(_other(tmp_path, vehicle_text, 0.25))
+
+
+def test_table_for_another_vehicle_meets_budget_and_differs(tmp_path, vehicle_text, slocum):
+    other = _other(tmp_path, vehicle_text, 0.5)
+    t = build_table(other)
+    assert t.max_loss <= RANGE_BUDGET / 2
+    text = polar_table_hpp(other)
+    assert other.sha256[:8] in text and slocum.sha256[:8] not in text
