@@ -44,6 +44,11 @@ def cmd_range(args, v) -> dict:
     return glide_transient(v, args.strategy, current, args.depth, args.v0, args.gamma0).as_dict()
 
 
+def cmd_singular(args, v) -> dict:
+    from .singular import report
+    return report(v, args.uc, args.wc)
+
+
 def cmd_tables(args, v) -> dict:
     from .codegen import write_generated
     written = write_generated(v, args.out)
@@ -76,6 +81,11 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--v0", type=float, default=SEED_V0, help="initial inertial speed, m/s")
     sp.add_argument("--gamma0", type=float, default=SEED_GAMMA0, help="initial inertial glide angle, rad")
     sp.set_defaults(run=cmd_range)
+
+    sp = sub.add_parser("singular", parents=[common], help="singular-arc equilibrium, limits, eigenvalues")
+    sp.add_argument("--uc", type=float, default=0.0, help="horizontal current, m/s")
+    sp.add_argument("--wc", type=float, default=0.0, help="vertical current, m/s")
+    sp.set_defaults(run=cmd_singular)
 
     sp = sub.add_parser("tables", parents=[common], help="write firmware/generated/ headers")
     sp.add_argument("--out", default=None, help="output folder (default firmware/generated)")

@@ -96,7 +96,81 @@ def polar_table_hpp(v: Vehicle) -> str:
             "}  // namespace gg::generated::polar_table\n")
 
 
-GENERATORS = {"vehicle_params.hpp": vehicle_params_hpp, "polar_table.hpp": polar_table_hpp}
+def singular_law_hpp(v: Vehicle) -> str:
+    """U_q,sing as single-precision C++ from the sympy rows of singular.surface_rows: the
+    coefficient rows (common subexpressions eliminated), a 3x3 Cramer solve for
+    (lambda_z, lambda_V, lambda_gamma) with lambda_x = -1, then U_q from S4 = 0. No allocation."""
+    import sympy as sp
+    from sympy.codegen.ast import float32, real
+    from sympy.codegen.rewriting import create_expand_pow_optimization, optimize
+
+    from . import singular
+    d = singular.derive()
+    rows = singular.surface_rows(d)
+    consts = dict(zip(d.params[:-1], singular.param_values(v)[:-1]))
+    V, gamma, theta, q = d.states
+    alpha = sp.Symbol("alpha", real=True)
+    # Written in alpha = theta - gamma: expanding (theta - gamma)^2 in float cancels ~40x.
+    exprs = [sp.expand(sp.sympify(c).subs(consts).subs(theta, alpha + gamma)) for row in rows for c in row]
+    expand_pow = create_expand_pow_optimization(4)
+    repl, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("t"), optimizations="basic")
+
+    def c(e):
+        return sp.ccode(optimize(e, [expand_pow]), type_aliases={real: float32})
+    lines = ["    const float alpha = theta - gamma;"] + [f"    const float {sym} = {c(e)};" for sym, e in repl]
+    for i, name in enumerate(("H", "S2", "S3", "S4a", "S4b")):
+        for j, lam in enumerate(("x", "z", "V", "g")):
+            lines.append(f"    const float {name}_{lam} = {c(reduced[4 * i + j])};")
+    return (_stamp(v) + "#pragma once\n\n" + _SINGULAR_DOC
+            + "#include <cmath>\n\nnamespace gg::generated::singular_law {\n\n"
+            + f"inline constexpr unsigned int hash32 = 0x{v.sha256[:8]}u;\n"
+            + f"inline constexpr int arc_order = {d.order};\n\n" + _SINGULAR_RESULT
+            + "inline Result evaluate(float V, float gamma, float theta, float q, float W_m, float u_c, float w_c) {\n"
+            + "\n".join(lines) + "\n" + _SINGULAR_SOLVE + "\n}  // namespace gg::generated::singular_law\n")
+
+
+_SINGULAR_DOC = """\
+// Singular-arc pitch control U_q,sing(V, gamma, theta, q) (chapter 5), generated from the sympy
+// derivation in host_tools/glider_tools/singular.py. States are flow-relative (V_r, gamma_r) in
+// a uniform current (u_c, w_c); W_m changes with the pump, so it is an input.
+// On the singular surface lambda_x = -1 and lambda_theta = lambda_q = 0; H = S2 = S3 = 0 fix
+// (lambda_z, lambda_V, lambda_gamma) and S4 = a + U_q b = 0 gives U_q (Sk: k-th time derivative of
+// the switching function lambda_q). `valid` is false where the construction degenerates.
+
+"""
+_SINGULAR_RESULT = """\
+struct Result {
+    float U_q;  // rad/s^2
+    float lambda_z, lambda_V, lambda_gamma;
+    bool valid;
+};
+
+"""
+_SINGULAR_SOLVE = """\
+    // Rows are coefficients of (lambda_x, lambda_z, lambda_V, lambda_gamma); with lambda_x = -1,
+    // A [lz lV lg]^T = [H_x S2_x S3_x]^T. Cramer's rule, guarded against a singular A.
+    const float c0 = S2_V * S3_g - S2_g * S3_V;
+    const float c1 = S2_z * S3_g - S2_g * S3_z;
+    const float c2 = S2_z * S3_V - S2_V * S3_z;
+    const float det = H_z * c0 - H_V * c1 + H_g * c2;
+    Result r{0.0f, 0.0f, 0.0f, 0.0f, false};
+    if (!(std::fabs(det) > 1e-30f) || !std::isfinite(det)) return r;
+    const float inv = 1.0f / det;
+    r.lambda_z = (H_x * c0 - H_V * (S2_x * S3_g - S2_g * S3_x) + H_g * (S2_x * S3_V - S2_V * S3_x)) * inv;
+    r.lambda_V = (H_z * (S2_x * S3_g - S2_g * S3_x) - H_x * c1 + H_g * (S2_z * S3_x - S2_x * S3_z)) * inv;
+    r.lambda_gamma = (H_z * (S2_V * S3_x - S2_x * S3_V) - H_V * (S2_z * S3_x - S2_x * S3_z) + H_x * c2) * inv;
+    const float a = -S4a_x + S4a_z * r.lambda_z + S4a_V * r.lambda_V + S4a_g * r.lambda_gamma;
+    const float b = -S4b_x + S4b_z * r.lambda_z + S4b_V * r.lambda_V + S4b_g * r.lambda_gamma;
+    if (!(std::fabs(b) > 1e-20f)) return r;
+    r.U_q = -a / b;
+    r.valid = std::isfinite(r.U_q);
+    return r;
+}
+"""
+
+
+GENERATORS = {"vehicle_params.hpp": vehicle_params_hpp, "polar_table.hpp": polar_table_hpp,
+              "singular_law.hpp": singular_law_hpp}
 
 
 def write_generated(v: Vehicle, out: str | Path | None = None) -> list[Path]:

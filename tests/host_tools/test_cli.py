@@ -42,3 +42,13 @@ def test_range_json(args, expect):
 def test_bad_input_exit_2_with_message(args, words):
     p = run(*args, "--json")
     assert p.returncode == 2 and words in p.stderr and p.stdout == ""
+
+
+def test_singular_json():
+    p = run("singular", "--uc", "0", "--wc", "0", "--json")
+    assert p.returncode == 0, p.stderr
+    out = json.loads(p.stdout)
+    assert {"lambda_x", "lambda_z", "lambda_V", "lambda_gamma", "Uq_star", "Uq_limits", "mass_position_m",
+            "legendre_clebsch", "eigenvalues_surface"} <= out.keys()
+    assert out["Uq_star"] == pytest.approx(5.87e-4, abs=5e-7)
+    assert len(out["eigenvalues_surface"]) == 4 and all(len(e) == 2 for e in out["eigenvalues_surface"])
