@@ -35,6 +35,16 @@ def main() -> None:
     r = solve_optimal(v, Current.uniform(-0.2), 100.0, "steady")
     report("one collocation solve, build + IPOPT (u_c=-0.2, 80 intervals)", time.perf_counter() - t0, "s")
     report("  of which IPOPT", r.solve_s, "s", extra=f"{r.iterations} iterations")
+    from glider_tools.pullup import PullupProblem, solve
+    from glider_tools.pullup_flyable import solve_schedule_set
+    t0 = time.perf_counter()
+    ind, direct = solve(PullupProblem(v, 30.0, 1.0, 1.0))
+    report("one point-mass pull-up solve (direct + TPBVP, t_f = 30 s)", time.perf_counter() - t0, "s",
+           extra=f"TPBVP alone {ind.solve_s:.3f} s")
+    t0 = time.perf_counter()
+    scheds = solve_schedule_set(v)
+    report(f"flyable schedule set ({len(scheds)} rigid-body solves, 2 processes)", time.perf_counter() - t0, "s",
+           goal="< 30 s")
 
 
 if __name__ == "__main__":

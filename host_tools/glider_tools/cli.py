@@ -49,6 +49,28 @@ def cmd_singular(args, v) -> dict:
     return report(v, args.uc, args.wc)
 
 
+def cmd_pullup(args, v) -> dict:
+    if args.flyable:
+        from .pullup_flyable import solve_flyable
+        sched = solve_flyable(v, args.tf, args.r_alpha, args.r_u)
+        result = sched.summary()
+        series = {"t": sched.t, "V": sched.states[:, 0], "gamma": sched.states[:, 1], "W_m": sched.states[:, 4],
+                  "alpha": sched.alpha, "U": sched.U, "theta": sched.states[:, 2], "r1x": sched.states[:, 5]}
+    else:
+        from .pullup import PullupProblem, solve
+        sol, direct = solve(PullupProblem(v, args.tf, args.r_alpha, args.r_u))
+        result = sol.summary()
+        result.update({"J_direct": direct.J, "bc_residual": sol.bc_residual,
+                       "H_spread": float(sol.H.max() - sol.H.min()), "second_order_margin": sol.second_order_margin})
+        series = {"t": sol.t, "V": sol.V, "gamma": sol.gamma, "W_m": sol.W_m, "alpha": sol.alpha, "U": sol.U}
+    if args.plot:
+        from .plots import plot_pullup
+        plot_pullup(series, args.plot, title=f"pull-up t_f = {args.tf:g} s, R_U/R_alpha = {args.r_u / args.r_alpha:g}"
+                    + (" (flyable)" if args.flyable else " (point mass)"))
+        result["plot"] = args.plot
+    return result
+
+
 def cmd_tables(args, v) -> dict:
     from .codegen import write_generated
     written = write_generated(v, args.out)
@@ -87,6 +109,14 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--wc", type=float, default=0.0, help="vertical current, m/s")
     sp.set_defaults(run=cmd_singular)
 
+    sp = sub.add_parser("pullup", parents=[common], help="dive-to-climb pull-up (chapter 4)")
+    sp.add_argument("--tf", type=float, default=30.0, help="manoeuvre time, s")
+    sp.add_argument("--r-alpha", type=float, default=1.0, help="angle-of-attack weight R_alpha")
+    sp.add_argument("--r-u", type=float, default=1.0, help="pump-rate weight R_U")
+    sp.add_argument("--flyable", action="store_true", help="rigid-body model with the vehicle's limits")
+    sp.add_argument("--plot", metavar="FILE.png", help="draw the control and state histories")
+    sp.set_defaults(run=cmd_pullup)
+
     sp = sub.add_parser("tables", parents=[common], help="write firmware/generated/ headers")
     sp.add_argument("--out", default=None, help="output folder (default firmware/generated)")
     sp.set_defaults(run=cmd_tables)
@@ -95,7 +125,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
-    for name in ("uc", "wc", "depth", "v0", "gamma0", "uc_surface", "uc_bottom"):
+    for name in ("uc", "wc", "depth", "v0", "gamma0", "uc_surface", "uc_bottom", "tf", "r_alpha", "r_u"):
         val = getattr(args, name, None)
         if val is not None and not math.isfinite(val):
             print(f"glider-tools: --{name.replace('_', '-')} must be finite, got {val}", file=sys.stderr)
@@ -103,7 +133,7 @@ def main(argv=None) -> int:
     try:
         v = load_vehicle(args.vehicle)
         result = args.run(args, v)
-    except (VehicleError, ValueError) as e:  # InfeasibleGlide is a ValueError
+    except (VehicleError, ValueError, RuntimeError) as e:  # InfeasibleGlide is a ValueError
         print(f"glider-tools: {e}", file=sys.stderr)
         return 2
     _print(result, args.json)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 
+from . import rigidbody
 from .vehicle import Vehicle
 
 
@@ -17,7 +18,7 @@ def _gain(v: Vehicle) -> float:
 
 
 def uq_from_mass(v: Vehicle, r1x: float, theta: float) -> float:
-    return -_gain(v) * (r1x * math.cos(theta) + v.mm_r1z * math.sin(theta))
+    return rigidbody.moving_mass_uq(r1x, theta, v, math)
 
 
 def mass_from_uq(v: Vehicle, U_q: float, theta: float) -> float:

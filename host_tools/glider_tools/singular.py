@@ -19,11 +19,13 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass
+from types import SimpleNamespace
 
 import numpy as np
 import sympy as sp
 
-from . import moving_mass
+
+from . import moving_mass, rigidbody
 from .polar import polar_optimum
 from .vehicle import Vehicle
 
@@ -52,15 +54,9 @@ def derive() -> Derivation:
     CLa, CD0, K, Cm0, Cma, Cmq, Rm, RI = sp.symbols(" ".join(PARAM_NAMES), real=True)
     Wm = sp.Symbol("W_m", real=True)
     uc, wc = sp.symbols("u_c w_c", real=True)
-    alpha = th - g
-    C_L = CLa * alpha                      # (2.45)
-    C_D = CD0 + K * C_L**2                 # (2.46)
-    C_M = Cm0 + Cma * alpha + Cmq * q      # (2.49) as the seed uses it
+    sym = SimpleNamespace(C_L_alpha=CLa, C_D0=CD0, K=K, C_m0=Cm0, C_m_alpha=Cma, C_m_q=Cmq, R_m=Rm, R_I=RI)
     chi = (x, z, V, g, th, q)
-    f = (V * sp.cos(g), -V * sp.sin(g),
-         -C_D * Rm * V**2 - Wm * sp.sin(g),           # (2.51)
-         C_L * Rm * V - Wm / V * sp.cos(g),            # (2.52)
-         q, C_M * RI * V**2)                           # (2.53), U_q added below
+    f = (V * sp.cos(g), -V * sp.sin(g)) + tuple(rigidbody.rates(V, g, th, q, Wm, 0, sym, sp))  # (5.9)
     G = (0, 0, 0, 0, 0, 1)
     H = sum(l * (fi + gi * U) for l, fi, gi in zip(lam, f, G))   # (5.15)
     lam_dot = tuple(-sp.diff(H, s) for s in chi)                   # (5.16)
@@ -136,14 +132,8 @@ def equilibrium(v: Vehicle, u_c: float = 0.0, w_c: float = 0.0) -> SingularEquil
 
 def closed_loop_rhs(v: Vehicle, state, u_c=0.0, w_c=0.0, W_m=None) -> np.ndarray:
     """(V, gamma, theta, q)' of the flow-relative model under U_q,sing."""
-    V, g, th, q = state
-    Wm = v.W_m if W_m is None else W_m
-    a = th - g
-    C_L = v.C_L_alpha * a
     U, _ = singular_feedback(v, state, u_c, w_c, W_m)
-    return np.array([-(v.C_D0 + v.K * C_L**2) * v.R_m * V**2 - Wm * math.sin(g),
-                     C_L * v.R_m * V - Wm / V * math.cos(g), q,
-                     (v.C_m0 + v.C_m_alpha * a + v.C_m_q * q) * v.R_I * V**2 + U])
+    return np.array(rigidbody.rates(*state, v.W_m if W_m is None else W_m, U, v, math))
 
 
 def _jacobian(fun, x0, h=1e-6):
