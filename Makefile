@@ -28,12 +28,26 @@ generate: setup
 check-generated: setup
 	@bash scripts/check_generated.sh
 
-## test: every fast test (pytest; ctest once the firmware exists)
-test: setup check-generated
+LCM_PREFIX = $(shell $(PY) -c 'import lcm, os; print(os.path.dirname(lcm.__file__))' 2>/dev/null)
+
+## firmware: the host build (unit tests, SIL executable glider_fw)
+firmware: setup
+	@cmake -S firmware -B $(BUILD) -G Ninja -DGG_LCM_PREFIX=$(LCM_PREFIX) >/dev/null
+	@cmake --build $(BUILD) -j $(JOBS)
+
+## firmware-arm: the Cortex-M4F image for QEMU mps2-an386
+firmware-arm: setup
+	@cmake -S firmware -B $(ARM_BUILD) -G Ninja -DCMAKE_TOOLCHAIN_FILE=cmake/arm-none-eabi.cmake >/dev/null
+	@cmake --build $(ARM_BUILD) -j $(JOBS)
+
+## test: every fast test (firmware ctest, then pytest)
+test: setup check-generated firmware
+	cd $(BUILD) && ctest --output-on-failure
 	$(PY) -m pytest -q
 
 ## test-all: the fast tests plus the slow sweeps
-test-all: setup check-generated
+test-all: setup check-generated firmware
+	cd $(BUILD) && ctest --output-on-failure
 	$(PY) -m pytest -q -m ""
 
 ## bench: performance figures (printed, never asserted)

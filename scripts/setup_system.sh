@@ -2,7 +2,7 @@
 # Install the Debian packages the firmware build needs, only those missing.
 # Idempotent: with everything present it costs one dpkg-query call.
 set -euo pipefail
-pkgs=(cmake g++ make libeigen3-dev libgtest-dev gcc-arm-none-eabi libnewlib-arm-none-eabi
+pkgs=(cmake ninja-build g++ make libeigen3-dev libgtest-dev gcc-arm-none-eabi libnewlib-arm-none-eabi
       libstdc++-arm-none-eabi-newlib qemu-system-arm iproute2)
 missing=()
 for p in "${pkgs[@]}"; do

@@ -20,8 +20,11 @@ GENERATOR = f"glider_tools.codegen {__version__}"
 
 
 def f32(x: float) -> str:
-    """A float literal that round-trips through single precision."""
-    return f"{float(np.float32(x)):.9g}f"
+    """A float literal that round-trips through single precision ("0.0f", never "0f")."""
+    text = f"{float(np.float32(x)):.9g}"
+    if not any(ch in text for ch in ".en"):
+        text += ".0"
+    return text + "f"
 
 
 def _stamp(v: Vehicle) -> str:
@@ -205,8 +208,67 @@ def pullup_schedule_hpp(v: Vehicle) -> str:
     return "".join(parts)
 
 
-GENERATORS = {"vehicle_params.hpp": vehicle_params_hpp, "polar_table.hpp": polar_table_hpp,
-              "singular_law.hpp": singular_law_hpp, "pullup_schedule.hpp": pullup_schedule_hpp}
+def test_vectors_hpp(v: Vehicle) -> str:
+    """Reference values from the host tools for the firmware's unit tests (test-only header):
+    exact polar optima at seeded random off-grid currents, and the chapter-5 equilibrium."""
+    from . import moving_mass, singular
+    from .polar import polar_optimum
+    rng = np.random.default_rng(20261214)
+    rows = []
+    for _ in range(64):
+        u, w = rng.uniform(*v.table_u_c), rng.uniform(*v.table_w_c)
+        o = polar_optimum(v, float(u), float(w))
+        rows.append((u, w, o.C_L, o.range_per_depth))
+    eq = singular.equilibrium(v)
+    lo, hi = moving_mass.uq_limits(v, float(eq.state[2]))
+    body = "\n".join(f"    {{{f32(u)}, {f32(w)}, {f32(c)}, {f32(r)}}}," for u, w, c, r in rows)
+    return (_stamp(v) + "#pragma once\n\n// Test-only reference values computed by the host tools (exact, double precision).\n\n"
+            "namespace gg::generated::test_vectors {\n\n"
+            "struct PolarCase { float u_c, w_c, C_L, range_per_depth; };\n"
+            f"inline constexpr PolarCase polar[] = {{\n{body}\n}};\n\n"
+            f"inline constexpr float eq_V = {f32(eq.state[0])};\ninline constexpr float eq_gamma = {f32(eq.state[1])};\n"
+            f"inline constexpr float eq_theta = {f32(eq.state[2])};\ninline constexpr float eq_U_q = {f32(eq.U_q)};\n"
+            f"inline constexpr float eq_lambda_V = {f32(eq.lambdas[2])};\n"
+            f"inline constexpr float eq_Uq_min = {f32(lo)};\ninline constexpr float eq_Uq_max = {f32(hi)};\n"
+            f"inline constexpr float eq_mass = {f32(moving_mass.mass_from_uq(v, eq.U_q, float(eq.state[2])))};\n"
+            "\n}  // namespace gg::generated::test_vectors\n")
+
+
+GENERATORS = {"vehicle_params.hpp": vehicle_params_hpp, "polar_table_data.hpp": polar_table_hpp,
+              "singular_law.hpp": singular_law_hpp, "pullup_schedule.hpp": pullup_schedule_hpp,
+              "test_vectors.hpp": test_vectors_hpp}
+
+
+# Shared CAN test vectors: (message, values). Python encodes them with cantools; the firmware's
+# tests encode the same values and must produce the same bytes, and decode them back.
+CAN_VECTORS = [
+    ("NAV_DEPTH", {"depth": 37.25, "valid": 1}, 3),
+    ("NAV_ATTITUDE", {"pitch": -0.3245, "pitch_rate": 0.01234, "valid": 1}, 15),
+    ("NAV_FLOW", {"speed": 0.3561, "aoa": 0.0814, "valid": 1}, 0),
+    ("NAV_GPS", {"x": -1234.56, "valid": 1}, 7),
+    ("ACT_FEEDBACK", {"mass_position": 0.02661, "pump_volume": -2.4343e-4, "valid": 1}, 9),
+    ("CURRENT_HINT", {"u_c": -0.2, "w_c": 0.05, "sigma": 0.02, "valid_u": 1, "valid_w": 0}, 12),
+    ("SIM_TICK", {"sim_time_ms": 123400, "step": 1234}, 2),
+    ("CMD_MASS", {"mass_position": -0.0312, "step": 77}, 4),
+    ("CMD_PUMP", {"pump_volume": 2.4343e-4, "step": 77}, 4),
+    ("STEP_DONE", {"step": 77, "cost": 48211}, 4),
+]
+
+
+def can_vectors_hpp(v: Vehicle) -> str:
+    from .can_codec import Encoder
+    enc = Encoder()
+    rows = []
+    for name, values, counter in CAN_VECTORS:
+        fid, data = enc.encode(name, values, counter)
+        rows.append(f"    {{0x{fid:03X}u, {counter}, {{{', '.join(f'0x{b:02X}' for b in data)}}}}},  // {name} {values}")
+    return (_stamp(v) + "#pragma once\n\n// Test-only: frames encoded by cantools (Python) from CAN_VECTORS in codegen.py.\n\n"
+            "#include <cstdint>\n\nnamespace gg::generated::can_vectors {\n\n"
+            "struct Vector { std::uint32_t id; std::uint8_t counter; std::uint8_t data[8]; };\n"
+            "inline constexpr Vector frames[] = {\n" + "\n".join(rows) + "\n};\n\n}  // namespace gg::generated::can_vectors\n")
+
+
+GENERATORS["can_vectors.hpp"] = can_vectors_hpp
 
 
 def write_generated(v: Vehicle, out: str | Path | None = None) -> list[Path]:
@@ -217,4 +279,20 @@ def write_generated(v: Vehicle, out: str | Path | None = None) -> list[Path]:
         path = out / name
         path.write_text(gen(v))
         written.append(path)
+    written += write_can_codec(out)
+    return written
+
+
+def write_can_codec(out: Path) -> list[Path]:
+    """The firmware's C codec, generated from the DBC by cantools (single-precision scaling)."""
+    import subprocess
+    import sys
+    from .can_codec import DBC_PATH
+    subprocess.run([sys.executable, "-m", "cantools", "generate_c_source", "--use-float", str(DBC_PATH),
+                    "-o", str(out)], check=True, capture_output=True)
+    written = [out / "glider.h", out / "glider.c"]
+    import re
+    for p in written:  # cantools stamps the output path and the date: make it reproducible
+        text = p.read_text().replace(str(out), "firmware/generated")
+        p.write_text(re.sub(r"(generated by cantools version [\d.]+) [^\n]*?\d{4}\.", r"\1.", text))
     return written

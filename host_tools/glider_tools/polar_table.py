@@ -5,7 +5,7 @@ so it serves any net buoyancy (polar.py). It stores C_L only: the firmware recom
 V and gamma from C_L with the exact steady relations, and because the range per depth is
 flat at the optimum, an interpolation error in C_L costs range only to second order.
 
-The u axis is uniform. The w axis is uniform in log(s_min + w_c/c), the distance to the updraft
+The u axis is uniform on each side of an exact zero node. The w axis is uniform in log(s_min + w_c/c), the distance to the updraft
 that would make the glider float (s_min is the smallest normalised sink rate): near it the range
 per depth grows like 1/(s_min + w_c/c), so a fixed relative spacing keeps a fixed relative
 error. The grid is the smallest candidate whose bilinear lookup, flown at the exact current,
@@ -59,12 +59,28 @@ def normalised_domain(v: Vehicle) -> tuple[tuple[float, float], tuple[float, flo
     return (DOMAIN_MARGIN * u0 / s, DOMAIN_MARGIN * u1 / s), (DOMAIN_MARGIN * w0 / s, DOMAIN_MARGIN * w1 / s)
 
 
+def _split(lo: float, hi: float, n: int) -> tuple[int, int]:
+    """Points on each side of zero (zero shared) for an axis [lo, hi] of n points."""
+    if not lo < 0 < hi:
+        raise ValueError(f"the table domain must contain zero current, got [{lo}, {hi}]")
+    n_lo = min(max(2, int(round((n - 1) * -lo / (hi - lo))) + 1), n - 1)
+    return n_lo, n - n_lo + 1
+
+
+def u_axis(u0: float, u1: float, n: int) -> np.ndarray:
+    """Uniform on each side of an exact 0 node: still water flies exactly the (L/D)max glide."""
+    a, b = _split(u0, u1, n)
+    return np.concatenate([np.linspace(u0, 0.0, a), np.linspace(0.0, u1, b)[1:]])
+
+
 def w_axis(shape: PolarShape, w0: float, w1: float, n: int) -> np.ndarray:
+    """Log-spaced in the distance to the floating limit, with an exact 0 node."""
     s_min = shape.min_sink()
-    d = np.geomspace(s_min + w0, s_min + w1, n)
-    ax = d - s_min
-    ax[0], ax[-1] = w0, w1  # exact end points despite round-off
-    return ax
+    a, b = _split(w0, w1, n)
+    lo = np.geomspace(s_min + w0, s_min, a) - s_min
+    hi = np.geomspace(s_min, s_min + w1, b) - s_min
+    lo[0], lo[-1], hi[0], hi[-1] = w0, 0.0, 0.0, w1  # exact nodes despite round-off
+    return np.concatenate([lo, hi[1:]])
 
 
 def _solve_grid(shape: PolarShape, un: np.ndarray, wn: np.ndarray) -> np.ndarray:
@@ -103,7 +119,7 @@ def build_table(v: Vehicle) -> PolarTable:
     cu, cw = check_points(v)
     exact = _solve_grid(shape, cu, cw)
     for n_u, n_w in _CANDIDATES:
-        un, wn = np.linspace(nu0, nu1, n_u), w_axis(shape, nw0, nw1, n_w)
+        un, wn = u_axis(nu0, nu1, n_u), w_axis(shape, nw0, nw1, n_w)
         table = PolarTable(un, wn, _solve_grid(shape, un, wn), 0.0)
         table.max_loss = float(relative_losses(table, shape, cu, cw, exact).max())
         if table.max_loss <= DESIGN_FRACTION * RANGE_BUDGET:

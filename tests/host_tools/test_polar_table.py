@@ -21,7 +21,7 @@ def parse_header(text: str) -> PolarTable:
 
 @pytest.fixture(scope="module")
 def header_table():
-    return parse_header((GENERATED_DIR / "polar_table.hpp").read_text())
+    return parse_header((GENERATED_DIR / "polar_table_data.hpp").read_text())
 
 
 def test_committed_table_within_budget_on_random_off_grid_currents(slocum, header_table):

@@ -1,0 +1,282 @@
+#include "frames.hpp"
+
+#include <cmath>
+
+#include "crc8.hpp"
+#include "glider.h"
+
+namespace gg::bus {
+
+namespace {
+// Receiver counter slots, one per safety frame the firmware receives.
+int rx_slot(std::uint32_t id) {
+    switch (id) {
+        case GLIDER_SIM_TICK_FRAME_ID: return 0;
+        case GLIDER_NAV_DEPTH_FRAME_ID: return 1;
+        case GLIDER_NAV_ATTITUDE_FRAME_ID: return 2;
+        case GLIDER_NAV_FLOW_FRAME_ID: return 3;
+        case GLIDER_NAV_GPS_FRAME_ID: return 4;
+        case GLIDER_ACT_FEEDBACK_FRAME_ID: return 5;
+        case GLIDER_CURRENT_HINT_FRAME_ID: return 6;
+        default: return -1;
+    }
+}
+// Transmitter counter slots (any frame ID of the set).
+unsigned tx_slot(std::uint32_t id) {
+    switch (id) {
+        case GLIDER_SIM_TICK_FRAME_ID: return 0;
+        case GLIDER_NAV_DEPTH_FRAME_ID: return 1;
+        case GLIDER_NAV_ATTITUDE_FRAME_ID: return 2;
+        case GLIDER_NAV_FLOW_FRAME_ID: return 3;
+        case GLIDER_NAV_GPS_FRAME_ID: return 4;
+        case GLIDER_ACT_FEEDBACK_FRAME_ID: return 5;
+        case GLIDER_CURRENT_HINT_FRAME_ID: return 6;
+        case GLIDER_CMD_MASS_FRAME_ID: return 7;
+        case GLIDER_CMD_PUMP_FRAME_ID: return 8;
+        case GLIDER_STEP_DONE_FRAME_ID: return 9;
+        default: return 15;
+    }
+}
+void stamp(Sample& s, float value, bool valid, float t) {
+    s.value = value;
+    s.valid = valid && std::isfinite(value);
+    s.stamp = t;
+}
+// cantools' C encoders wrap out-of-range values and truncate toward zero, where its Python
+// encoder rounds: check the physical range, then round to the nearest raw value (the LSB and
+// offset come from the generated decoder, so no DBC fact is restated here).
+template <typename Raw, typename Enc, typename Dec, typename InRange>
+Raw encode_checked(float v, Enc enc, Dec dec, InRange in_range, std::uint32_t& oor) {
+    if (!std::isfinite(v) || !in_range(v)) { ++oor; return enc(0.0f); }
+    const float offset = dec(static_cast<Raw>(0));
+    const float half_lsb = 0.5f * (dec(static_cast<Raw>(1)) - offset);
+    const float rounded = v + (v >= offset ? half_lsb : -half_lsb);
+    return enc(in_range(rounded) ? rounded : v);
+}
+#define GG_ENC(var, msg, sig, v)                                                                  \
+    encode_checked<decltype(var.sig)>(v, glider_##msg##_##sig##_encode, glider_##msg##_##sig##_decode, \
+                                      glider_##msg##_##sig##_is_in_phys_range, out_of_range_)
+}  // namespace
+
+bool Receiver::sequence_ok(int slot, std::uint8_t counter) {
+    const std::int8_t prev = last_[slot];
+    last_[slot] = static_cast<std::int8_t>(counter);
+    if (prev < 0) return true;
+    if (counter == static_cast<std::uint8_t>(prev)) { ++stats_.repeat; return false; }
+    if (counter != ((prev + 1) & 0xF)) { ++stats_.gap; return false; }  // resynchronised, still rejected
+    return true;
+}
+
+bool Receiver::accept(const CanFrame& f, float t, Inputs& in, Tick& tick) {
+    const int slot = rx_slot(f.id);
+    if (slot < 0) { ++stats_.unknown_id; return false; }
+    if (f.dlc != 8) { ++stats_.bad_length; return false; }
+    if (frame_crc(f.id, f.data) != f.data[7]) { ++stats_.bad_crc; return false; }
+    if (!sequence_ok(slot, static_cast<std::uint8_t>(f.data[6] & 0x0Fu))) return false;
+    switch (f.id) {
+        case GLIDER_SIM_TICK_FRAME_ID: {
+            glider_sim_tick_t m;
+            glider_sim_tick_unpack(&m, f.data, 8);
+            tick.received = true;
+            tick.step = m.step;
+            tick.sim_time = static_cast<float>(m.sim_time_ms / 1000u) + static_cast<float>(m.sim_time_ms % 1000u) * 1e-3f;
+            break;
+        }
+        case GLIDER_NAV_DEPTH_FRAME_ID: {
+            glider_nav_depth_t m;
+            glider_nav_depth_unpack(&m, f.data, 8);
+            stamp(in.depth, glider_nav_depth_depth_decode(m.depth), m.valid != 0, t);
+            break;
+        }
+        case GLIDER_NAV_ATTITUDE_FRAME_ID: {
+            glider_nav_attitude_t m;
+            glider_nav_attitude_unpack(&m, f.data, 8);
+            stamp(in.pitch, glider_nav_attitude_pitch_decode(m.pitch), m.valid != 0, t);
+            stamp(in.pitch_rate, glider_nav_attitude_pitch_rate_decode(m.pitch_rate), m.valid != 0, t);
+            break;
+        }
+        case GLIDER_NAV_FLOW_FRAME_ID: {
+            glider_nav_flow_t m;
+            glider_nav_flow_unpack(&m, f.data, 8);
+            stamp(in.flow_speed, glider_nav_flow_speed_decode(m.speed), m.valid != 0, t);
+            stamp(in.flow_aoa, glider_nav_flow_aoa_decode(m.aoa), m.valid != 0, t);
+            break;
+        }
+        case GLIDER_NAV_GPS_FRAME_ID: {
+            glider_nav_gps_t m;
+            glider_nav_gps_unpack(&m, f.data, 8);
+            stamp(in.gps_x, glider_nav_gps_x_decode(m.x), m.valid != 0, t);
+            break;
+        }
+        case GLIDER_ACT_FEEDBACK_FRAME_ID: {
+            glider_act_feedback_t m;
+            glider_act_feedback_unpack(&m, f.data, 8);
+            stamp(in.mass_position, glider_act_feedback_mass_position_decode(m.mass_position), m.valid != 0, t);
+            stamp(in.pump_volume, glider_act_feedback_pump_volume_decode(m.pump_volume), m.valid != 0, t);
+            break;
+        }
+        case GLIDER_CURRENT_HINT_FRAME_ID: {
+            glider_current_hint_t m;
+            glider_current_hint_unpack(&m, f.data, 8);
+            stamp(in.hint_u_c, glider_current_hint_u_c_decode(m.u_c), m.valid_u != 0, t);
+            stamp(in.hint_w_c, glider_current_hint_w_c_decode(m.w_c), m.valid_w != 0, t);
+            const float sigma = glider_current_hint_sigma_decode(m.sigma);
+            in.hint_sigma = sigma > 0.002f ? sigma : 0.002f;
+            break;
+        }
+        default: break;
+    }
+    ++stats_.ok;
+    return true;
+}
+
+std::uint8_t Transmitter::next_counter(std::uint32_t id) {
+    std::uint8_t& c = counters_[tx_slot(id)];
+    const std::uint8_t out = c;
+    c = static_cast<std::uint8_t>((c + 1u) & 0x0Fu);
+    return out;
+}
+
+void Transmitter::set_counter(std::uint32_t id, std::uint8_t next) { counters_[tx_slot(id)] = static_cast<std::uint8_t>(next & 0x0Fu); }
+
+void Transmitter::seal(CanFrame& f) {
+    f.dlc = 8;
+    f.data[6] = static_cast<std::uint8_t>((f.data[6] & 0xF0u) | next_counter(f.id));
+    f.data[7] = frame_crc(f.id, f.data);
+}
+
+#define GG_PACK(msg, ID, frame, m) \
+    do { (frame).id = ID; glider_##msg##_pack((frame).data, &(m), 8); } while (0)
+
+CanFrame Transmitter::sim_tick(std::uint32_t sim_time_ms, std::uint16_t step) {
+    glider_sim_tick_t m{};
+    m.sim_time_ms = sim_time_ms;
+    m.step = step;
+    CanFrame f;
+    GG_PACK(sim_tick, GLIDER_SIM_TICK_FRAME_ID, f, m);
+    seal(f);
+    return f;
+}
+
+CanFrame Transmitter::nav_depth(float depth, bool valid) {
+    glider_nav_depth_t m{};
+    m.depth = GG_ENC(m, nav_depth, depth, depth);
+    m.valid = valid ? 1u : 0u;
+    CanFrame f;
+    GG_PACK(nav_depth, GLIDER_NAV_DEPTH_FRAME_ID, f, m);
+    seal(f);
+    return f;
+}
+
+CanFrame Transmitter::nav_attitude(float pitch, float pitch_rate, bool valid) {
+    glider_nav_attitude_t m{};
+    m.pitch = GG_ENC(m, nav_attitude, pitch, pitch);
+    m.pitch_rate = GG_ENC(m, nav_attitude, pitch_rate, pitch_rate);
+    m.valid = valid ? 1u : 0u;
+    CanFrame f;
+    GG_PACK(nav_attitude, GLIDER_NAV_ATTITUDE_FRAME_ID, f, m);
+    seal(f);
+    return f;
+}
+
+CanFrame Transmitter::nav_flow(float speed, float aoa, bool valid) {
+    glider_nav_flow_t m{};
+    m.speed = GG_ENC(m, nav_flow, speed, speed);
+    m.aoa = GG_ENC(m, nav_flow, aoa, aoa);
+    m.valid = valid ? 1u : 0u;
+    CanFrame f;
+    GG_PACK(nav_flow, GLIDER_NAV_FLOW_FRAME_ID, f, m);
+    seal(f);
+    return f;
+}
+
+CanFrame Transmitter::nav_gps(float x, bool valid) {
+    glider_nav_gps_t m{};
+    m.x = GG_ENC(m, nav_gps, x, x);
+    m.valid = valid ? 1u : 0u;
+    CanFrame f;
+    GG_PACK(nav_gps, GLIDER_NAV_GPS_FRAME_ID, f, m);
+    seal(f);
+    return f;
+}
+
+CanFrame Transmitter::act_feedback(float mass_position, float pump_volume, bool valid) {
+    glider_act_feedback_t m{};
+    m.mass_position = GG_ENC(m, act_feedback, mass_position, mass_position);
+    m.pump_volume = GG_ENC(m, act_feedback, pump_volume, pump_volume);
+    m.valid = valid ? 1u : 0u;
+    CanFrame f;
+    GG_PACK(act_feedback, GLIDER_ACT_FEEDBACK_FRAME_ID, f, m);
+    seal(f);
+    return f;
+}
+
+CanFrame Transmitter::current_hint(float u_c, float w_c, float sigma, bool valid_u, bool valid_w) {
+    glider_current_hint_t m{};
+    m.u_c = GG_ENC(m, current_hint, u_c, u_c);
+    m.w_c = GG_ENC(m, current_hint, w_c, w_c);
+    m.sigma = GG_ENC(m, current_hint, sigma, sigma);
+    m.valid_u = valid_u ? 1u : 0u;
+    m.valid_w = valid_w ? 1u : 0u;
+    CanFrame f;
+    GG_PACK(current_hint, GLIDER_CURRENT_HINT_FRAME_ID, f, m);
+    seal(f);
+    return f;
+}
+
+CanFrame Transmitter::cmd_mass(float mass_position, std::uint16_t step) {
+    glider_cmd_mass_t m{};
+    m.mass_position = GG_ENC(m, cmd_mass, mass_position, mass_position);
+    m.step = step;
+    CanFrame f;
+    GG_PACK(cmd_mass, GLIDER_CMD_MASS_FRAME_ID, f, m);
+    seal(f);
+    return f;
+}
+
+CanFrame Transmitter::cmd_pump(float pump_volume, std::uint16_t step) {
+    glider_cmd_pump_t m{};
+    m.pump_volume = GG_ENC(m, cmd_pump, pump_volume, pump_volume);
+    m.step = step;
+    CanFrame f;
+    GG_PACK(cmd_pump, GLIDER_CMD_PUMP_FRAME_ID, f, m);
+    seal(f);
+    return f;
+}
+
+CanFrame Transmitter::step_done(std::uint16_t step, std::uint32_t cost_ns) {
+    glider_step_done_t m{};
+    m.step = step;
+    m.cost = cost_ns;
+    CanFrame f;
+    GG_PACK(step_done, GLIDER_STEP_DONE_FRAME_ID, f, m);
+    seal(f);
+    return f;
+}
+
+int Transmitter::encode_outputs(const Outputs& out, std::uint16_t step, CanFrame* frames, int max) {
+    if (max < 4) return 0;
+    frames[0] = cmd_mass(out.mass_cmd, step);
+    frames[1] = cmd_pump(out.pump_volume_cmd, step);
+    glider_guidance_status_t s{};
+    s.mode = static_cast<std::uint8_t>(out.mode);
+    s.dive_index = static_cast<std::uint8_t>(out.dive_index & 0x0Fu);
+    s.flags = out.flags;
+    s.theta_target = GG_ENC(s, guidance_status, theta_target, out.theta_target);
+    s.c_l_target = GG_ENC(s, guidance_status, c_l_target, out.C_L_target);
+    s.transitions = static_cast<std::uint8_t>(out.transitions & 0xFFu);
+    GG_PACK(guidance_status, GLIDER_GUIDANCE_STATUS_FRAME_ID, frames[2], s);
+    frames[2].dlc = 8;
+    glider_guidance_est_t e{};
+    e.u_c_est = GG_ENC(e, guidance_est, u_c_est, out.u_c_est);
+    e.w_c_est = GG_ENC(e, guidance_est, w_c_est, out.w_c_est);
+    // The DBC's sigma range ends at 0.51 m/s: larger uncertainties are reported saturated.
+    e.u_c_sigma = GG_ENC(e, guidance_est, u_c_sigma, out.u_c_sigma < 0.5f ? out.u_c_sigma : 0.5f);
+    e.w_c_sigma = GG_ENC(e, guidance_est, w_c_sigma, out.w_c_sigma < 0.5f ? out.w_c_sigma : 0.5f);
+    e.alpha_est = GG_ENC(e, guidance_est, alpha_est, out.alpha_est);
+    GG_PACK(guidance_est, GLIDER_GUIDANCE_EST_FRAME_ID, frames[3], e);
+    frames[3].dlc = 8;
+    return 4;
+}
+
+}  // namespace gg::bus

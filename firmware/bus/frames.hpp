@@ -1,0 +1,65 @@
+// CAN frames <-> guidance Inputs/Outputs, on top of the C codec cantools generates from
+// interfaces/glider.dbc. Safety frames are checked (CRC, rolling counter) and rejected frames
+// are counted, never used.
+#pragma once
+
+#include <cstdint>
+
+#include "types.hpp"
+
+namespace gg::bus {
+
+struct CanFrame {
+    std::uint32_t id = 0;
+    std::uint8_t dlc = 0;
+    std::uint8_t data[8] = {};
+};
+
+struct RxStats {
+    std::uint32_t ok = 0, bad_crc = 0, repeat = 0, gap = 0, unknown_id = 0, bad_length = 0;
+    std::uint32_t rejected() const { return bad_crc + repeat + gap + unknown_id + bad_length; }
+};
+
+struct Tick {
+    bool received = false;
+    std::uint16_t step = 0;
+    float sim_time = 0.0f;  // s
+};
+
+class Receiver {
+public:
+    // Applies one frame to `in`, stamping samples with time t. Returns false if rejected.
+    bool accept(const CanFrame& f, float t, Inputs& in, Tick& tick);
+    const RxStats& stats() const { return stats_; }
+private:
+    bool sequence_ok(int slot, std::uint8_t counter);
+    std::int8_t last_[8] = {-1, -1, -1, -1, -1, -1, -1, -1};
+    RxStats stats_{};
+};
+
+// Encodes frames, each safety frame with the next rolling counter and its CRC. The firmware
+// sends CMD_MASS, CMD_PUMP, GUIDANCE_STATUS, GUIDANCE_EST and STEP_DONE; the plant-side
+// encoders serve tests and the on-target self-test.
+class Transmitter {
+public:
+    int encode_outputs(const Outputs& out, std::uint16_t step, CanFrame* frames, int max);
+    CanFrame step_done(std::uint16_t step, std::uint32_t cost_ns);
+    CanFrame sim_tick(std::uint32_t sim_time_ms, std::uint16_t step);
+    CanFrame nav_depth(float depth, bool valid);
+    CanFrame nav_attitude(float pitch, float pitch_rate, bool valid);
+    CanFrame nav_flow(float speed, float aoa, bool valid);
+    CanFrame nav_gps(float x, bool valid);
+    CanFrame act_feedback(float mass_position, float pump_volume, bool valid);
+    CanFrame current_hint(float u_c, float w_c, float sigma, bool valid_u, bool valid_w);
+    CanFrame cmd_mass(float mass_position, std::uint16_t step);
+    CanFrame cmd_pump(float pump_volume, std::uint16_t step);
+    void set_counter(std::uint32_t id, std::uint8_t next);  // tests: force the next counter
+    std::uint32_t out_of_range() const { return out_of_range_; }
+private:
+    std::uint8_t next_counter(std::uint32_t id);
+    void seal(CanFrame& f);  // writes the CRC into byte 7
+    std::uint8_t counters_[16] = {};
+    std::uint32_t out_of_range_ = 0;
+};
+
+}  // namespace gg::bus

@@ -1,0 +1,67 @@
+#include "flight_model.hpp"
+
+#include <cmath>
+
+#include "params.hpp"
+
+namespace gg {
+
+namespace vp = gg::generated::vehicle;
+
+namespace {
+// theta(alpha) - theta on the dive family (alpha > 0): rises to alpha_peak, then falls.
+float residual(float alpha, float theta) {
+    const float C_L = vp::C_L_alpha * alpha;
+    const float C_D = vp::C_D0 + vp::K * C_L * C_L;
+    return alpha - std::atan2(C_D, C_L) - theta;
+}
+
+// Root of residual(., theta) on [lo, hi] (a sign change required): Illinois regula falsi.
+bool solve(float lo, float hi, float theta, float& alpha) {
+    float flo = residual(lo, theta), fhi = residual(hi, theta);
+    if (!(flo * fhi <= 0.0f)) return false;
+    int side = 0;
+    alpha = lo;
+    for (int i = 0; i < 30; ++i) {
+        alpha = (lo * fhi - hi * flo) / (fhi - flo);
+        const float fa = residual(alpha, theta);
+        if (std::fabs(fa) < 1e-6f) break;
+        if ((fa < 0.0f) == (flo < 0.0f)) { lo = alpha; flo = fa; if (side == -1) fhi *= 0.5f; side = -1; }
+        else { hi = alpha; fhi = fa; if (side == 1) flo *= 0.5f; side = 1; }
+    }
+    return true;
+}
+}  // namespace
+
+float alpha_peak() {
+    // Computed once (golden-section search for the residual's maximum); no heap.
+    static const float peak = [] {
+        float a = 0.003f, b = 0.5f;
+        for (int i = 0; i < 60; ++i) {
+            const float m1 = b - 0.618034f * (b - a), m2 = a + 0.618034f * (b - a);
+            if (residual(m1, 0.0f) < residual(m2, 0.0f)) a = m1; else b = m2;
+        }
+        return 0.5f * (a + b);
+    }();
+    return peak;
+}
+
+SteadyState steady_from_pitch(float theta, float W_m, bool high_branch) {
+    SteadyState s{0.0f, 0.0f, 0.0f, false};
+    if (!std::isfinite(theta) || !std::isfinite(W_m) || W_m == 0.0f) return s;
+    const bool climb = W_m < 0.0f;
+    const float th = climb ? -theta : theta;  // a climb is the dive mirrored
+    float a = 0.0f;
+    const bool found = high_branch ? solve(alpha_peak(), 0.5f, th, a) : solve(0.003f, alpha_peak(), th, a);
+    if (!found) return s;
+    const float C_L = vp::C_L_alpha * a;
+    const float C_D = vp::C_D0 + vp::K * C_L * C_L;
+    const float sgn = climb ? -1.0f : 1.0f;
+    s.alpha = sgn * a;
+    s.gamma_r = -sgn * std::atan2(C_D, C_L);
+    s.V_r = std::sqrt(std::fabs(W_m) / (vp::R_m * std::sqrt(C_L * C_L + C_D * C_D)));
+    s.ok = true;
+    return s;
+}
+
+}  // namespace gg

@@ -1,0 +1,223 @@
+#include "guidance_loop.hpp"
+
+#include <cmath>
+
+#include "flight_model.hpp"
+#include "params.hpp"
+#include "polar_table.hpp"
+
+namespace gg {
+
+namespace vp = gg::generated::vehicle;
+
+namespace {
+float clampf(float x, float lo, float hi) { return x < lo ? lo : (x > hi ? hi : x); }
+bool finite_in(float x, float lo, float hi) { return std::isfinite(x) && x >= lo && x <= hi; }
+std::uint16_t set(std::uint16_t f, Flag b) { return static_cast<std::uint16_t>(f | b); }
+constexpr float w_update_period = 1.0f;     // s between vertical-current updates
+constexpr float w_meas_sigma = 0.01f;       // m/s, depth-rate residual noise incl. model error
+constexpr float settle_time = 40.0f;        // s in a glide mode before residuals are trusted
+constexpr float k_guard = 0.5f;             // rad/s^2 per rad of alpha beyond the limit
+constexpr float volume_tolerance = 5e-6f;   // m^3 (5 cc)
+float net_weight(float pump_volume) { return -vp::rho * pump_volume * vp::g / vp::m_eff; }  // W_m, m/s^2
+}  // namespace
+
+GuidanceLoop::GuidanceLoop(const Config& cfg)
+    : cfg_(cfg), mass_(0.0f), pump_cmd_(params::dive_volume), pump_target_(params::dive_volume) {}
+
+bool GuidanceLoop::fresh(const Sample& s, float t, float timeout) const {
+    return s.valid && std::isfinite(s.value) && std::isfinite(s.stamp) && t - s.stamp <= timeout && s.stamp <= t + 1e-3f;
+}
+
+void GuidanceLoop::set_mode(Mode m, Reason r, float t) {
+    if (m == mode_) return;
+    log_.add(t, mode_, m, r);
+    mode_ = m;
+    mode_since_ = t;
+    last_reason_ = r;
+    pitch_.reset();
+}
+
+float GuidanceLoop::glide_mass_command(const Inputs& in, float W_m, bool climb, Outputs& out, std::uint16_t& flags) {
+    GlideTarget g = polar_target(est_.u_c(), est_.w_c(), std::fabs(W_m), climb,
+                                 est_.finite() ? cfg_.guidance : Guidance::LDMAX);
+    if (g.clamped) flags = set(flags, FLAG_TABLE_CLAMPED);
+    if (g.fallback || !est_.finite()) flags = set(flags, FLAG_LDMAX_FALLBACK);
+    out.C_L_target = g.C_L;
+    out.alpha_target = g.alpha;
+    out.theta_target = g.theta;
+    out.gamma_target = g.gamma_r;
+    out.V_target = g.V_r;
+    alpha_target_ = g.alpha;
+    const SteadyState ss = steady_from_pitch(last_theta_, W_m, std::fabs(g.alpha) > alpha_peak());
+    PitchState ps{ss.ok ? ss.V_r : g.V_r, ss.ok ? ss.gamma_r : g.gamma_r, last_theta_, last_q_};
+    if (fresh(in.flow_speed, in.t, params::attitude_timeout) && fresh(in.flow_aoa, in.t, params::attitude_timeout) &&
+        finite_in(in.flow_speed.value, 0.02f, 3.0f) && finite_in(in.flow_aoa.value, -0.5f, 0.5f)) {
+        ps.V_r = in.flow_speed.value;
+        ps.gamma_r = last_theta_ - in.flow_aoa.value;
+        flags = set(flags, FLAG_FLOW_USED);
+    }
+    float U = pitch_.step(ps, g.theta, g.alpha, W_m, est_.u_c(), est_.w_c(), cfg_.dt, flags);
+    const float alpha_est = last_theta_ - ps.gamma_r;
+    out.alpha_est = alpha_est;
+    const float excess = std::fabs(alpha_est) - params::glide_alpha_limit;
+    if (excess > 0.0f) {  // near stall: push the nose toward smaller |alpha|
+        U -= (alpha_est > 0.0f ? 1.0f : -1.0f) * k_guard * excess;
+        flags = set(flags, FLAG_STALL_GUARD);
+    }
+    out.U_q = U;
+    return mass_from_uq(U, last_theta_);
+}
+
+void GuidanceLoop::step(const Inputs& in, Outputs& out) {
+    const float t = in.t;
+    const float dt = cfg_.dt;
+    std::uint16_t flags = 0;
+
+    // 1. Validate inputs: finite, in range, fresh. Invalid ones are never used.
+    const bool depth_ok = fresh(in.depth, t, params::depth_timeout) && finite_in(in.depth.value, -5.0f, 2000.0f);
+    const bool att_ok = fresh(in.pitch, t, params::attitude_timeout) && fresh(in.pitch_rate, t, params::attitude_timeout) &&
+                        finite_in(in.pitch.value, -1.5f, 1.5f) && finite_in(in.pitch_rate.value, -2.0f, 2.0f);
+    const bool act_ok = fresh(in.mass_position, t, params::actuator_timeout) && fresh(in.pump_volume, t, params::actuator_timeout) &&
+                        finite_in(in.mass_position.value, vp::mm_r1x_min - 0.01f, vp::mm_r1x_max + 0.01f) &&
+                        finite_in(in.pump_volume.value, vp::pump_volume_min - 2e-5f, vp::pump_volume_max + 2e-5f);
+    if (!started_) {
+        last_depth_ok_ = last_att_ok_ = last_act_ok_ = t;
+        started_ = true;
+    }
+    if (depth_ok) { last_depth_ = in.depth.value; last_depth_ok_ = t; } else flags = set(flags, FLAG_DEPTH_STALE);
+    if (att_ok) { last_theta_ = in.pitch.value; last_q_ = in.pitch_rate.value; last_att_ok_ = t; } else flags = set(flags, FLAG_ATTITUDE_STALE);
+    if (act_ok) last_act_ok_ = t; else flags = set(flags, FLAG_ACTUATOR_STALE);
+    const float volume = act_ok ? in.pump_volume.value : pump_cmd_;
+    const float W_m = net_weight(volume);
+
+    // External current hints: each new one once.
+    if (fresh(in.hint_u_c, t, 5.0f) && in.hint_u_c.stamp != hint_u_stamp_) {
+        est_.update_u(in.hint_u_c.value, in.hint_sigma);
+        hint_u_stamp_ = in.hint_u_c.stamp;
+    }
+    if (fresh(in.hint_w_c, t, 5.0f) && in.hint_w_c.stamp != hint_w_stamp_) {
+        est_.update_w(in.hint_w_c.value, in.hint_sigma);
+        hint_w_stamp_ = in.hint_w_c.stamp;
+    }
+
+    // 2. Estimate the current.
+    est_.predict(dt);
+    const bool underwater = last_depth_ > 0.5f;
+    if (depth_ok) est_.filter_depth(in.depth.value, dt);
+    const SteadyState ss = steady_from_pitch(last_theta_, W_m, std::fabs(alpha_target_) > alpha_peak());
+    const bool gliding = mode_ == Mode::GLIDE_DOWN || mode_ == Mode::GLIDE_UP;
+    if (att_ok && ss.ok && underwater) est_.dead_reckon(ss.V_r, ss.gamma_r, dt);
+    if (gliding && depth_ok && att_ok && ss.ok && t - mode_since_ > settle_time && t >= next_w_update_ &&
+        std::fabs(last_q_) < 0.01f) {
+        est_.update_w(est_.depth_rate() + ss.V_r * std::sin(ss.gamma_r), w_meas_sigma);  // z' = -V_r sin + w_c
+        next_w_update_ = t + w_update_period;
+    }
+
+    // 3. Degradation: missing inputs hold the commands, then abort.
+    const bool holding = !depth_ok || !att_ok;
+    if (mode_ != Mode::ABORT && mode_ != Mode::COMPLETE) {
+        if (t - last_depth_ok_ > params::hold_time) set_mode(Mode::ABORT, Reason::STALE_DEPTH, t);
+        else if (t - last_att_ok_ > params::hold_time) set_mode(Mode::ABORT, Reason::STALE_ATTITUDE, t);
+        else if (t - last_act_ok_ > params::hold_time) set_mode(Mode::ABORT, Reason::STALE_ACTUATOR, t);
+    }
+
+    // 4. Mission modes.
+    float mass_target = mass_.value();
+    switch (mode_) {
+        case Mode::INIT:
+            est_.start_dive(fresh(in.gps_x, t, 5.0f) ? in.gps_x.value : 0.0f, t);
+            set_mode(Mode::DIVE, Reason::START, t);
+            [[fallthrough]];
+        case Mode::DIVE:
+            pump_target_ = params::dive_volume;
+            if (!holding) mass_target = glide_mass_command(in, W_m > 0.0f ? W_m : vp::W_m_nominal, false, out, flags);
+            if (std::fabs(volume - params::dive_volume) < volume_tolerance && last_depth_ > 0.5f)
+                set_mode(Mode::GLIDE_DOWN, Reason::SPEED_SETTLED, t);
+            break;
+        case Mode::GLIDE_DOWN:
+            pump_target_ = params::dive_volume;
+            if (!holding) mass_target = glide_mass_command(in, W_m, false, out, flags);
+            if (depth_ok && last_depth_ >= cfg_.target_depth) {
+                ++dives_done_;
+                player_.start(t, false, volume);
+                set_mode(Mode::PULLUP, Reason::TARGET_DEPTH, t);
+            }
+            break;
+        case Mode::PULLUP:
+        case Mode::PUSHOVER: {
+            PullupSetpoint sp{};
+            if (!player_.step(t, dt, sp) || !player_.active()) {
+                set_mode(mode_ == Mode::PULLUP ? Mode::GLIDE_UP : Mode::GLIDE_DOWN, Reason::SCHEDULE_DONE, t);
+            }
+            pump_target_ = sp.pump_volume;
+            // Track the scheduled pitch around the scheduled mass position.
+            const float U_fb = params::k_theta * (sp.theta - last_theta_) - params::k_q * (last_q_ - sp.q);
+            const float alpha_est = last_theta_ - sp.gamma;
+            float U_guard = 0.0f;
+            const float excess = std::fabs(alpha_est) - params::alpha_limit;
+            if (excess > 0.0f) { U_guard = -(alpha_est > 0.0f ? 1.0f : -1.0f) * k_guard * excess; flags = set(flags, FLAG_STALL_GUARD); }
+            out.alpha_est = alpha_est;
+            out.theta_target = sp.theta;
+            out.gamma_target = sp.gamma;
+            out.V_target = sp.V;
+            out.U_q = U_fb + U_guard;
+            if (!holding) mass_target = sp.r1x + (mass_from_uq(U_fb + U_guard, last_theta_) - mass_from_uq(0.0f, last_theta_));
+            break;
+        }
+        case Mode::GLIDE_UP:
+            pump_target_ = params::climb_volume;
+            if (!holding) mass_target = glide_mass_command(in, W_m < 0.0f ? W_m : -vp::W_m_nominal, true, out, flags);
+            if (depth_ok && last_depth_ <= cfg_.surface_depth) {
+                if (!cfg_.surface_between_dives && dives_done_ < cfg_.dives) {
+                    player_.start(t, true, volume);
+                    set_mode(Mode::PUSHOVER, Reason::NEAR_SURFACE, t);
+                } else {
+                    surface_since_ = t;
+                    set_mode(Mode::SURFACE, Reason::NEAR_SURFACE, t);
+                }
+            }
+            break;
+        case Mode::SURFACE:
+        case Mode::COMPLETE:
+            pump_target_ = vp::pump_volume_max;
+            mass_target = vp::mm_r1x_min;
+            if (mode_ == Mode::SURFACE) {
+                const bool fix = fresh(in.gps_x, t, 2.0f);
+                if (fix) est_.surface_fix(in.gps_x.value, t, cfg_.gps_sigma);
+                if (fix || t - surface_since_ > cfg_.surface_wait_max) {
+                    const Reason r = fix ? Reason::AT_SURFACE_FIX : Reason::SURFACE_TIMEOUT;
+                    if (dives_done_ < cfg_.dives) {
+                        est_.start_dive(fix ? in.gps_x.value : 0.0f, t);
+                        set_mode(Mode::DIVE, r, t);
+                    } else {
+                        set_mode(Mode::COMPLETE, Reason::MISSION_DONE, t);
+                    }
+                }
+            }
+            break;
+        case Mode::ABORT:  // full buoyancy, nose up, until someone recovers the vehicle
+            pump_target_ = vp::pump_volume_max;
+            mass_target = vp::mm_r1x_min;
+            break;
+    }
+    if (holding && mode_ != Mode::ABORT) flags = set(flags, FLAG_HOLDING);
+
+    // 5. Bounded, rate-limited, finite commands.
+    out.mass_cmd = mass_.step(mass_target, dt);
+    const float pt = std::isfinite(pump_target_) ? clampf(pump_target_, vp::pump_volume_min, vp::pump_volume_max) : pump_cmd_;
+    const float dv = vp::pump_rate_max * dt;
+    pump_cmd_ = clampf(pump_cmd_ + clampf(pt - pump_cmd_, -dv, dv), vp::pump_volume_min, vp::pump_volume_max);
+    out.pump_volume_cmd = pump_cmd_;
+    out.mode = mode_;
+    out.last_reason = last_reason_;
+    out.transitions = static_cast<std::uint16_t>(log_.count());
+    out.flags = flags;
+    out.u_c_est = est_.u_c();
+    out.w_c_est = est_.w_c();
+    out.u_c_sigma = est_.sigma_u();
+    out.w_c_sigma = est_.sigma_w();
+    out.dive_index = static_cast<std::uint8_t>(dives_done_);
+}
+
+}  // namespace gg

@@ -1,0 +1,32 @@
+// Vehicle and guidance parameters: the generated vehicle constants plus the loop's own tuning.
+#pragma once
+
+#include "../generated/vehicle_params.hpp"
+
+namespace gg::params {
+
+namespace vp = gg::generated::vehicle;
+
+inline constexpr float pi = 3.14159265358979f;
+// Pump volume that makes the vehicle neutral is 0; net mass = -rho * volume (+ lighter).
+inline constexpr float dive_volume = -vp::m_net_nominal / vp::rho;   // m^3
+inline constexpr float climb_volume = vp::m_net_nominal / vp::rho;   // m^3
+// Stall guards. In a steady glide the admissible bound is the seed's C_L_max ("just less than
+// the value at which the wing might stall"); the pull-up's transients keep the extra margin.
+inline constexpr float glide_alpha_limit = vp::alpha_stall;                  // rad
+inline constexpr float alpha_limit = vp::stall_margin * vp::alpha_stall;     // rad, pull-up
+
+// Pitch loop (10 Hz): U_q = U_ff + k_theta e + k_i int(e) - k_q q, in rad/s^2 per rad (per rad/s).
+// Chosen for a closed-loop pitch mode near 0.25 rad/s, well inside the 0.4 cm/s servo's reach.
+inline constexpr float k_theta = 0.06f;
+inline constexpr float k_q = 0.45f;
+inline constexpr float k_i = 0.004f;
+inline constexpr float integral_limit = 0.02f;  // rad/s^2 of integral authority
+
+// Freshness timeouts (sim time) before an input is treated as missing.
+inline constexpr float depth_timeout = 2.0f;      // s
+inline constexpr float attitude_timeout = 1.0f;   // s
+inline constexpr float actuator_timeout = 2.0f;   // s
+inline constexpr float hold_time = 10.0f;         // s of holding before ABORT
+
+}  // namespace gg::params

@@ -1,0 +1,79 @@
+#include "polar_table.hpp"
+
+#include <cmath>
+
+#include "../generated/polar_table_data.hpp"
+#include "params.hpp"
+
+namespace gg {
+
+namespace pt = gg::generated::polar_table;
+namespace vp = gg::generated::vehicle;
+
+// A table made for another vehicle file does not build.
+static_assert(pt::hash32 == vp::hash32, "polar_table_data.hpp was generated for another vehicle file");
+
+namespace {
+
+// Largest i with axis[i] <= x, limited to [0, n-2]; the axis is increasing.
+int segment(const float* axis, int n, float x) {
+    int lo = 0, hi = n - 2;
+    while (lo < hi) {
+        const int mid = (lo + hi + 1) / 2;
+        if (axis[mid] <= x) lo = mid; else hi = mid - 1;
+    }
+    return lo;
+}
+
+float clampf(float x, float lo, float hi, bool& clamped) {
+    if (x < lo) { clamped = true; return lo; }
+    if (x > hi) { clamped = true; return hi; }
+    return x;
+}
+
+}  // namespace
+
+float ldmax_C_L() { return std::sqrt(vp::C_D0 / vp::K); }  // C_D0 = K C_L^2, sec. 3.1
+
+float table_C_L(float un, float wn, bool& clamped) {
+    const float cu = clampf(un, pt::un[0], pt::un[pt::n_u - 1], clamped);
+    const float cw = clampf(wn, pt::wn[0], pt::wn[pt::n_w - 1], clamped);
+    const int iu = segment(pt::un, pt::n_u, cu);
+    const int iw = segment(pt::wn, pt::n_w, cw);
+    const float tu = (cu - pt::un[iu]) / (pt::un[iu + 1] - pt::un[iu]);
+    const float tw = (cw - pt::wn[iw]) / (pt::wn[iw + 1] - pt::wn[iw]);
+    const float a = (1.0f - tu) * pt::C_L[iw][iu] + tu * pt::C_L[iw][iu + 1];
+    const float b = (1.0f - tu) * pt::C_L[iw + 1][iu] + tu * pt::C_L[iw + 1][iu + 1];
+    return (1.0f - tw) * a + tw * b;
+}
+
+GlideTarget steady_glide(float C_L_abs, float W_m_abs, bool climb) {
+    GlideTarget g;
+    const float C_D = vp::C_D0 + vp::K * C_L_abs * C_L_abs;           // (2.46)
+    const float norm = std::sqrt(C_L_abs * C_L_abs + C_D * C_D);
+    const float s = climb ? -1.0f : 1.0f;
+    g.C_L = s * C_L_abs;
+    g.alpha = g.C_L / vp::C_L_alpha;                                  // (2.45)
+    g.V_r = std::sqrt(W_m_abs / (vp::R_m * norm));                   // (3.1)-(3.2)
+    g.gamma_r = -s * std::atan2(C_D, C_L_abs);                        // (3.3), < 0 diving
+    g.theta = g.gamma_r + g.alpha;                                    // (3.6)
+    return g;
+}
+
+GlideTarget polar_target(float u_c, float w_c, float W_m_abs, bool climb, Guidance guidance) {
+    const bool finite = std::isfinite(u_c) && std::isfinite(w_c) && std::isfinite(W_m_abs) && W_m_abs > 0.0f;
+    const float W = finite ? W_m_abs : vp::W_m_nominal;
+    if (guidance == Guidance::LDMAX || !finite) {
+        GlideTarget g = steady_glide(ldmax_C_L(), W, climb);
+        g.fallback = !finite;
+        return g;
+    }
+    const float c = std::sqrt(W / vp::R_m);  // sqrt(W_m / R_m): the table's speed scale
+    bool clamped = false;
+    const float C_L = table_C_L(u_c / c, (climb ? -w_c : w_c) / c, clamped);
+    GlideTarget g = steady_glide(C_L, W, climb);
+    g.clamped = clamped;
+    return g;
+}
+
+}  // namespace gg

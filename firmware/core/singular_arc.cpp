@@ -1,0 +1,50 @@
+#include "singular_arc.hpp"
+
+#include <cmath>
+
+#include "../generated/singular_law.hpp"
+#include "moving_mass.hpp"
+#include "params.hpp"
+#include "types.hpp"
+
+namespace gg {
+
+namespace vp = gg::generated::vehicle;
+namespace sl = gg::generated::singular_law;
+static_assert(sl::hash32 == vp::hash32, "singular_law.hpp was generated for another vehicle file");
+
+namespace {
+float clampf(float x, float lo, float hi) { return x < lo ? lo : (x > hi ? hi : x); }
+// Largest departure of U_q,sing from the trim we accept: the law is exact on the singular
+// surface only; far off it (transients, sensor noise) it is not a sensible feed-forward.
+constexpr float max_singular_departure = 0.01f;  // rad/s^2
+}  // namespace
+
+float PitchController::feedforward(const PitchState& s, float alpha_target, float W_m, float u_c, float w_c,
+                                   std::uint16_t& flags) {
+    // Trim at the target: U_q* = -C_M R_I V^2 (5.37).
+    const float trim = -(vp::C_m0 + vp::C_m_alpha * alpha_target) * vp::R_I * s.V_r * s.V_r;
+    const sl::Result r = sl::evaluate(s.V_r, s.gamma_r, s.theta, s.q, W_m, u_c, w_c);
+    if (r.valid && std::fabs(r.U_q - trim) < max_singular_departure) return r.U_q;
+    flags = static_cast<std::uint16_t>(flags | FLAG_SINGULAR_INVALID);
+    return trim;
+}
+
+float PitchController::step(const PitchState& s, float theta_target, float alpha_target, float W_m,
+                            float u_c, float w_c, float dt, std::uint16_t& flags) {
+    const float ff = feedforward(s, alpha_target, W_m, u_c, w_c, flags);
+    const float e = theta_target - s.theta;
+    float lo, hi;
+    uq_limits(s.theta, lo, hi);
+    const float unsat = ff + params::k_theta * e + params::k_i * integral_ - params::k_q * s.q;
+    const float U = clampf(unsat, lo, hi);
+    const bool saturated = U != unsat;
+    if (saturated) flags = static_cast<std::uint16_t>(flags | FLAG_MASS_SATURATED);
+    // Anti-windup: integrate only when not pushing further into a saturated limit.
+    if (!saturated || (unsat > hi && e < 0.0f) || (unsat < lo && e > 0.0f)) {
+        integral_ = clampf(integral_ + e * dt, -params::integral_limit / params::k_i, params::integral_limit / params::k_i);
+    }
+    return std::isfinite(U) ? U : ff;
+}
+
+}  // namespace gg

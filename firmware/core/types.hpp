@@ -1,0 +1,71 @@
+// Inputs and outputs of one guidance step. Plain structs, no heap, no I/O.
+#pragma once
+
+#include <cstdint>
+
+namespace gg {
+
+// A measurement with the sim time it was taken and whether the sender marked it valid.
+struct Sample {
+    float value = 0.0f;
+    float stamp = -1e9f;  // s, sim time of the measurement
+    bool valid = false;
+};
+
+enum class Mode : std::uint8_t { INIT = 0, DIVE, GLIDE_DOWN, PULLUP, GLIDE_UP, PUSHOVER, SURFACE, ABORT, COMPLETE };
+enum class Guidance : std::uint8_t { OPTIMAL = 0, LDMAX = 1 };
+
+// Why a mode changed; logged with every transition.
+enum class Reason : std::uint8_t {
+    NONE = 0, START, SPEED_SETTLED, TARGET_DEPTH, SCHEDULE_DONE, NEAR_SURFACE, AT_SURFACE_FIX,
+    SURFACE_TIMEOUT, MISSION_DONE, STALE_DEPTH, STALE_ATTITUDE, STALE_ACTUATOR, INVALID_TABLE, STALL_GUARD
+};
+
+// Status flags (bit set), reported in GUIDANCE_STATUS.
+enum Flag : std::uint16_t {
+    FLAG_TABLE_CLAMPED = 1u << 0,     // current estimate outside the polar table: clamped
+    FLAG_LDMAX_FALLBACK = 1u << 1,    // non-finite or stale estimate: flying (L/D)max
+    FLAG_DEPTH_STALE = 1u << 2,
+    FLAG_ATTITUDE_STALE = 1u << 3,
+    FLAG_ACTUATOR_STALE = 1u << 4,
+    FLAG_MASS_SATURATED = 1u << 5,    // pitch command at a moving-mass limit (anti-windup active)
+    FLAG_SINGULAR_INVALID = 1u << 6,  // singular law degenerate here: trim feed-forward used
+    FLAG_STALL_GUARD = 1u << 7,       // |alpha| estimate near stall: command limited
+    FLAG_HOLDING = 1u << 8,           // degraded: holding the last actuator commands
+    FLAG_FLOW_USED = 1u << 9,         // water-relative velocity sensor used this step
+};
+
+struct Inputs {
+    float t = 0.0f;                 // s, sim time of this step
+    Sample depth;                   // m, z positive down
+    Sample pitch;                   // rad, nose up positive
+    Sample pitch_rate;              // rad/s
+    Sample flow_speed;              // m/s, water-relative speed V_r (optional sensor)
+    Sample flow_aoa;                // rad, angle of attack from the flow sensor (optional)
+    Sample gps_x;                   // m, downrange position fix (at the surface only)
+    Sample mass_position;           // m, moving-mass r1x feedback
+    Sample pump_volume;             // m^3, pumped oil volume feedback (> 0 lighter)
+    Sample hint_u_c, hint_w_c;      // m/s, external current hint
+    float hint_sigma = 0.05f;       // m/s, 1-sigma of the hint
+};
+
+struct Outputs {
+    float mass_cmd = 0.0f;          // m, commanded moving-mass position (bounded, rate limited)
+    float pump_volume_cmd = 0.0f;   // m^3, commanded pump volume (bounded, rate limited)
+    Mode mode = Mode::INIT;
+    Reason last_reason = Reason::NONE;
+    std::uint16_t transitions = 0;  // count of mode changes
+    std::uint16_t flags = 0;
+    float C_L_target = 0.0f;
+    float alpha_target = 0.0f;      // rad
+    float theta_target = 0.0f;      // rad
+    float gamma_target = 0.0f;      // rad, flow-relative
+    float V_target = 0.0f;          // m/s, flow-relative
+    float U_q = 0.0f;               // rad/s^2, pitch acceleration command before the mass map
+    float u_c_est = 0.0f, w_c_est = 0.0f;          // m/s
+    float u_c_sigma = 0.0f, w_c_sigma = 0.0f;      // m/s
+    float alpha_est = 0.0f;         // rad
+    std::uint8_t dive_index = 0;
+};
+
+}  // namespace gg

@@ -1,0 +1,1 @@
+# The SIL executable lands with the host platform (LCM / SocketCAN ports).

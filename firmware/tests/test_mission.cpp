@@ -1,0 +1,93 @@
+// Mode transitions of a whole dive, pull-up playback, and the heap guard.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "guidance_loop.hpp"
+#include "heap_guard.hpp"
+#include "pullup_schedule.hpp"
+#include "sim_helpers.hpp"
+
+namespace ps = gg::generated::pullup;
+namespace vp = gg::generated::vehicle;
+
+TEST(Mission, OneDiveVisitsEveryModeInOrderWithReasons) {
+    gg::Config cfg;
+    cfg.target_depth = 30.0f;
+    gg::GuidanceLoop loop(cfg);
+    test::Kinematic k;
+    gg::Outputs out;
+    for (int i = 0; i < 40000 && loop.mode() != gg::Mode::COMPLETE; ++i) {
+        loop.step(k.inputs(), out);
+        k.advance(out, cfg.dt);
+    }
+    const gg::Mode expect[] = {gg::Mode::DIVE, gg::Mode::GLIDE_DOWN, gg::Mode::PULLUP, gg::Mode::GLIDE_UP,
+                               gg::Mode::SURFACE, gg::Mode::COMPLETE};
+    const gg::Reason why[] = {gg::Reason::START, gg::Reason::SPEED_SETTLED, gg::Reason::TARGET_DEPTH,
+                              gg::Reason::SCHEDULE_DONE, gg::Reason::NEAR_SURFACE, gg::Reason::MISSION_DONE};
+    ASSERT_EQ(loop.log().count(), 6);
+    for (int i = 0; i < 6; ++i) {
+        EXPECT_EQ(loop.log().at(i).to, expect[i]) << gg::mode_name(loop.log().at(i).to);
+        EXPECT_EQ(loop.log().at(i).reason, why[i]) << gg::reason_name(loop.log().at(i).reason);
+    }
+    const gg::Transition& pull = loop.log().at(2);
+    const gg::Transition& done = loop.log().at(3);
+    EXPECT_NEAR(done.t - pull.t, ps::t_f[ps::default_index], 0.15f);  // plays the whole schedule
+}
+
+TEST(Mission, PullupPlaysTheScheduleWithinActuatorLimits) {
+    gg::Config cfg;
+    cfg.target_depth = 20.0f;
+    gg::GuidanceLoop loop(cfg);
+    test::Kinematic k;
+    gg::Outputs out;
+    float last_mass = k.mass, max_dm = 0.0f, end_volume = 0.0f;
+    bool seen = false;
+    for (int i = 0; i < 20000; ++i) {
+        loop.step(k.inputs(), out);
+        if (out.mode == gg::Mode::PULLUP) { seen = true; max_dm = std::fmax(max_dm, std::fabs(out.mass_cmd - last_mass)); }
+        if (seen && out.mode == gg::Mode::GLIDE_UP) { end_volume = out.pump_volume_cmd; break; }
+        last_mass = out.mass_cmd;
+        k.advance(out, cfg.dt);
+    }
+    ASSERT_TRUE(seen);
+    EXPECT_LE(max_dm, vp::mm_speed_max * cfg.dt + 1e-7f);
+    // The scheduled pump rate integrates to the climb volume (+m_net/rho) within 3 cc.
+    EXPECT_NEAR(end_volume, vp::m_net_nominal / vp::rho, 3e-6f);
+}
+
+TEST(Mission, StaleDepthHoldsThenAborts) {
+    gg::GuidanceLoop loop;
+    test::Kinematic k;
+    gg::Outputs out;
+    for (int i = 0; i < 300; ++i) { loop.step(k.inputs(), out); k.advance(out, 0.1f); }
+    const float held = out.mass_cmd;
+    gg::Inputs in = k.inputs();
+    bool aborted = false;
+    for (int i = 0; i < 200; ++i) {
+        in = k.inputs();
+        in.depth.valid = false;  // the depth sensor went quiet
+        loop.step(in, out);
+        k.t += 0.1f;
+        if (i < 90) { EXPECT_TRUE(out.flags & gg::FLAG_HOLDING); EXPECT_FLOAT_EQ(out.mass_cmd, held); }
+        if (out.mode == gg::Mode::ABORT) { aborted = true; break; }
+    }
+    ASSERT_TRUE(aborted);
+    EXPECT_EQ(loop.log().at(loop.log().count() - 1).reason, gg::Reason::STALE_DEPTH);
+    for (int i = 0; i < 2000; ++i) { loop.step(k.inputs(), out); k.t += 0.1f; }
+    EXPECT_FLOAT_EQ(out.pump_volume_cmd, vp::pump_volume_max);  // full buoyancy
+    EXPECT_FLOAT_EQ(out.mass_cmd, vp::mm_r1x_min);               // nose up
+}
+
+TEST(HeapGuard, StepAllocatesNothing) {
+    gg::GuidanceLoop loop;
+    test::Kinematic k;
+    gg::Outputs out;
+    loop.step(k.inputs(), out);
+    const long before = heap_guard::allocations();
+    for (int i = 0; i < 20000; ++i) { loop.step(k.inputs(), out); k.advance(out, 0.1f); }
+    EXPECT_EQ(heap_guard::allocations() - before, 0);
+    std::vector<int> v(10);  // the guard itself works: this allocates
+    EXPECT_GT(heap_guard::allocations() - before, 0);
+}
