@@ -41,18 +41,19 @@ firmware-arm: setup
 	@cmake --build $(ARM_BUILD) -j $(JOBS)
 
 ## test: every fast test (firmware ctest, then pytest)
-test: setup check-generated firmware
+test: setup check-generated firmware firmware-arm
 	cd $(BUILD) && ctest --output-on-failure
 	$(PY) -m pytest -q
 
 ## test-all: the fast tests plus the slow sweeps
-test-all: setup check-generated firmware
+test-all: setup check-generated firmware firmware-arm
 	cd $(BUILD) && ctest --output-on-failure
 	$(PY) -m pytest -q -m ""
 
 ## bench: performance figures (printed, never asserted)
 bench: setup
 	$(PY) benchmarks/bench_host_tools.py
+	$(PY) benchmarks/bench_firmware.py
 
 ## sil: the main job (lands with the SIL issue)
 sil: setup

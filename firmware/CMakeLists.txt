@@ -36,11 +36,18 @@ target_compile_options(gg_bus PRIVATE $<$<COMPILE_LANGUAGE:CXX>:${GG_EMBEDDED_FL
                        $<$<COMPILE_LANGUAGE:C>:-Wall -Wextra -Werror -ffunction-sections -fdata-sections>)
 target_link_libraries(gg_bus PUBLIC gg_core)
 
+add_library(gg_platform_common STATIC platform/common/selftest.cpp platform/common/lockstep.cpp)
+target_include_directories(gg_platform_common PUBLIC platform/common)
+target_compile_options(gg_platform_common PRIVATE ${GG_EMBEDDED_FLAGS})
+target_link_libraries(gg_platform_common PUBLIC gg_bus gg_core)
+
 if(CMAKE_CROSSCOMPILING)
   add_subdirectory(platform/cortex_m)
 else()
   enable_testing()
   add_subdirectory(tests)
+  add_executable(gg_selftest platform/host/selftest_main.cpp)
+  target_link_libraries(gg_selftest PRIVATE gg_platform_common)
   option(GG_WITH_LCM "build the SIL executable glider_fw (needs liblcm)" ON)
   if(GG_WITH_LCM)
     add_subdirectory(platform/host)

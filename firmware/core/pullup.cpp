@@ -10,20 +10,18 @@ namespace vp = gg::generated::vehicle;
 static_assert(ps::hash32 == vp::hash32, "pullup_schedule.hpp was generated for another vehicle file");
 
 namespace {
-constexpr int k_sched = ps::default_index;
-float interp(const float (&col)[ps::count][ps::n_max], float t) {
-    const int n = ps::n[k_sched];
+float interp(const float (&col)[ps::n], float t) {
     float f = t / ps::step;
-    if (f <= 0.0f) return col[k_sched][0];
-    if (f >= static_cast<float>(n - 1)) return col[k_sched][n - 1];
+    if (f <= 0.0f) return col[0];
+    if (f >= static_cast<float>(ps::n - 1)) return col[ps::n - 1];
     const int i = static_cast<int>(f);
     f -= static_cast<float>(i);
-    return (1.0f - f) * col[k_sched][i] + f * col[k_sched][i + 1];
+    return (1.0f - f) * col[i] + f * col[i + 1];
 }
 }  // namespace
 
-float PullupPlayer::duration() const { return ps::t_f[k_sched]; }
-float PullupPlayer::depth_change() { return ps::dz[k_sched][ps::n[k_sched] - 1]; }
+float PullupPlayer::duration() const { return ps::t_f; }
+float PullupPlayer::depth_change() { return ps::dz[ps::n - 1]; }
 
 void PullupPlayer::start(float t, bool mirror, float pump_volume_now) {
     t0_ = t;

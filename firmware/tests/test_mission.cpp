@@ -33,7 +33,7 @@ TEST(Mission, OneDiveVisitsEveryModeInOrderWithReasons) {
     }
     const gg::Transition& pull = loop.log().at(2);
     const gg::Transition& done = loop.log().at(3);
-    EXPECT_NEAR(done.t - pull.t, ps::t_f[ps::default_index], 0.15f);  // plays the whole schedule
+    EXPECT_NEAR(done.t - pull.t, ps::t_f, 0.15f);  // plays the whole schedule
 }
 
 TEST(Mission, PullupPlaysTheScheduleWithinActuatorLimits) {

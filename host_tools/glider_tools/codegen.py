@@ -177,33 +177,30 @@ def pullup_schedule_hpp(v: Vehicle) -> str:
     at the surface is the same manoeuvre mirrored (gamma, theta, W_m, r1x and the rates negated)."""
     from . import pullup_flyable as pf
     scheds = pf.solve_schedule_set(v)
-    n_max = max(len(s.t) for s in scheds)
     default = pf.SCHEDULE_SET.index(pf.DEFAULT_SCHEDULE)
-
-    def padded(a):
-        a = np.asarray(a, float)
-        return np.concatenate([a, np.full(n_max - len(a), a[-1])])
-    cols = [("r1x", lambda s: s.states[:, 5], "mass position, m"),
-            ("pump_rate", lambda s: s.pump_rate(v), "pump volume rate, m^3/s (> 0 lighter)"),
-            ("theta", lambda s: s.states[:, 2], "expected pitch, rad"),
-            ("gamma", lambda s: s.states[:, 1], "expected glide angle, rad"),
-            ("V", lambda s: s.states[:, 0], "expected speed, m/s"),
-            ("dz", pf.depth_change, "expected depth change since the start, m")]
+    d = scheds[default]
+    cols = [("r1x", d.states[:, 5], "mass position, m"),
+            ("pump_rate", d.pump_rate(v), "pump volume rate, m^3/s (> 0 lighter)"),
+            ("theta", d.states[:, 2], "expected pitch, rad"),
+            ("gamma", d.states[:, 1], "expected glide angle, rad"),
+            ("V", d.states[:, 0], "expected speed, m/s"),
+            ("dz", pf.depth_change(d), "expected depth change since the start, m")]
     parts = [_stamp(v), "#pragma once\n\n",
-             "// Flyable dive-to-climb pull-up schedules (rigid-body collocation with the vehicle's actuator,\n"
-             "// stall and pitch limits; host_tools/glider_tools/pullup_flyable.py). Sample k is at t = k * step;\n"
-             "// rows past n[i] repeat the last sample. The push-over is the mirror image.\n\n",
+             "// Flyable dive-to-climb pull-up (rigid-body collocation with the vehicle's actuator, stall and\n"
+             "// pitch limits; host_tools/glider_tools/pullup_flyable.py). The whole set is solved and listed\n"
+             "// (t_f, weights, cost); the firmware carries the default's samples, k at t = k * step.\n"
+             "// The push-over is the mirror image.\n\n",
              "namespace gg::generated::pullup {\n\n",
              f"inline constexpr unsigned int hash32 = 0x{v.sha256[:8]}u;\n",
-             f"inline constexpr int count = {len(scheds)};\ninline constexpr int n_max = {n_max};\n",
-             f"inline constexpr float step = {f32(pf.SCHEDULE_STEP)};  // s\n",
+             f"inline constexpr int count = {len(scheds)};\n",
+             f"inline constexpr float t_f_set[count] = {_array([s.t_f for s in scheds])};\n",
+             f"inline constexpr float R_U_over_R_alpha_set[count] = {_array([s.R_U / s.R_alpha for s in scheds])};\n",
+             f"inline constexpr float cost_J_set[count] = {_array([s.J for s in scheds])};\n",
              f"inline constexpr int default_index = {default};  // t_f = {pf.DEFAULT_SCHEDULE[0]:g} s, R_U/R_alpha = {pf.DEFAULT_SCHEDULE[1]:g}\n",
-             f"inline constexpr int n[count] = {{{', '.join(str(len(s.t)) for s in scheds)}}};\n",
-             f"inline constexpr float t_f[count] = {_array([s.t_f for s in scheds])};\n",
-             f"inline constexpr float R_U_over_R_alpha[count] = {_array([s.R_U / s.R_alpha for s in scheds])};\n",
-             f"inline constexpr float cost_J[count] = {_array([s.J for s in scheds])};\n"]
-    for name, fn, doc in cols:
-        parts.append(f"// {doc}\ninline constexpr float {name}[count][n_max] = {_array([padded(fn(s)) for s in scheds])};\n")
+             f"inline constexpr float step = {f32(pf.SCHEDULE_STEP)};  // s\n",
+             f"inline constexpr int n = {len(d.t)};\ninline constexpr float t_f = {f32(d.t_f)};  // s\n"]
+    for name, values, doc in cols:
+        parts.append(f"// {doc}\ninline constexpr float {name}[n] = {_array(values)};\n")
     parts.append("\n}  // namespace gg::generated::pullup\n")
     return "".join(parts)
 

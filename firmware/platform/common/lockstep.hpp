@@ -1,0 +1,42 @@
+// Lockstep over a CAN port, shared by the host and Cortex-M platforms: frames are buffered until
+// SIM_TICK, applied with the tick's sim time as their stamp, then exactly one step runs and the
+// actuator, status and STEP_DONE frames are produced (STEP_DONE last). The plant owns the clock.
+#pragma once
+
+#include <cstdint>
+
+#include "frames.hpp"
+#include "guidance_loop.hpp"
+
+namespace gg {
+
+class Lockstep {
+public:
+    static constexpr int max_pending = 24;
+    static constexpr int max_out = 8;
+    using CostFn = std::uint32_t (*)(bool start);  // start: begin timing; !start: ns since begin
+
+    Lockstep(const Config& cfg, CostFn cost) : loop_(cfg), cost_(cost) {}
+    // Feeds one received frame. Returns the number of frames to send (0 until a tick completes).
+    int on_frame(const bus::CanFrame& f, bus::CanFrame* out);
+    const bus::RxStats& rx_stats() const { return rx_.stats(); }
+    std::uint32_t overflows() const { return overflows_; }
+    const Outputs& outputs() const { return outputs_; }
+    const Inputs& inputs() const { return inputs_; }
+    const GuidanceLoop& loop() const { return loop_; }
+    std::uint32_t steps() const { return steps_; }
+    std::uint32_t last_cost_ns() const { return last_cost_; }
+
+private:
+    GuidanceLoop loop_;
+    bus::Receiver rx_;
+    bus::Transmitter tx_;
+    CostFn cost_;
+    bus::CanFrame pending_[max_pending];
+    int n_pending_ = 0;
+    Inputs inputs_;
+    Outputs outputs_;
+    std::uint32_t overflows_ = 0, steps_ = 0, last_cost_ = 0;
+};
+
+}  // namespace gg

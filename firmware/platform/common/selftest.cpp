@@ -1,0 +1,124 @@
+#include "selftest.hpp"
+
+#include <cmath>
+
+#include "frames.hpp"
+#include "guidance_loop.hpp"
+#include "moving_mass.hpp"
+#include "polar_table.hpp"
+#include "vehicle_params.hpp"
+
+namespace gg::selftest {
+
+namespace vp = gg::generated::vehicle;
+
+namespace {
+// Fixed-point text without printf (newlib-nano has no float printf by default).
+void fmt(char*& p, float v) {
+    if (!std::isfinite(v)) { *p++ = 'n'; *p++ = 'a'; *p++ = 'n'; return; }
+    if (v < 0.0f) { *p++ = '-'; v = -v; }
+    const auto scaled = static_cast<std::uint64_t>(static_cast<double>(v) * 1e7 + 0.5);
+    char tmp[24];
+    int n = 0;
+    std::uint64_t ip = scaled / 10000000u, fp = scaled % 10000000u;
+    do { tmp[n++] = static_cast<char>('0' + ip % 10u); ip /= 10u; } while (ip);
+    while (n) *p++ = tmp[--n];
+    *p++ = '.';
+    for (int i = 6; i >= 0; --i) { tmp[i] = static_cast<char>('0' + fp % 10u); fp /= 10u; }
+    for (int i = 0; i < 7; ++i) *p++ = tmp[i];
+}
+void fmt_int(char*& p, long v) {
+    if (v < 0) { *p++ = '-'; v = -v; }
+    char tmp[16];
+    int n = 0;
+    do { tmp[n++] = static_cast<char>('0' + v % 10); v /= 10; } while (v);
+    while (n) *p++ = tmp[--n];
+}
+void str(char*& p, const char* s) { while (*s) *p++ = *s++; }
+
+// The recorded input sequence: a synthetic dive (depth ramp with a pull-up, pitch oscillation,
+// LCG noise), identical on every target because it uses only integer arithmetic and exact
+// float operations on small integers.
+struct Sequence {
+    std::uint32_t seed = 0xC0FFEEu;
+    float noise() { seed = seed * 1664525u + 1013904223u; return static_cast<float>(static_cast<int>(seed >> 20) - 2048) / 204800.0f; }
+    void fill(int k, Inputs& in) {
+        const float t = static_cast<float>(k) * 0.1f;
+        const float depth = k < 6000 ? static_cast<float>(k) * 0.0141f : 84.6f - static_cast<float>(k - 6000) * 0.0141f;
+        in.t = t;
+        in.depth = {depth + noise(), t, true};
+        in.pitch = {(k < 6000 ? -0.3245f : 0.3245f) + 0.01f * static_cast<float>((k % 200) - 100) / 100.0f, t, true};
+        in.pitch_rate = {noise() * 0.1f, t, true};
+        in.mass_position = {0.02f, t, true};
+        in.pump_volume = {k < 6000 ? -2.434e-4f : 2.434e-4f, t, true};
+        in.gps_x = {0.0f, t, depth < 0.5f};
+        if (k == 1000) { in.hint_u_c = {-0.2f, t, true}; in.hint_sigma = 0.02f; }
+        if (k == 3000) in.depth.value = NAN;  // a bad sample must not propagate
+    }
+};
+}  // namespace
+
+Result run(Print print, Timer timer, int steps) {
+    Result r{0, 0};
+    Config cfg;
+    cfg.target_depth = 80.0f;
+    static GuidanceLoop loop(cfg);  // static: no large object on a small stack
+    Sequence seq;
+    Inputs in;
+    Outputs out;
+    char line[160];
+    for (int k = 0; k < steps; ++k) {
+        seq.fill(k, in);
+        timer(true);
+        loop.step(in, out);
+        timer(false);
+        ++r.steps;
+        const bool finite = std::isfinite(out.mass_cmd) && std::isfinite(out.pump_volume_cmd);
+        const bool bounded = out.mass_cmd >= vp::mm_r1x_min && out.mass_cmd <= vp::mm_r1x_max &&
+                             out.pump_volume_cmd >= vp::pump_volume_min && out.pump_volume_cmd <= vp::pump_volume_max;
+        if (!finite || !bounded) ++r.failures;
+        if (k % 500 == 0 || k == steps - 1) {
+            char* p = line;
+            str(p, "step ");
+            fmt_int(p, k);
+            str(p, " mode ");
+            fmt_int(p, static_cast<long>(out.mode));
+            str(p, " mass ");
+            fmt(p, out.mass_cmd);
+            str(p, " pump ");
+            fmt(p, out.pump_volume_cmd * 1e6f);
+            str(p, " theta_t ");
+            fmt(p, out.theta_target);
+            str(p, " u_c ");
+            fmt(p, out.u_c_est);
+            str(p, " w_c ");
+            fmt(p, out.w_c_est);
+            str(p, "\n");
+            *p = 0;
+            print(line);
+        }
+    }
+    // Chapter-5 anchors on the target: limits (5.41) and the still-water best glide.
+    float lo, hi;
+    uq_limits(-0.3245f, lo, hi);
+    if (std::fabs(lo + 0.1039f) > 5e-5f || std::fabs(hi - 0.2092f) > 5e-5f) ++r.failures;
+    const GlideTarget g = polar_target(0.0f, 0.0f, vp::W_m_nominal, false, Guidance::OPTIMAL);
+    if (std::fabs(g.gamma_r + 0.4060f) > 1e-3f) ++r.failures;
+    // The bus: a frame through the encoder and the checked decoder.
+    bus::Transmitter tx;
+    bus::Receiver rx;
+    bus::Tick tick;
+    Inputs probe;
+    if (!rx.accept(tx.nav_depth(42.0f, true), 1.0f, probe, tick) || std::fabs(probe.depth.value - 42.0f) > 0.01f) ++r.failures;
+    char* p = line;
+    str(p, "selftest steps ");
+    fmt_int(p, static_cast<long>(r.steps));
+    str(p, " failures ");
+    fmt_int(p, r.failures);
+    str(p, "\n");
+    *p = 0;
+    print(line);
+    return r;
+}
+
+}  // namespace gg::selftest

@@ -1,0 +1,36 @@
+// Self-test image: runs the core over the recorded input sequence, prints the report over
+// semihosting with the per-step cost from SysTick, and exits with the failure count.
+#include "board.hpp"
+#include "selftest.hpp"
+
+namespace {
+std::uint64_t total_ticks = 0;
+std::uint32_t max_ticks = 0, t0 = 0;
+void timer(bool start) {
+    if (start) { t0 = board::systick_now(); return; }
+    const std::uint32_t dt = (t0 - board::systick_now()) & 0x00FFFFFFu;  // down-counter
+    total_ticks += dt;
+    if (dt > max_ticks) max_ticks = dt;
+}
+void print_u(const char* label, std::uint32_t v) {
+    char buf[48];
+    int n = 0;
+    for (const char* p = label; *p; ++p) buf[n++] = *p;
+    char tmp[12];
+    int k = 0;
+    do { tmp[k++] = static_cast<char>('0' + v % 10u); v /= 10u; } while (v);
+    while (k) buf[n++] = tmp[--k];
+    buf[n++] = '\n';
+    buf[n] = 0;
+    board::semihost_write(buf);
+}
+}  // namespace
+
+int main() {
+    board::systick_start();
+    const gg::selftest::Result r = gg::selftest::run(board::semihost_write, timer, 12000);
+    const auto per_step = static_cast<std::uint32_t>(total_ticks * board::instructions_per_tick / r.steps);
+    print_u("instructions_per_step_mean ", per_step);
+    print_u("instructions_per_step_max ", max_ticks * board::instructions_per_tick);
+    return r.failures;
+}

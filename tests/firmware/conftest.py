@@ -1,0 +1,32 @@
+"""Firmware artefacts built by `make firmware firmware-arm` (both run before pytest in `make test`)."""
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+HOST_BUILD = REPO / "build" / "host"
+ARM_BUILD = REPO / "build" / "arm"
+ARM_ELF = {name: ARM_BUILD / "platform" / "cortex_m" / f"gg_{name}.elf" for name in ("selftest", "fw")}
+
+
+@pytest.fixture(scope="session")
+def arm_elves():
+    if shutil.which("arm-none-eabi-gcc") is None:
+        pytest.fail("arm-none-eabi-gcc is missing: run `make setup`")
+    subprocess.run(["make", "-s", "firmware-arm"], cwd=REPO, check=True, capture_output=True)
+    return ARM_ELF
+
+
+@pytest.fixture(scope="session")
+def host_selftest():
+    subprocess.run(["make", "-s", "firmware"], cwd=REPO, check=True, capture_output=True)
+    return HOST_BUILD / "gg_selftest"
+
+
+def run_qemu(elf, timeout=120):
+    cmd = ["qemu-system-arm", "-M", "mps2-an386", "-nographic", "-monitor", "none",
+           "-semihosting-config", "enable=on,target=native", "-icount", "shift=0,align=off,sleep=off",
+           "-kernel", str(elf)]
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)

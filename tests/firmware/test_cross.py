@@ -1,0 +1,49 @@
+"""The Cortex-M4F build: it boots under QEMU, passes its self-test, links no allocator, and
+computes what the host build computes on the same recorded input sequence."""
+import re
+import subprocess
+
+import pytest
+
+from conftest import run_qemu
+
+FORBIDDEN = re.compile(r"\b(malloc|free|calloc|realloc|_sbrk|_malloc_r|_free_r|_Znwj|_Znaj|_ZdlPv|_ZdaPv|printf)\b")
+
+
+@pytest.mark.parametrize("image", ["selftest", "fw"])
+def test_arm_elf_links_no_heap(arm_elves, image):
+    syms = subprocess.run(["arm-none-eabi-nm", str(arm_elves[image])], capture_output=True, text=True, check=True).stdout
+    bad = sorted({m.group(1) for m in FORBIDDEN.finditer(syms)})
+    assert bad == [], f"allocator or stdio symbols linked into gg_{image}.elf: {bad}"
+    # the vector table is first and the FPU build is hard-float
+    attrs = subprocess.run(["arm-none-eabi-readelf", "-A", str(arm_elves[image])], capture_output=True, text=True).stdout
+    assert "VFPv4-D16" in attrs and "Tag_ABI_VFP_args: VFP registers" in attrs
+
+
+def test_qemu_selftest_exits_0(arm_elves):
+    p = run_qemu(arm_elves["selftest"])
+    out = p.stdout + p.stderr
+    assert p.returncode == 0, out[-2000:]
+    assert "selftest steps 12000 failures 0" in out
+
+
+def _rows(text):
+    rows = {}
+    for line in text.splitlines():
+        if line.startswith("step "):
+            parts = line.split()
+            rows[int(parts[1])] = dict(zip(parts[2::2], map(float, parts[3::2])))
+    return rows
+
+
+def test_host_and_arm_agree_on_recorded_sequence(arm_elves, host_selftest):
+    arm = _rows(run_qemu(arm_elves["selftest"]).stderr + run_qemu(arm_elves["selftest"]).stdout)
+    host = _rows(subprocess.run([str(host_selftest)], capture_output=True, text=True, check=True).stdout)
+    assert host.keys() == arm.keys() and len(host) >= 20
+    for k in host:
+        assert host[k]["mode"] == arm[k]["mode"], k
+        for key in ("mass", "pump", "theta_t", "u_c", "w_c"):
+            # float32 libm differences (newlib vs glibc) through 12000 steps of filters:
+            # 1e-5 absolute in SI units (10 um of mass, 0.01 cc of pump, 1e-5 rad, 1e-5 m/s)
+            tol = 1e-2 if key == "pump" else 1e-5  # pump is printed in cc
+            assert host[k][key] == pytest.approx(arm[k][key], abs=tol), (k, key)
