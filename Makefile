@@ -32,7 +32,7 @@ LCM_PREFIX = $(shell $(PY) -c 'import lcm, os; print(os.path.dirname(lcm.__file_
 
 ## firmware: the host build (unit tests, SIL executable glider_fw)
 firmware: setup
-	@cmake -S firmware -B $(BUILD) -G Ninja -DGG_LCM_PREFIX=$(LCM_PREFIX) >/dev/null
+	@cmake -S firmware -B $(BUILD) -G Ninja -DGG_WITH_LCM=ON -DGG_LCM_PREFIX=$(LCM_PREFIX) >/dev/null
 	@cmake --build $(BUILD) -j $(JOBS)
 
 ## firmware-arm: the Cortex-M4F image for QEMU mps2-an386
@@ -56,8 +56,8 @@ bench: setup
 	$(PY) benchmarks/bench_firmware.py
 
 ## sil: the main job (lands with the SIL issue)
-sil: setup
-	$(VENV)/bin/glider-sil run sil_harness/scenarios/default.toml
+sil: setup firmware
+	@bash scripts/netns.sh $(VENV)/bin/glider-sil run sil_harness/scenarios/default.toml --out runs/default
 
 clean:
 	rm -rf build .pytest_cache

@@ -57,7 +57,8 @@ float GuidanceLoop::glide_mass_command(const Inputs& in, float W_m, bool climb, 
         ps.gamma_r = last_theta_ - in.flow_aoa.value;
         flags = set(flags, FLAG_FLOW_USED);
     }
-    float U = pitch_.step(ps, g.theta, g.alpha, W_m, est_.u_c(), est_.w_c(), cfg_.dt, flags);
+    const PitchState reference{g.V_r, g.gamma_r, g.theta, 0.0f};
+    float U = pitch_.step(ps, reference, g.theta, g.alpha, W_m, est_.u_c(), est_.w_c(), cfg_.dt, flags);
     const float alpha_est = last_theta_ - ps.gamma_r;
     out.alpha_est = alpha_est;
     const float excess = std::fabs(alpha_est) - params::glide_alpha_limit;
@@ -84,6 +85,10 @@ void GuidanceLoop::step(const Inputs& in, Outputs& out) {
     if (!started_) {
         last_depth_ok_ = last_att_ok_ = last_act_ok_ = t;
         started_ = true;
+        if (act_ok) {  // the first commands start where the actuators are (never a jump later)
+            mass_.reset(clampf(in.mass_position.value, vp::mm_r1x_min, vp::mm_r1x_max));
+            pump_cmd_ = clampf(in.pump_volume.value, vp::pump_volume_min, vp::pump_volume_max);
+        }
     }
     if (depth_ok) { last_depth_ = in.depth.value; last_depth_ok_ = t; } else flags = set(flags, FLAG_DEPTH_STALE);
     if (att_ok) { last_theta_ = in.pitch.value; last_q_ = in.pitch_rate.value; last_att_ok_ = t; } else flags = set(flags, FLAG_ATTITUDE_STALE);

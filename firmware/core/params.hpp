@@ -21,7 +21,9 @@ inline constexpr float alpha_limit = vp::stall_margin * vp::alpha_stall;     // 
 inline constexpr float k_theta = 0.06f;
 inline constexpr float k_q = 0.45f;
 inline constexpr float k_i = 0.004f;
-inline constexpr float integral_limit = 0.02f;  // rad/s^2 of integral authority
+// Integral authority for trim errors of the model (a plant with the Munk moment (m_w - m_u) u w
+// needs ~0.03 rad/s^2, 1.4 cm of mass, at the best glide).
+inline constexpr float integral_limit = 0.05f;  // rad/s^2
 
 // Freshness timeouts (sim time) before an input is treated as missing.
 inline constexpr float depth_timeout = 2.0f;      // s

@@ -30,9 +30,9 @@ float PitchController::feedforward(const PitchState& s, float alpha_target, floa
     return trim;
 }
 
-float PitchController::step(const PitchState& s, float theta_target, float alpha_target, float W_m,
-                            float u_c, float w_c, float dt, std::uint16_t& flags) {
-    const float ff = feedforward(s, alpha_target, W_m, u_c, w_c, flags);
+float PitchController::step(const PitchState& s, const PitchState& law_state, float theta_target, float alpha_target,
+                            float W_m, float u_c, float w_c, float dt, std::uint16_t& flags) {
+    const float ff = feedforward(law_state, alpha_target, W_m, u_c, w_c, flags);
     const float e = theta_target - s.theta;
     float lo, hi;
     uq_limits(s.theta, lo, hi);

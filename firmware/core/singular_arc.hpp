@@ -1,6 +1,13 @@
-// Pitch control on the singular arc (chapter 5): the generated U_q,sing state feedback as
-// feed-forward, plus stabilising feedback (the pure law leaves the glide within seconds),
-// saturated at the moving-mass limits recomputed from the current pitch, with anti-windup.
+// Pitch control on the singular arc (chapter 5): U_q = U_q,sing(reference) + k_theta e + k_i int(e)
+// - k_q q, saturated at the moving-mass limits recomputed from the measured pitch (5.41), with
+// anti-windup.
+//
+// Why the law is evaluated along the reference glide and not at the measured state: as a
+// feedback on measured states U_q,sing is destabilising (the arc is unstable, eigenvalues
+// +-0.152 +- 0.105i; ERRATA), and with sensor noise and model mismatch it drove a +-3 deg pitch
+// limit cycle (~40 s period) in the SIL that cost 1.3 m of a 107 m dive. Along the reference it
+// is the exact singular-arc control that holds the target glide (in still water and in
+// currents), and the PD+I terms stabilise around it: 99.8 % of the offline optimum in the SIL.
 #pragma once
 
 #include <cstdint>
@@ -16,8 +23,9 @@ struct PitchState {
 
 class PitchController {
 public:
-    // Returns U_q (rad/s^2) within the limits reachable at state.theta; sets flags.
-    float step(const PitchState& s, float theta_target, float alpha_target, float W_m,
+    // Returns U_q (rad/s^2) within the limits reachable at s.theta; law_state is where U_q,sing is
+    // evaluated (the reference glide); sets flags.
+    float step(const PitchState& s, const PitchState& law_state, float theta_target, float alpha_target, float W_m,
                float u_c, float w_c, float dt, std::uint16_t& flags);
     // Feed-forward only (used by the pull-up, which brings its own mass schedule).
     static float feedforward(const PitchState& s, float alpha_target, float W_m, float u_c, float w_c,

@@ -50,11 +50,11 @@ TEST(PitchController, SaturatesAtMassLimitsAndFlags) {
     gg::PitchController pc;
     std::uint16_t flags = 0;
     const gg::PitchState s{0.356f, -0.406f, -0.3245f, -1.0f};  // pitching down fast, target far above
-    const float U = pc.step(s, 0.9f, 0.0814f, vp::W_m_nominal, 0.0f, 0.0f, 0.1f, flags);
+    const float U = pc.step(s, s, 0.9f, 0.0814f, vp::W_m_nominal, 0.0f, 0.0f, 0.1f, flags);
     float lo, hi;
     gg::uq_limits(s.theta, lo, hi);
     EXPECT_FLOAT_EQ(U, hi);
     EXPECT_TRUE(flags & gg::FLAG_MASS_SATURATED);
-    for (int i = 0; i < 10000; ++i) pc.step(s, 0.9f, 0.0814f, vp::W_m_nominal, 0.0f, 0.0f, 0.1f, flags);
+    for (int i = 0; i < 10000; ++i) pc.step(s, s, 0.9f, 0.0814f, vp::W_m_nominal, 0.0f, 0.0f, 0.1f, flags);
     EXPECT_LT(std::fabs(pc.integral()), 1e-6f);  // anti-windup: the integral never grew
 }

@@ -64,8 +64,10 @@ TEST(Robustness, HostileInputsNeverGiveNaNOrOutOfLimitCommands) {
             ASSERT_LE(out.mass_cmd, vp::mm_r1x_max);
             ASSERT_GE(out.pump_volume_cmd, vp::pump_volume_min);
             ASSERT_LE(out.pump_volume_cmd, vp::pump_volume_max);
-            ASSERT_LE(std::fabs(out.mass_cmd - last_mass), vp::mm_speed_max * cfg.dt * 1.0001f);
-            ASSERT_LE(std::fabs(out.pump_volume_cmd - last_pump), vp::pump_rate_max * cfg.dt * 1.0001f);
+            if (i > 0) {  // the first command starts at the measured actuator position
+                ASSERT_LE(std::fabs(out.mass_cmd - last_mass), vp::mm_speed_max * cfg.dt * 1.0001f);
+                ASSERT_LE(std::fabs(out.pump_volume_cmd - last_pump), vp::pump_rate_max * cfg.dt * 1.0001f);
+            }
             ASSERT_TRUE(std::isfinite(out.u_c_est) && std::isfinite(out.w_c_est));
             last_mass = out.mass_cmd;
             last_pump = out.pump_volume_cmd;

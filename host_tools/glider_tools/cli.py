@@ -72,8 +72,12 @@ def cmd_pullup(args, v) -> dict:
 
 
 def cmd_tables(args, v) -> dict:
-    from .codegen import write_generated
+    from pathlib import Path
+
+    from .codegen import GENERATED_DIR, LCM_PY_DIR, write_generated, write_lcm_types
     written = write_generated(v, args.out)
+    out = Path(args.out) if args.out else GENERATED_DIR
+    written += write_lcm_types(out / "lcm", Path(args.out) / "py" if args.out else LCM_PY_DIR)
     return {"written": [str(p) for p in written]}
 
 

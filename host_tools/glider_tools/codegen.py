@@ -280,6 +280,21 @@ def write_generated(v: Vehicle, out: str | Path | None = None) -> list[Path]:
     return written
 
 
+LCM_DIR = REPO_ROOT / "interfaces" / "lcm"
+LCM_PY_DIR = REPO_ROOT / "host_tools"  # package gg_lcm, importable next to glider_tools
+
+
+def write_lcm_types(cpp_out: Path, py_out: Path) -> list[Path]:
+    """C++ and Python LCM types from interfaces/lcm/*.lcm with the lcm wheel's lcm-gen."""
+    import subprocess
+    import sys
+    lcm_gen = Path(sys.executable).with_name("lcm-gen")
+    files = sorted(str(p) for p in LCM_DIR.glob("*.lcm"))
+    subprocess.run([str(lcm_gen), "--cpp", "--cpp-hpath", str(cpp_out), *files], check=True, capture_output=True)
+    subprocess.run([str(lcm_gen), "--python", "--ppath", str(py_out), *files], check=True, capture_output=True)
+    return sorted((cpp_out / "gg_lcm").glob("*.hpp")) + sorted((py_out / "gg_lcm").glob("*.py"))
+
+
 def write_can_codec(out: Path) -> list[Path]:
     """The firmware's C codec, generated from the DBC by cantools (single-precision scaling)."""
     import subprocess

@@ -1,11 +1,84 @@
-"""`glider-sil`: the SIL bench command line (the plant and runner land with the SIL issue)."""
+"""`glider-sil`: run SIL missions. LCM uses UDP multicast: run inside a private network
+namespace (scripts/netns.sh, as `make sil` does) so nothing leaves the machine.
+
+Exit codes: 0 ok, 2 bad input (scenario, firmware binary), 3 the run failed (firmware crash or
+hang: the message says which, the logs so far are kept)."""
+from __future__ import annotations
+
+import argparse
+import json
 import sys
+import time
+from pathlib import Path
+
+from glider_tools.vehicle import REPO_ROOT, VehicleError, load_vehicle
+
+
+def _run_one(path, out, guidance, compare, lcm_url):
+    from . import report
+    from .runner import run
+    from .scenario import load_scenario
+    sc = load_scenario(path)
+    out = Path(out or REPO_ROOT / "runs" / f"{sc.name}-{time.strftime('%Y%m%d-%H%M%S')}")
+    main = run(sc, out, guidance=guidance, lcm_url=lcm_url)
+    baseline = optimum = None
+    v = load_vehicle(sc.vehicle)
+    if compare:
+        baseline = run(sc, out / "baseline", guidance="ldmax", lcm_url=lcm_url)
+        optimum = report.offline_optimum(sc, v)
+    s = report.summary(main, baseline, optimum)
+    s["alpha_stall"] = v.alpha_stall
+    report.write_summary(out / "summary.json", s)
+    report.plot(out / "trajectory.png", main, v, baseline, optimum)
+    return s, str(out)
 
 
 def main(argv=None) -> int:
-    print("glider-sil: the SIL harness is not built yet (see the SIL issue); "
-          "nothing was run.", file=sys.stderr)
-    return 2
+    p = argparse.ArgumentParser(prog="glider-sil", description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="command", required=True)
+    r = sub.add_parser("run", help="run one scenario")
+    r.add_argument("scenario")
+    r.add_argument("--out", help="run folder (default runs/NAME-TIME)")
+    r.add_argument("--json", action="store_true", help="print the summary as JSON")
+    r.add_argument("--guidance", choices=("optimal", "ldmax"), help="override the scenario's guidance")
+    r.add_argument("--no-compare", action="store_true", help="skip the (L/D)max baseline and the offline optimum")
+    r.add_argument("--lcm-url", help="LCM URL (default LCM_DEFAULT_URL or udpm)")
+    w = sub.add_parser("sweep", help="run several scenarios, then print a table")
+    w.add_argument("scenarios", nargs="+")
+    w.add_argument("--out", help="parent folder of the run folders")
+    w.add_argument("--lcm-url")
+    args = p.parse_args(argv)
+    from .plant.currents import ScenarioError
+    from .runner import SilError
+    from .report import table
+    try:
+        if args.command == "run":
+            s, out = _run_one(args.scenario, args.out, args.guidance, not args.no_compare, args.lcm_url)
+            if args.json:
+                keys = ("range_m", "time_s", "max_alpha", "stalled", "aborted", "mode_changes", "speed_factor",
+                        "baseline", "optimum")
+                print(json.dumps({k: s.get(k) for k in keys} | {"out": out}))
+            else:
+                print(table(s, out))
+            return 0
+        from tqdm import tqdm
+        rows = []
+        for path in tqdm(args.scenarios, desc="scenarios", unit="run"):
+            out = Path(args.out) / Path(path).stem if args.out else None
+            rows.append((path, *_run_one(path, out, None, True, args.lcm_url)))
+        print(f"{'scenario':<28}{'range m':>9}{'baseline':>10}{'optimum':>9}{'% opt':>7}{'stall':>7}")
+        for path, s, _ in rows:
+            b, o = s.get("baseline") or {}, s.get("optimum") or {}
+            print(f"{Path(path).stem:<28}{s['range_m'] or float('nan'):9.1f}{b.get('range_m') or float('nan'):10.1f}"
+                  f"{o.get('range_m') or float('nan'):9.1f}{100 * (s.get('fraction_of_optimum') or float('nan')):7.1f}"
+                  f"{'yes' if s['stalled'] else 'no':>7}")
+        return 0
+    except (ScenarioError, VehicleError) as e:
+        print(f"glider-sil: {e}", file=sys.stderr)
+        return 2
+    except SilError as e:
+        print(f"glider-sil: run failed: {e}", file=sys.stderr)
+        return 3
 
 
 if __name__ == "__main__":

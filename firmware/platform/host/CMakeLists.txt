@@ -1,1 +1,16 @@
-# The SIL executable lands with the host platform (LCM / SocketCAN ports).
+# glider_fw, the SIL executable. liblcm comes from the `lcm` Python wheel (GG_LCM_PREFIX is its
+# site-packages/lcm folder, found by the Makefile from the venv's python).
+set(GG_LCM_PREFIX "" CACHE PATH "folder with include/lcm and lib/liblcm.so (the lcm wheel)")
+find_path(LCM_INCLUDE_DIR lcm/lcm-cpp.hpp HINTS ${GG_LCM_PREFIX}/include ${GG_LCM_PREFIX}/../include)
+find_library(LCM_LIBRARY lcm HINTS ${GG_LCM_PREFIX}/lib ${GG_LCM_PREFIX}/../lib ${GG_LCM_PREFIX}/../lcm.libs)
+if(NOT LCM_INCLUDE_DIR OR NOT LCM_LIBRARY)
+  message(WARNING "liblcm not found (GG_LCM_PREFIX=${GG_LCM_PREFIX}): glider_fw is not built")
+  return()
+endif()
+get_filename_component(LCM_LIB_DIR ${LCM_LIBRARY} DIRECTORY)
+add_executable(glider_fw main.cpp can_port.cpp)
+target_include_directories(glider_fw PRIVATE ${CMAKE_SOURCE_DIR}/generated/lcm)
+target_include_directories(glider_fw SYSTEM PRIVATE ${LCM_INCLUDE_DIR})
+target_link_libraries(glider_fw PRIVATE gg_platform_common ${LCM_LIBRARY})
+target_compile_options(glider_fw PRIVATE -Wall -Wextra -Werror)
+set_target_properties(glider_fw PROPERTIES BUILD_RPATH ${LCM_LIB_DIR} INSTALL_RPATH ${LCM_LIB_DIR})

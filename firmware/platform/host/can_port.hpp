@@ -1,0 +1,28 @@
+// A CAN port for the host build: LCM (raw frames on a channel) or SocketCAN.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "frames.hpp"
+
+namespace gg::host {
+
+class CanPort {
+public:
+    virtual ~CanPort() = default;
+    virtual bool good() const = 0;
+    virtual void send(const bus::CanFrame& f) = 0;
+    // Waits up to timeout_ms for one frame; false on timeout.
+    virtual bool receive(bus::CanFrame& f, int timeout_ms) = 0;
+    // Timestamp for the frames sent next (lockstep: sim time, so logs are reproducible).
+    virtual void set_time_us(std::int64_t) {}
+};
+
+// spec "lcm:CHANNEL" or "socketcan:IFACE"; lcm_url empty = LCM's default (LCM_DEFAULT_URL).
+// node_id tags LCM frames so a node can drop its own (plant 1, firmware 2 by convention).
+std::unique_ptr<CanPort> open_can_port(const std::string& spec, const std::string& lcm_url, std::int64_t node_id,
+                                       std::string& error);
+
+}  // namespace gg::host

@@ -1,0 +1,160 @@
+// glider_fw: the firmware core in the SIL. Joins a CAN bus, runs one guidance step per SIM_TICK
+// (lockstep, all timeouts in sim time) or every dt of wall time (--realtime), and publishes its
+// guidance state on LCM.
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <thread>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include "can_port.hpp"
+#include "gg_lcm/guidance_state_t.hpp"
+#include "glider.h"
+#include "lockstep.hpp"
+
+namespace {
+
+volatile std::sig_atomic_t stop = 0;
+void on_signal(int) { stop = 1; }
+
+std::chrono::steady_clock::time_point t_start;
+std::uint32_t cost(bool start) {
+    if (start) { t_start = std::chrono::steady_clock::now(); return 0; }
+    return static_cast<std::uint32_t>(
+        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t_start).count());
+}
+
+void usage() {
+    std::fprintf(stderr,
+                 "usage: glider_fw [--can lcm:CAN0|socketcan:vcan0] [--lcm-url URL] [--telemetry CHANNEL]\n"
+                 "                 [--target-depth M] [--dives N] [--guidance optimal|ldmax] [--yo]\n"
+                 "                 [--idle-exit S] [--realtime] [--node-id N]\n");
+}
+
+bool number(const char* s, double& out) {
+    char* end = nullptr;
+    out = std::strtod(s, &end);
+    return end != s && *end == 0;
+}
+
+void publish_state(lcm::LCM& lcm, const std::string& channel, const gg::Lockstep& ls, std::int32_t step) {
+    const gg::Outputs& o = ls.outputs();
+    const gg::Inputs& i = ls.inputs();
+    const gg::bus::RxStats& rx = ls.rx_stats();
+    gg_lcm::guidance_state_t m{};
+    m.utime = static_cast<std::int64_t>(static_cast<double>(i.t) * 1e6);  // sim time: reproducible logs
+    m.sim_time = i.t;
+    m.step = step;
+    m.mode = static_cast<std::int8_t>(o.mode);
+    m.last_reason = static_cast<std::int8_t>(o.last_reason);
+    m.transitions = static_cast<std::int16_t>(o.transitions);
+    m.dive_index = static_cast<std::int8_t>(o.dive_index);
+    m.flags = o.flags;
+    m.m_depth = i.depth.value;
+    m.m_pitch = i.pitch.value;
+    m.m_pitch_rate = i.pitch_rate.value;
+    m.m_mass_position = i.mass_position.value;
+    m.m_pump_volume = i.pump_volume.value;
+    m.c_mass_position = o.mass_cmd;
+    m.c_pump_volume = o.pump_volume_cmd;
+    m.x_C_L_target = o.C_L_target;
+    m.x_alpha_target = o.alpha_target;
+    m.x_theta_target = o.theta_target;
+    m.x_gamma_target = o.gamma_target;
+    m.x_V_target = o.V_target;
+    m.x_U_q = o.U_q;
+    m.x_alpha = o.alpha_est;
+    m.x_u_c = o.u_c_est;
+    m.x_w_c = o.w_c_est;
+    m.x_u_c_sigma = o.u_c_sigma;
+    m.x_w_c_sigma = o.w_c_sigma;
+    m.x_step_cost_ns = static_cast<std::int32_t>(ls.last_cost_ns());
+    m.rx_ok = static_cast<std::int32_t>(rx.ok);
+    m.rx_bad_crc = static_cast<std::int32_t>(rx.bad_crc);
+    m.rx_repeat = static_cast<std::int32_t>(rx.repeat);
+    m.rx_gap = static_cast<std::int32_t>(rx.gap);
+    m.rx_unknown = static_cast<std::int32_t>(rx.unknown_id);
+    m.rx_bad_length = static_cast<std::int32_t>(rx.bad_length);
+    lcm.publish(channel, &m);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    std::string can = "lcm:CAN0", url, telemetry = "GUIDANCE";
+    gg::Config cfg;
+    double idle_exit = 30.0;
+    double node_id = 2;
+    bool realtime = false;
+    for (int k = 1; k < argc; ++k) {
+        const std::string a = argv[k];
+        const bool has = k + 1 < argc;
+        double v = 0.0;
+        if (a == "--can" && has) can = argv[++k];
+        else if (a == "--lcm-url" && has) url = argv[++k];
+        else if (a == "--telemetry" && has) telemetry = argv[++k];
+        else if (a == "--target-depth" && has && number(argv[k + 1], v) && v > 0) { cfg.target_depth = static_cast<float>(v); ++k; }
+        else if (a == "--dives" && has && number(argv[k + 1], v) && v >= 1) { cfg.dives = static_cast<int>(v); ++k; }
+        else if (a == "--guidance" && has) {
+            const std::string g = argv[++k];
+            if (g == "optimal") cfg.guidance = gg::Guidance::OPTIMAL;
+            else if (g == "ldmax") cfg.guidance = gg::Guidance::LDMAX;
+            else { std::fprintf(stderr, "glider_fw: unknown guidance '%s'\n", g.c_str()); return 2; }
+        } else if (a == "--yo") cfg.surface_between_dives = false;
+        else if (a == "--idle-exit" && has && number(argv[k + 1], v) && v > 0) { idle_exit = v; ++k; }
+        else if (a == "--realtime") realtime = true;
+        else if (a == "--node-id" && has && number(argv[k + 1], node_id)) ++k;
+        else if (a == "--help" || a == "-h") { usage(); return 0; }
+        else { std::fprintf(stderr, "glider_fw: bad argument '%s'\n", a.c_str()); usage(); return 2; }
+    }
+    std::string error;
+    auto port = gg::host::open_can_port(can, url, static_cast<std::int64_t>(node_id), error);
+    if (!port) { std::fprintf(stderr, "glider_fw: %s\n", error.c_str()); return 2; }
+    lcm::LCM telemetry_lcm(url);
+    if (!telemetry_lcm.good()) { std::fprintf(stderr, "glider_fw: cannot open LCM for telemetry\n"); return 2; }
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+
+    gg::Lockstep ls(cfg, cost);
+    gg::bus::CanFrame in, out[gg::Lockstep::max_out];
+    auto last_frame = std::chrono::steady_clock::now();
+    auto next_rt = last_frame;
+    std::uint32_t rt_step = 0;
+    gg::bus::Transmitter rt_tick;  // real time: the firmware clocks itself with local ticks
+    std::fprintf(stderr, "glider_fw: on %s, %s, target %.1f m, %d dive(s), %s guidance\n", can.c_str(),
+                 realtime ? "real time" : "lockstep", static_cast<double>(cfg.target_depth), cfg.dives,
+                 cfg.guidance == gg::Guidance::OPTIMAL ? "optimal" : "ldmax");
+    while (!stop) {
+        if (realtime && std::chrono::steady_clock::now() >= next_rt) {
+            next_rt += std::chrono::milliseconds(static_cast<int>(cfg.dt * 1000.0f));
+            const gg::bus::CanFrame tick = rt_tick.sim_tick(static_cast<std::uint32_t>(rt_step * 100u), static_cast<std::uint16_t>(rt_step));
+            ++rt_step;
+            const int n = ls.on_frame(tick, out);
+            for (int i = 0; i < n; ++i) port->send(out[i]);
+            if (n > 0) publish_state(telemetry_lcm, telemetry, ls, static_cast<std::int32_t>(ls.steps()));
+        }
+        if (!port->receive(in, realtime ? 5 : 100)) {
+            const double idle = std::chrono::duration<double>(std::chrono::steady_clock::now() - last_frame).count();
+            if (!realtime && idle > idle_exit) {
+                std::fprintf(stderr, "glider_fw: no frame for %.0f s, exiting\n", idle);
+                break;
+            }
+            continue;
+        }
+        last_frame = std::chrono::steady_clock::now();
+        if (realtime && in.id == GLIDER_SIM_TICK_FRAME_ID) continue;  // we own the clock
+        const int n = ls.on_frame(in, out);
+        if (n == 0) continue;
+        publish_state(telemetry_lcm, telemetry, ls, static_cast<std::int32_t>(ls.steps()));
+        port->set_time_us(static_cast<std::int64_t>(static_cast<double>(ls.inputs().t) * 1e6));
+        for (int i = 0; i < n; ++i) port->send(out[i]);  // STEP_DONE last
+    }
+    const gg::bus::RxStats& rx = ls.rx_stats();
+    std::fprintf(stderr, "glider_fw: %u steps, rx ok %u, bad crc %u, repeat %u, gap %u, unknown %u\n", ls.steps(), rx.ok,
+                 rx.bad_crc, rx.repeat, rx.gap, rx.unknown_id);
+    return 0;
+}

@@ -1,0 +1,127 @@
+"""Vertical-plane rigid-body glider (eqs. 2.39-2.41 with the A.2.2 signs), written independently
+of the firmware and of the host tools' point-mass model.
+
+State: x, z (inertial, z down), theta (pitch), u, w (body-frame velocity relative to the water),
+q (pitch rate); actuators: moving-mass position r1x and pump volume (their own dynamics in
+actuators.py). With relative flow speed V_r = |(u, w)| and alpha = atan2(w, u):
+    m_u u' = (C_L sin(alpha) - C_D cos(alpha)) qbar S - m_net g sin(theta) - m_w q w
+    m_w w' = (-C_L cos(alpha) - C_D sin(alpha)) qbar S + m_net g cos(theta) + m_u q u
+    I_q q' = C_m qbar S c [+ (m_w - m_u) u w] - m_1 g (r1x cos(theta) + r1z sin(theta))
+    x' = u cos(theta) + w sin(theta) + u_c,   z' = -u sin(theta) + w cos(theta) + w_c,   theta' = q
+(the printed 2.39 has -L sin(alpha); A.2.2 and the geometry give +). What the firmware's model
+leaves out, the plant keeps: m_u != m_w in the translational dynamics, the pendulum moment of
+the moving mass, the pump changing the net mass, rate-limited actuators.
+
+The Munk moment (m_w - m_u) u w is off by default: the seed's C_m comes from a panel code
+(USAERO), which already contains the potential-flow moment, and adding it again makes the
+vehicle's pitch mode unstable (eigenvalues +0.065 +- 0.386i at the best glide, measured; without
+it -0.0027 +- 0.418i, the lightly damped mode a Slocum has). Enable it (`munk_moment = true`)
+for a vehicle file whose C_m excludes the potential-flow moment. The current is taken as uniform over the body; its change
+with depth enters through u_c(z), w_c(z) in the kinematics (no fluid-acceleration force).
+Fixed-step RK4 at the plant rate. At the surface a buoyant vehicle floats (z held at 0).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from glider_tools.vehicle import Vehicle
+
+from .currents import CurrentField
+
+
+@dataclass
+class PlantState:
+    t: float = 0.0
+    x: float = 0.0
+    z: float = 0.0
+    theta: float = 0.0
+    u: float = 0.0
+    w: float = 0.0
+    q: float = 0.0
+    r1x: float = 0.0          # m, moving-mass position (actuator state)
+    pump_volume: float = 0.0  # m^3 (actuator state; > 0 lighter)
+    floating: bool = False
+
+    @property
+    def V_r(self) -> float:
+        return math.hypot(self.u, self.w)
+
+    @property
+    def alpha(self) -> float:
+        return math.atan2(self.w, self.u) if self.V_r > 1e-9 else 0.0
+
+    @property
+    def gamma_r(self) -> float:
+        return self.theta - self.alpha
+
+
+class Plant:
+    def __init__(self, v: Vehicle, current: CurrentField, munk_moment: bool = False):
+        self.v = v
+        self.current = current
+        self.munk = munk_moment
+        self.s = PlantState()
+
+    def m_net(self, pump_volume: float) -> float:
+        """Net (negative) buoyancy mass: neutral at zero pump volume, -rho per m^3 pumped out."""
+        return -self.v.rho * pump_volume
+
+    def _rhs(self, x, z, th, u, w, q, r1x, vol):
+        v = self.v
+        Vr2 = u * u + w * w
+        alpha = math.atan2(w, u) if Vr2 > 1e-18 else 0.0
+        qbarS = 0.5 * v.rho * Vr2 * v.S
+        C_L = v.C_L_alpha * alpha
+        C_D = v.C_D0 + v.K * C_L * C_L
+        C_m = v.C_m0 + v.C_m_alpha * alpha + v.C_m_q * q
+        sa, ca = math.sin(alpha), math.cos(alpha)
+        st, ct = math.sin(th), math.cos(th)
+        mg = self.m_net(vol) * v.g
+        du = ((C_L * sa - C_D * ca) * qbarS - mg * st - v.m_w * q * w) / v.m_u
+        dw = ((-C_L * ca - C_D * sa) * qbarS + mg * ct + v.m_u * q * u) / v.m_w
+        moment = C_m * qbarS * v.chord - v.mm_mass * v.g * (r1x * ct + v.mm_r1z * st)
+        if self.munk:
+            moment += (v.m_w - v.m_u) * u * w
+        dq = moment / v.I_q
+        u_c, w_c = self.current.at(z)
+        return (u * ct + w * st + u_c, -u * st + w * ct + w_c, q, du, dw, dq)
+
+    def step(self, dt: float) -> None:
+        """RK4 over dt with the actuator states held (they move between plant steps)."""
+        s = self.s
+        if s.floating:
+            self._float(dt)
+            return
+        y = (s.x, s.z, s.theta, s.u, s.w, s.q)
+        a = (s.r1x, s.pump_volume)
+        k1 = self._rhs(*y, *a)
+        k2 = self._rhs(*(yi + 0.5 * dt * ki for yi, ki in zip(y, k1)), *a)
+        k3 = self._rhs(*(yi + 0.5 * dt * ki for yi, ki in zip(y, k2)), *a)
+        k4 = self._rhs(*(yi + dt * ki for yi, ki in zip(y, k3)), *a)
+        s.x, s.z, s.theta, s.u, s.w, s.q = (yi + dt / 6.0 * (p + 2 * q + 2 * r + t)
+                                            for yi, p, q, r, t in zip(y, k1, k2, k3, k4))
+        s.t += dt
+        if s.z < 0.0 and self.m_net(s.pump_volume) <= 0.0:
+            s.z, s.floating = 0.0, True  # broke the surface while buoyant: floats
+            s.u = s.w = s.q = 0.0
+        elif s.z < 0.0:
+            s.z = 0.0
+
+    def _float(self, dt: float) -> None:
+        """At the surface: drift with the surface current until the vehicle is heavy again."""
+        s = self.s
+        u_c, _ = self.current.at(0.0)
+        s.x += u_c * dt
+        s.t += dt
+        if self.m_net(s.pump_volume) > 0.0:
+            s.floating = False  # sinks from rest
+            s.u = s.w = s.q = 0.0
+
+    def inertial_velocity(self) -> tuple[float, float]:
+        """(V, gamma) over ground: gamma > 0 climbing."""
+        s = self.s
+        xd, zd, *_ = self._rhs(s.x, s.z, s.theta, s.u, s.w, s.q, s.r1x, s.pump_volume)
+        if s.floating:
+            xd, zd = self.current.at(0.0)[0], 0.0
+        return math.hypot(xd, zd), math.atan2(-zd, xd)

@@ -1,0 +1,122 @@
+"""The run folder's summary.json and trajectory.png, and the table `make sil` prints."""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def offline_optimum(sc, v):
+    """The host tools' range-optimal dive leg from the same start (terminal `steady`)."""
+    from glider_tools.glide import Current
+    from glider_tools.optimal import solve_optimal
+
+    from .scenario import inertial_start
+    c = sc.current
+    if c.profile:
+        return None
+    V0, gamma0 = inertial_start(sc)
+    return solve_optimal(v, Current(c.u_surface, c.u_bottom, c.z_bottom, c.w_c), sc.target_depth, "steady", V0, gamma0)
+
+
+def summary(run, baseline=None, optimum=None) -> dict:
+    s = {"range_m": run.range_m, "time_s": run.time_s, "max_alpha": run.max_alpha, "stalled": run.stalled,
+         "aborted": run.aborted, "surfaced": run.surfaced, "mode_changes": run.mode_changes,
+         "speed_factor": run.speed_factor, "steps": run.steps, "sim_time_s": run.sim_time, "wall_time_s": run.wall_time,
+         "guidance": run.guidance, "plant_rx": run.plant_rx, "firmware_rx": run.firmware_rx, "faults": run.faults,
+         "wall_split_s": run.wall_split,
+         "baseline": {"range_m": baseline.range_m, "time_s": baseline.time_s} if baseline else None,
+         "optimum": {"range_m": optimum.range_m, "time_s": optimum.time_s} if optimum else None}
+    if baseline and optimum and run.range_m is not None and baseline.range_m is not None:
+        gain = optimum.range_m - baseline.range_m
+        s["fraction_of_optimum"] = run.range_m / optimum.range_m
+        s["gain_captured"] = (run.range_m - baseline.range_m) / gain if abs(gain) > 1e-6 else None
+        s["gain_percent_vs_baseline"] = 100.0 * (run.range_m / baseline.range_m - 1.0)
+    return s
+
+
+def write_summary(path: Path, s: dict) -> None:
+    path.write_text(json.dumps(s, indent=2, default=float))
+
+
+def plot(path: Path, run, v, baseline=None, optimum=None) -> None:
+    tr = run.trace
+    t = np.array(tr.t)
+    fig, ax = plt.subplots(3, 2, figsize=(12, 9))
+    a = ax[0, 0]
+    a.plot(tr.x, tr.z, label=f"firmware ({run.guidance})")
+    if baseline:
+        a.plot(baseline.trace.x, baseline.trace.z, "--", label="(L/D)max baseline")
+    if optimum is not None:
+        a.plot(optimum.states[:, 0], optimum.states[:, 1], ":", label="offline optimum (dive leg)")
+    a.invert_yaxis()
+    a.set_xlabel("range (m)")
+    a.set_ylabel("depth (m)")
+    a.legend(fontsize=8)
+    a.set_title("depth vs range")
+    a = ax[0, 1]
+    a.plot(t, np.degrees(tr.theta), label="pitch")
+    a.plot(t, np.degrees(tr.theta_target), "--", label="target")
+    a.set_ylabel("deg")
+    a.legend(fontsize=8)
+    a.set_title("pitch")
+    a = ax[1, 0]
+    a.plot(t, 100 * np.array(tr.r1x))
+    for lim in (v.mm_r1x_min, v.mm_r1x_max):
+        a.axhline(100 * lim, color="r", lw=0.8)
+    a.set_ylabel("cm")
+    a.set_title("moving-mass position (limits red)")
+    a = ax[1, 1]
+    a.plot(t, 1e6 * np.array(tr.pump))
+    a.set_ylabel("cc")
+    a.set_title("pump volume (> 0 lighter)")
+    a = ax[2, 0]
+    a.plot(t, np.degrees(tr.alpha))
+    a.axhline(math.degrees(v.alpha_stall), color="r", lw=0.8, label="stall (C_L_max)")
+    a.axhline(-math.degrees(v.alpha_stall), color="r", lw=0.8)
+    a.set_ylabel("deg")
+    a.set_xlabel("t (s)")
+    a.legend(fontsize=8)
+    a.set_title("angle of attack")
+    a = ax[2, 1]
+    a.plot(t, tr.u_c, label="u_c truth")
+    a.plot(t, tr.u_c_est, "--", label="u_c estimate")
+    a.plot(t, tr.w_c, label="w_c truth")
+    a.plot(t, tr.w_c_est, "--", label="w_c estimate")
+    a.set_ylabel("m/s")
+    a.set_xlabel("t (s)")
+    a.legend(fontsize=8)
+    a.set_title("current: estimate vs truth")
+    for a in ax.ravel():
+        a.grid(True, alpha=0.3)
+    fig.suptitle(f"SIL run '{run.scenario}'")
+    fig.tight_layout()
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+
+
+def table(s: dict, out_dir: str) -> str:
+    def fmt(r):
+        return "-" if r is None or r.get("range_m") is None else f"{r['range_m']:8.1f} m  {r['time_s']:7.0f} s"
+    lines = ["", f"  gliderguide SIL: {out_dir}", "  " + "-" * 58,
+             f"  firmware ({s['guidance']:7s})   {fmt(s)}",
+             f"  (L/D)max baseline    {fmt(s.get('baseline'))}",
+             f"  offline optimum      {fmt(s.get('optimum'))}"]
+    if s.get("gain_percent_vs_baseline") is not None:
+        lines.append(f"  range gain vs baseline {s['gain_percent_vs_baseline']:+.1f} %, "
+                     f"{100 * s['fraction_of_optimum']:.1f} % of the optimum"
+                     + (f", {100 * s['gain_captured']:.0f} % of its gain captured" if s.get("gain_captured") is not None else ""))
+    stall_margin = 100 * (1 - s["max_alpha"] / s["alpha_stall"]) if s.get("alpha_stall") else None
+    lines.append(f"  pull-up: max |alpha| {math.degrees(s['max_alpha']):.1f} deg"
+                 + (f" ({stall_margin:.0f} % below stall)" if stall_margin is not None else "")
+                 + f", {'STALLED' if s['stalled'] else 'no stall'}, {'ABORTED' if s['aborted'] else 'no abort'}, "
+                 f"{'surfaced' if s['surfaced'] else 'did not surface'}")
+    lines.append(f"  speed factor {s['speed_factor']:.0f}x ({s['sim_time_s']:.0f} s simulated in {s['wall_time_s']:.1f} s)")
+    lines.append(f"  files: {out_dir}/summary.json, trajectory.png, run.lcmlog, can.log")
+    return "\n".join(lines) + "\n"
