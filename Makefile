@@ -18,6 +18,7 @@ $(STAMP): requirements.txt pyproject.toml
 	@test -x $(PY) || python3 -m venv $(VENV)
 	$(PY) -m pip install -q --disable-pip-version-check -r requirements.txt
 	$(PY) -m pip install -q --disable-pip-version-check --no-deps --no-build-isolation -e .
+	@rm -rf gliderguide.egg-info  # a stale one in the root would shadow the entry points
 	@touch $@
 
 ## generate: rewrite firmware/generated/ from the vehicle file
@@ -43,12 +44,12 @@ firmware-arm: setup
 ## test: every fast test (firmware ctest, then pytest)
 test: setup check-generated firmware firmware-arm
 	cd $(BUILD) && ctest --output-on-failure
-	$(PY) -m pytest -q
+	@bash scripts/netns.sh $(PY) -m pytest -q
 
 ## test-all: the fast tests plus the slow sweeps
 test-all: setup check-generated firmware firmware-arm
 	cd $(BUILD) && ctest --output-on-failure
-	$(PY) -m pytest -q -m ""
+	@bash scripts/netns.sh $(PY) -m pytest -q -m ""
 
 ## bench: performance figures (printed, never asserted)
 bench: setup

@@ -19,6 +19,11 @@ constexpr float w_meas_sigma = 0.01f;       // m/s, depth-rate residual noise in
 constexpr float settle_time = 40.0f;        // s in a glide mode before residuals are trusted
 constexpr float k_guard = 0.5f;             // rad/s^2 per rad of alpha beyond the limit
 constexpr float volume_tolerance = 5e-6f;   // m^3 (5 cc)
+constexpr float dive_wait_max = 60.0f;      // s of waiting for the nose to come down
+constexpr float dive_start_extra_pitch = 0.25f;  // rad steeper than the glide when leaving the surface
+constexpr float dive_start_depth = 3.0f;    // m
+constexpr float theta_ref_rate = 0.01f;     // rad/s, pitch reference slew toward a flatter glide
+constexpr float theta_steepen_rate = 0.05f; // rad/s, toward a steeper one
 float net_weight(float pump_volume) { return -vp::rho * pump_volume * vp::g / vp::m_eff; }  // W_m, m/s^2
 }  // namespace
 
@@ -36,13 +41,31 @@ void GuidanceLoop::set_mode(Mode m, Reason r, float t) {
     mode_since_ = t;
     last_reason_ = r;
     pitch_.reset();
+    theta_ref_ = last_theta_;  // the reference starts where the vehicle is
 }
 
-float GuidanceLoop::glide_mass_command(const Inputs& in, float W_m, bool climb, Outputs& out, std::uint16_t& flags) {
+float GuidanceLoop::glide_mass_command(const Inputs& in, float W_m, bool climb, Outputs& out, std::uint16_t& flags,
+                                       float pitch_offset) {
     GlideTarget g = polar_target(est_.u_c(), est_.w_c(), std::fabs(W_m), climb,
                                  est_.finite() ? cfg_.guidance : Guidance::LDMAX);
     if (g.clamped) flags = set(flags, FLAG_TABLE_CLAMPED);
     if (g.fallback || !est_.finite()) flags = set(flags, FLAG_LDMAX_FALLBACK);
+    // Raising the nose in a dive (lowering it in a climb) is slew-limited to theta_ref_rate: the
+    // (L/D)max pitch is next to the maximum of theta(alpha) on the steady family, so a step
+    // toward it can overshoot onto the high-alpha glide with the same pitch; a slow reference
+    // follows the low branch. Steepening moves away from that branch: unlimited, except on a dive
+    // that left the surface from rest, where a +25 -> -40 deg step overshoots to -50 deg (measured)
+    // and theta_steepen_rate (about what the 0.4 cm/s mass servo follows) applies.
+    const float goal = g.theta + pitch_offset;
+    const float d = goal - theta_ref_;
+    const bool toward_flat = climb ? d < 0.0f : d > 0.0f;
+    if (toward_flat || steep_start_) {
+        const float max_move = (toward_flat ? theta_ref_rate : theta_steepen_rate) * cfg_.dt;
+        theta_ref_ += clampf(d, -max_move, max_move);
+    } else {
+        theta_ref_ = goal;
+    }
+    g.theta = theta_ref_;
     out.C_L_target = g.C_L;
     out.alpha_target = g.alpha;
     out.theta_target = g.theta;
@@ -112,7 +135,10 @@ void GuidanceLoop::step(const Inputs& in, Outputs& out) {
     if (depth_ok) est_.filter_depth(in.depth.value, dt);
     const SteadyState ss = steady_from_pitch(last_theta_, W_m, std::fabs(alpha_target_) > alpha_peak());
     const bool gliding = mode_ == Mode::GLIDE_DOWN || mode_ == Mode::GLIDE_UP;
-    if (att_ok && ss.ok && underwater) est_.dead_reckon(ss.V_r, ss.gamma_r, dt);
+    // Dead reckoning of the water track: the steady model in glides; the pull-up and push-over
+    // reckon with their schedule's expected flight (the steady model has no solution there).
+    const bool manoeuvre = mode_ == Mode::PULLUP || mode_ == Mode::PUSHOVER;
+    if (att_ok && ss.ok && underwater && !manoeuvre) est_.dead_reckon(ss.V_r, ss.gamma_r, dt);
     if (gliding && depth_ok && att_ok && ss.ok && t - mode_since_ > settle_time && t >= next_w_update_ &&
         std::fabs(last_q_) < 0.01f) {
         est_.update_w(est_.depth_rate() + ss.V_r * std::sin(ss.gamma_r), w_meas_sigma);  // z' = -V_r sin + w_c
@@ -135,9 +161,22 @@ void GuidanceLoop::step(const Inputs& in, Outputs& out) {
             set_mode(Mode::DIVE, Reason::START, t);
             [[fallthrough]];
         case Mode::DIVE:
-            pump_target_ = params::dive_volume;
-            if (!holding) mass_target = glide_mass_command(in, W_m > 0.0f ? W_m : vp::W_m_nominal, false, out, flags);
-            if (std::fabs(volume - params::dive_volume) < volume_tolerance && last_depth_ > 0.5f)
+            // Nose down first, then heavy (as a Slocum leaves the surface): going heavy nose-up
+            // from rest sinks the vehicle flat into a high-alpha glide it cannot see without a
+            // flow sensor. The pump waits until the pitch is within 0.1 rad of the dive target
+            // (or dive_wait_max has passed).
+            //
+            // From rest the same pitch has two steady glides (low and high alpha, see
+            // flight_model.hpp) and a vehicle sinking from rest lands on the high-alpha one (10 deg,
+            // at stall; measured in the SIL). So a dive that starts light at the surface pitches
+            // dive_start_extra_pitch steeper than the glide down to dive_start_depth, building speed
+            // on the low-alpha branch, then eases into the glide.
+            if (mode_since_ == t) steep_start_ = volume > params::dive_volume + volume_tolerance && last_depth_ < 0.5f;
+            if (!holding) mass_target = glide_mass_command(in, W_m > 0.0f ? W_m : vp::W_m_nominal, false, out, flags,
+                                                          steep_start_ ? -dive_start_extra_pitch : 0.0f);
+            if (last_theta_ <= out.theta_target + 0.1f || t - mode_since_ > dive_wait_max) pump_target_ = params::dive_volume;
+            else pump_target_ = volume;
+            if (std::fabs(volume - params::dive_volume) < volume_tolerance && last_depth_ > (steep_start_ ? dive_start_depth : 0.5f))
                 set_mode(Mode::GLIDE_DOWN, Reason::SPEED_SETTLED, t);
             break;
         case Mode::GLIDE_DOWN:
@@ -156,6 +195,7 @@ void GuidanceLoop::step(const Inputs& in, Outputs& out) {
                 set_mode(mode_ == Mode::PULLUP ? Mode::GLIDE_UP : Mode::GLIDE_DOWN, Reason::SCHEDULE_DONE, t);
             }
             pump_target_ = sp.pump_volume;
+            est_.dead_reckon(sp.V, sp.gamma, dt);
             // Track the scheduled pitch around the scheduled mass position.
             const float U_fb = params::k_theta * (sp.theta - last_theta_) - params::k_q * (last_q_ - sp.q);
             const float alpha_est = last_theta_ - sp.gamma;

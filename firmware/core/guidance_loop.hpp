@@ -22,7 +22,8 @@ public:
 private:
     void set_mode(Mode m, Reason r, float t);
     bool fresh(const Sample& s, float t, float timeout) const;
-    float glide_mass_command(const Inputs& in, float W_m, bool climb, Outputs& out, std::uint16_t& flags);
+    float glide_mass_command(const Inputs& in, float W_m, bool climb, Outputs& out, std::uint16_t& flags,
+                             float pitch_offset = 0.0f);
 
     Config cfg_;
     Mode mode_ = Mode::INIT;
@@ -42,6 +43,8 @@ private:
     float surface_since_ = 0.0f;
     int dives_done_ = 0;
     bool started_ = false;
+    bool steep_start_ = false;
+    float theta_ref_ = 0.0f;    // rad, slew-limited glide pitch reference  // this dive left the surface light: steeper pitch at first
     Reason last_reason_ = Reason::NONE;
 };
 

@@ -29,6 +29,7 @@ from .sensors import Sensors
 
 FIRMWARE = REPO_ROOT / "build" / "host" / "platform" / "host" / "glider_fw"
 PLANT_NODE, FIRMWARE_NODE = 1, 2
+STALL_MIN_SPEED = 0.15  # m/s: below it the flow angle says nothing about the wing
 MODES = ["INIT", "DIVE", "GLIDE_DOWN", "PULLUP", "GLIDE_UP", "PUSHOVER", "SURFACE", "ABORT", "COMPLETE"]
 
 
@@ -142,7 +143,15 @@ def run(sc: Scenario, out_dir: str | Path, guidance: str | None = None, firmware
     def log_event(channel, data):
         event_log.write_event(sim_us[0], channel, data)
 
-    guidance_msgs = []
+    from gg_lcm import can_frame_t
+
+    def log_can(msg, sender):
+        m = can_frame_t()
+        m.utime, m.sender, m.id, m.dlc = sim_us[0], sender, msg.arbitration_id, msg.dlc
+        m.data, m.is_error = bytes(msg.data).ljust(8, b"\0"), msg.is_error_frame
+        log_event("CAN0", m.encode())
+
+    guidance_msgs, fw_steps = [], [0]
 
     def on_guidance(channel, data):
         log_event(channel, data)
@@ -180,6 +189,7 @@ def run(sc: Scenario, out_dir: str | Path, guidance: str | None = None, firmware
         tb = time.perf_counter()
         bus.send(msg)
         candump.on_message_received(msg)
+        log_can(msg, PLANT_NODE)
         split["bus"] += time.perf_counter() - tb
 
     try:
@@ -230,6 +240,7 @@ def run(sc: Scenario, out_dir: str | Path, guidance: str | None = None, firmware
                     msg.data = bytearray(msg.data)
                     msg.data[1] ^= 0x10
                 candump.on_message_received(msg)
+                log_can(msg, FIRMWARE_NODE)
                 tc = time.perf_counter()
                 d = checker.check(msg.arbitration_id, bytes(msg.data))
                 split["codec"] += time.perf_counter() - tc
@@ -246,9 +257,13 @@ def run(sc: Scenario, out_dir: str | Path, guidance: str | None = None, firmware
                 elif d.name == "STEP_DONE" and int(d.values["step"]) == (step & 0xFFFF):
                     done = True
                     split["firmware"] += d.values["cost"] * 1e-9
+            # The firmware publishes one GUIDANCE message per step before STEP_DONE, on another
+            # socket: wait for it so the event log's order does not depend on timing.
+            t_g = time.perf_counter()
+            while len(guidance_msgs) < fw_steps[0] + 1 and time.perf_counter() - t_g < 1.0:
+                tele.handle_timeout(50)
+            fw_steps[0] = len(guidance_msgs)
             split["bus"] += time.perf_counter() - tw
-            while tele.handle_timeout(0) > 0:
-                pass
             mode = MODES[status["mode"]] if status["mode"] < len(MODES) else str(status["mode"])
             if not mode_changes or mode_changes[-1]["mode"] != mode:
                 mode_changes.append({"t": round(t, 3), "mode": mode})
@@ -276,7 +291,9 @@ def run(sc: Scenario, out_dir: str | Path, guidance: str | None = None, firmware
                     dives[-1]["range_m"] = x_hit - dives[-1]["start_x"]
                     dives[-1]["time_s"] = t_hit - dives[-1]["start_t"]
             max_alpha = max(max_alpha, abs(s.alpha))
-            stalled = stalled or (not s.floating and abs(s.alpha) > v.alpha_stall)
+            # A stall is |alpha| beyond C_L_max / C_L_alpha in flight; leaving the surface from rest
+            # the flow angle is undefined (speed ~0) and is not counted.
+            stalled = stalled or (not s.floating and s.V_r > STALL_MIN_SPEED and abs(s.alpha) > v.alpha_stall)
             aborted = aborted or mode == "ABORT"
             surfaced = surfaced or (range_m is not None and s.floating)
             u_c, w_c = sc.current.at(s.z)
@@ -327,8 +344,9 @@ def _firmware_rx(msgs) -> dict:
 
 def netns_ready() -> bool:
     """True inside a private network namespace with multicast routed on loopback."""
-    try:
-        ifaces = os.listdir("/sys/class/net")
+    try:  # /proc/net/dev lists the interfaces of this process's network namespace
+        lines = open("/proc/net/dev").read().splitlines()[2:]
     except OSError:
         return False
+    ifaces = sorted(line.split(":")[0].strip() for line in lines)
     return ifaces == ["lo"] and shutil.which("ip") is not None

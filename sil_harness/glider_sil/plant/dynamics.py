@@ -10,7 +10,13 @@ actuators.py). With relative flow speed V_r = |(u, w)| and alpha = atan2(w, u):
     x' = u cos(theta) + w sin(theta) + u_c,   z' = -u sin(theta) + w cos(theta) + w_c,   theta' = q
 (the printed 2.39 has -L sin(alpha); A.2.2 and the geometry give +). What the firmware's model
 leaves out, the plant keeps: m_u != m_w in the translational dynamics, the pendulum moment of
-the moving mass, the pump changing the net mass, rate-limited actuators.
+the moving mass, the pump changing the net mass, rate-limited actuators, and a post-stall model. The seed's polar is for small
+alpha; beyond alpha_s = C_L_max / C_L_alpha the plant's lift decays (exponentially, over 0.2 rad)
+and the hull's broadside (crossflow) drag acts on the body-normal velocity w only:
+Z_cf = -1/2 rho S CROSSFLOW_CD (w^2 - (V_r sin(alpha_s))^2) sign(w). Without it, lift linear at
+every angle gives an unphysical 46 deg "deep stall" glide that a vehicle sinking from rest
+falls into (measured); with the crossflow drag in the wind frame instead, its axial part holds
+a vehicle falling flat at alpha = 70 deg (measured). Inside alpha_s the polar is the seed's.
 
 The Munk moment (m_w - m_u) u w is off by default: the seed's C_m comes from a panel code
 (USAERO), which already contains the potential-flow moment, and adding it again makes the
@@ -56,6 +62,23 @@ class PlantState:
         return self.theta - self.alpha
 
 
+CROSSFLOW_CD = 2.0  # broadside drag of hull and wings, referred to the wing area S
+
+
+def lift_drag(v, alpha: float) -> tuple[float, float]:
+    """C_L, C_D: the seed's polar inside the stall angle, decaying lift beyond."""
+    a_s = v.alpha_stall
+    C_L = v.C_L_alpha * alpha if abs(alpha) <= a_s else math.copysign(v.C_L_max * math.exp(-(abs(alpha) - a_s) / 0.2), alpha)
+    return C_L, v.C_D0 + v.K * C_L * C_L
+
+
+def crossflow_force(v, u: float, w: float) -> float:
+    """Body-z force of the hull's broadside drag beyond the stall angle, N."""
+    w_s2 = (u * u + w * w) * math.sin(v.alpha_stall) ** 2
+    excess = w * w - w_s2
+    return -0.5 * v.rho * v.S * CROSSFLOW_CD * excess * math.copysign(1.0, w) if excess > 0 else 0.0
+
+
 class Plant:
     def __init__(self, v: Vehicle, current: CurrentField, munk_moment: bool = False):
         self.v = v
@@ -72,14 +95,13 @@ class Plant:
         Vr2 = u * u + w * w
         alpha = math.atan2(w, u) if Vr2 > 1e-18 else 0.0
         qbarS = 0.5 * v.rho * Vr2 * v.S
-        C_L = v.C_L_alpha * alpha
-        C_D = v.C_D0 + v.K * C_L * C_L
+        C_L, C_D = lift_drag(v, alpha)
         C_m = v.C_m0 + v.C_m_alpha * alpha + v.C_m_q * q
         sa, ca = math.sin(alpha), math.cos(alpha)
         st, ct = math.sin(th), math.cos(th)
         mg = self.m_net(vol) * v.g
         du = ((C_L * sa - C_D * ca) * qbarS - mg * st - v.m_w * q * w) / v.m_u
-        dw = ((-C_L * ca - C_D * sa) * qbarS + mg * ct + v.m_u * q * u) / v.m_w
+        dw = ((-C_L * ca - C_D * sa) * qbarS + mg * ct + v.m_u * q * u + crossflow_force(v, u, w)) / v.m_w
         moment = C_m * qbarS * v.chord - v.mm_mass * v.g * (r1x * ct + v.mm_r1z * st)
         if self.munk:
             moment += (v.m_w - v.m_u) * u * w
@@ -108,11 +130,17 @@ class Plant:
         elif s.z < 0.0:
             s.z = 0.0
 
+    FLOAT_PITCH_TAU = 5.0  # s, how fast a floating vehicle settles to its pendulum attitude
+
     def _float(self, dt: float) -> None:
-        """At the surface: drift with the surface current until the vehicle is heavy again."""
+        """At the surface: drift with the surface current, pitch toward the attitude where the
+        moving mass hangs below the centre of buoyancy (tan(theta) = -r1x / r1z), until the
+        vehicle is heavy again."""
         s = self.s
         u_c, _ = self.current.at(0.0)
         s.x += u_c * dt
+        theta_eq = math.atan2(-s.r1x, self.v.mm_r1z)
+        s.theta += (theta_eq - s.theta) * (1.0 - math.exp(-dt / self.FLOAT_PITCH_TAU))
         s.t += dt
         if self.m_net(s.pump_volume) > 0.0:
             s.floating = False  # sinks from rest

@@ -1,0 +1,24 @@
+"""SIL tests use real LCM (UDP multicast) and the real firmware binary. `make test` runs pytest
+inside a private network namespace (scripts/netns.sh) so no traffic leaves loopback."""
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from glider_sil.runner import FIRMWARE, netns_ready
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(scope="session")
+def netns():
+    if not netns_ready():
+        pytest.fail("LCM tests must run in a private network namespace: use `make test` "
+                    "(or scripts/netns.sh .venv/bin/python -m pytest)")
+
+
+@pytest.fixture(scope="session")
+def firmware(netns):
+    subprocess.run(["make", "-s", "firmware"], cwd=REPO, check=True, capture_output=True)
+    assert FIRMWARE.exists()
+    return FIRMWARE

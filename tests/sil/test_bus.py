@@ -1,0 +1,37 @@
+"""The python-can `lcm` interface over real LCM, and candump logs decoded with cantools."""
+import can
+import pytest
+
+from glider_tools.can_codec import Checker, Encoder
+
+
+def test_two_lcm_buses_exchange_frames_and_drop_their_own(netns):
+    a = can.Bus(interface="lcm", channel="TESTBUS", node_id=11)
+    b = can.Bus(interface="lcm", channel="TESTBUS", node_id=12)
+    try:
+        fid, data = Encoder().encode("NAV_DEPTH", {"depth": 12.5, "valid": 1})
+        a.send(can.Message(arbitration_id=fid, data=data, is_extended_id=False, timestamp=1.5))
+        got = b.recv(timeout=2.0)
+        assert got is not None and got.arbitration_id == fid and bytes(got.data) == data
+        assert got.timestamp == pytest.approx(1.5)
+        assert a.recv(timeout=0.2) is None  # its own frame is not delivered back
+        d = Checker().check(got.arbitration_id, bytes(got.data))
+        assert d.status == "ok" and d.values["depth"] == pytest.approx(12.5)
+        with pytest.raises(can.CanOperationError):
+            a.send(can.Message(arbitration_id=0x1234, data=b"", is_extended_id=True))
+    finally:
+        a.shutdown()
+        b.shutdown()
+
+
+def test_candump_log_round_trip(tmp_path):
+    enc = Encoder()
+    path = tmp_path / "x.log"
+    with can.Logger(str(path)) as log:
+        for i in range(20):
+            fid, data = enc.encode("NAV_ATTITUDE", {"pitch": -0.3 + 0.01 * i, "pitch_rate": 0.001, "valid": 1})
+            log.on_message_received(can.Message(timestamp=i * 0.1, arbitration_id=fid, data=data, is_extended_id=False))
+    chk = Checker()
+    vals = [chk.check(m.arbitration_id, bytes(m.data)) for m in can.LogReader(str(path))]
+    assert [v.status for v in vals] == ["ok"] * 20
+    assert vals[7].values["pitch"] == pytest.approx(-0.23, abs=1e-4)
