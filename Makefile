@@ -52,9 +52,10 @@ test-all: setup check-generated firmware firmware-arm
 	@bash scripts/netns.sh $(PY) -m pytest -q -m ""
 
 ## bench: performance figures (printed, never asserted)
-bench: setup
+bench: setup firmware
 	$(PY) benchmarks/bench_host_tools.py
 	$(PY) benchmarks/bench_firmware.py
+	@bash scripts/netns.sh $(PY) benchmarks/bench_sil.py
 
 ## sil: the main job (lands with the SIL issue)
 sil: setup firmware

@@ -13,8 +13,12 @@ void uart0_rx_irq();
 [[noreturn]] void Reset_Handler() {
     *reinterpret_cast<volatile std::uint32_t*>(0xE000ED88u) |= (0xFu << 20);  // CPACR: CP10, CP11 full access
     asm volatile("dsb\n isb" ::: "memory");
+    // The bounds are linker-defined symbols of one section each: comparing them is the point.
+    // cppcheck-suppress comparePointers
     for (std::uint32_t *src = &_sidata, *dst = &_sdata; dst < &_edata;) *dst++ = *src++;
+    // cppcheck-suppress comparePointers
     for (std::uint32_t* dst = &_sbss; dst < &_ebss;) *dst++ = 0u;
+    // cppcheck-suppress comparePointers
     for (auto f = __init_array_start; f < __init_array_end; ++f) (*f)();
     board::semihost_exit(main());
 }
