@@ -45,6 +45,18 @@ def main() -> None:
     scheds = solve_schedule_set(v)
     report(f"flyable schedule set ({len(scheds)} rigid-body solves, 2 processes)", time.perf_counter() - t0, "s",
            goal="< 30 s")
+    import tempfile
+    from pathlib import Path
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "telemetry"))
+    from conftest import write_dive  # the tests' synthetic dive log
+    from glider_tools.telemetry.logs import read_log
+    with tempfile.TemporaryDirectory() as d:
+        path = write_dive(Path(d) / "dive.lcmlog", steps=20000)
+        t0 = time.perf_counter()
+        tables = read_log(path)
+        dt = time.perf_counter() - t0
+    report("LCM log decode (TRUTH, GUIDANCE, CAN0 through the DBC)", tables.events / dt, "msg/s",
+           extra=f"{tables.events} events")
 
 
 if __name__ == "__main__":

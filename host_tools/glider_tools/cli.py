@@ -9,6 +9,7 @@ import argparse
 import json
 import math
 import sys
+from pathlib import Path
 
 from .vehicle import DEFAULT_VEHICLE, VehicleError, load_vehicle
 
@@ -81,6 +82,41 @@ def cmd_tables(args, v) -> dict:
     return {"written": [str(p) for p in written]}
 
 
+def cmd_telemetry(args, v) -> dict:
+    from .telemetry import logs
+    sub = args.tcommand
+    if sub == "record":
+        n = logs.record(args.out, args.lcm_url, args.duration)
+        return {"recorded": n, "log": args.out}
+    if sub == "can-decode":
+        from .telemetry.can_decode import decode
+        return decode(args.log, args.dbc, args.csv)
+    if sub == "watch":
+        from .telemetry.watch import watch
+        return {"updates": watch(args.lcm_url, args.duration)}
+    if sub == "mavlink" and args.live:
+        from .telemetry.mavlink_bridge import live
+        return {"sent": live(args.to, args.lcm_url, args.duration)}
+    if not args.log:
+        raise ValueError(f"telemetry {sub} needs a log file (or --live for mavlink)")
+    tables = logs.read_log(args.log)
+    if tables.error:
+        print(f"glider-tools: warning: {tables.error} (kept what was read)", file=sys.stderr)
+    for ch, n in tables.unknown.items():
+        print(f"glider-tools: warning: {n} events on unknown channel {ch} (not decoded)", file=sys.stderr)
+    if sub == "summary":
+        return logs.summary(tables, args.target_depth)
+    if sub == "csv":
+        return {"written": [str(p) for p in logs.write_csv(tables, args.out)]}
+    if sub == "plot":
+        from .telemetry.plots import plot_log
+        return {"written": [str(p) for p in plot_log(tables, args.out, v)]}
+    if sub == "mavlink":
+        from .telemetry.mavlink_bridge import replay
+        return {"sent": replay(tables, args.to, args.speed)}
+    raise ValueError(f"unknown telemetry command {sub}")
+
+
 def build_parser() -> argparse.ArgumentParser:
     from .glide import SEED_GAMMA0, SEED_V0
     common = argparse.ArgumentParser(add_help=False)
@@ -121,6 +157,36 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--plot", metavar="FILE.png", help="draw the control and state histories")
     sp.set_defaults(run=cmd_pullup)
 
+    tp = sub.add_parser("telemetry", help="LCM logs, plots, MAVLink, CAN logs")
+    tsub = tp.add_subparsers(dest="tcommand", required=True)
+    t = tsub.add_parser("record", parents=[common], help="record every LCM channel until Ctrl-C")
+    t.add_argument("out", help="OUT.lcmlog")
+    t.add_argument("--duration", type=float, help="stop after this many seconds")
+    t.add_argument("--lcm-url")
+    for name, helptext in (("summary", "the dive's figures"), ("csv", "one tidy CSV per channel"),
+                           ("plot", "PNG plots of a recorded dive")):
+        t = tsub.add_parser(name, parents=[common], help=helptext)
+        t.add_argument("log")
+        if name == "summary":
+            t.add_argument("--target-depth", type=float, help="dive-leg depth, m (default: the deepest point)")
+        else:
+            t.add_argument("--out", required=True, help="output folder")
+    t = tsub.add_parser("mavlink", parents=[common], help="stream MAVLink 2 from a log or live LCM")
+    t.add_argument("--log")
+    t.add_argument("--live", action="store_true")
+    t.add_argument("--to", default="udpout:127.0.0.1:14550")
+    t.add_argument("--speed", type=float, default=1.0, help="replay speed factor (inf: as fast as possible)")
+    t.add_argument("--duration", type=float)
+    t.add_argument("--lcm-url")
+    t = tsub.add_parser("can-decode", parents=[common], help="decode a candump .log or .asc CAN log")
+    t.add_argument("log")
+    t.add_argument("--dbc", default=str(Path(__file__).resolve().parents[2] / "interfaces" / "glider.dbc"))
+    t.add_argument("--csv", help="write the decoded signals here")
+    t = tsub.add_parser("watch", parents=[common], help="live view in the terminal")
+    t.add_argument("--duration", type=float)
+    t.add_argument("--lcm-url")
+    tp.set_defaults(run=cmd_telemetry)
+
     sp = sub.add_parser("tables", parents=[common], help="write firmware/generated/ headers")
     sp.add_argument("--out", default=None, help="output folder (default firmware/generated)")
     sp.set_defaults(run=cmd_tables)
@@ -129,6 +195,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
+    if not hasattr(args, "vehicle"):
+        args.vehicle = str(DEFAULT_VEHICLE)
     for name in ("uc", "wc", "depth", "v0", "gamma0", "uc_surface", "uc_bottom", "tf", "r_alpha", "r_u"):
         val = getattr(args, name, None)
         if val is not None and not math.isfinite(val):
@@ -137,7 +205,7 @@ def main(argv=None) -> int:
     try:
         v = load_vehicle(args.vehicle)
         result = args.run(args, v)
-    except (VehicleError, ValueError, RuntimeError) as e:  # InfeasibleGlide is a ValueError
+    except (VehicleError, ValueError, RuntimeError, OSError) as e:  # InfeasibleGlide, LogError are ValueErrors
         print(f"glider-tools: {e}", file=sys.stderr)
         return 2
     _print(result, args.json)

@@ -5,16 +5,9 @@ from pathlib import Path
 
 import pytest
 
-from glider_sil.runner import FIRMWARE, netns_ready
+from glider_sil.runner import FIRMWARE
 
 REPO = Path(__file__).resolve().parents[2]
-
-
-@pytest.fixture(scope="session")
-def netns():
-    if not netns_ready():
-        pytest.fail("LCM tests must run in a private network namespace: use `make test` "
-                    "(or scripts/netns.sh .venv/bin/python -m pytest)")
 
 
 @pytest.fixture(scope="session")

@@ -1,0 +1,1 @@
+"""Telemetry: LCM logs (record, read, CSV, summary), plots, a MAVLink stream, CAN log decoding."""
