@@ -75,3 +75,29 @@ def test_plots_are_produced_and_not_empty(dive_log, tmp_path, slocum):
     files = plot_log(logs.read_log(dive_log), tmp_path / "png", slocum)
     assert len(files) == 7
     assert all(p.stat().st_size > 5000 for p in files)
+
+
+def test_watch_shows_live_state(netns):
+    import io
+
+    from glider_tools.telemetry.watch import watch
+    out = io.StringIO()
+    stop = threading.Event()
+
+    def publish():
+        lc = lcm.LCM()
+        k = 0
+        while not stop.is_set():
+            g = guidance_state_t()
+            g.step, g.mode, g.sim_time, g.m_depth, g.x_u_c = k, 2, 0.1 * k, 12.5, -0.19
+            lc.publish("GUIDANCE", g.encode())
+            k += 1
+            time.sleep(0.01)
+    th = threading.Thread(target=publish)
+    th.start()
+    n = watch(duration_s=1.0, out=out)
+    stop.set()
+    th.join()
+    screen = out.getvalue()
+    assert n > 20
+    assert "\x1b[H" in screen and "mode GLIDE_DOWN" in screen and "depth   12.50 m" in screen and "u -0.190" in screen
