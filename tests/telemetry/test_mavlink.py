@@ -1,24 +1,26 @@
-"""The MAVLink stream as a ground station receives it (pymavlink listener on 127.0.0.1)."""
+"""The MAVLink stream as a ground station receives it: `glider-tools telemetry mavlink` in its
+own process (as a user runs it), a pymavlink listener on 127.0.0.1."""
 import os
+import socket
+import subprocess
+import sys
+import threading
 
 os.environ.setdefault("MAVLINK20", "1")
 
 from pymavlink import mavutil  # noqa: E402
 from pymavlink.dialects.v20 import common as mav  # noqa: E402
 
-from glider_tools.telemetry import logs  # noqa: E402
-from glider_tools.telemetry.mavlink_bridge import replay  # noqa: E402
-
 
 def test_stream_has_submarine_heartbeat_depth_sign_and_mode_changes(netns, dive_log):
     port = 14561
-    import threading
     listener = mavutil.mavlink_connection(f"udpin:127.0.0.1:{port}", dialect="common")
+    listener.port.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 8 << 20)
     got, texts = {}, []
 
     def listen():  # a ground station drains its socket while the stream runs
         while True:
-            m = listener.recv_match(blocking=True, timeout=1.5)
+            m = listener.recv_match(blocking=True, timeout=3.0)
             if m is None:
                 return
             got.setdefault(m.get_type(), []).append(m)
@@ -26,18 +28,21 @@ def test_stream_has_submarine_heartbeat_depth_sign_and_mode_changes(netns, dive_
                 texts.append(m.text)
     th = threading.Thread(target=listen)
     th.start()
-    sent = replay(logs.read_log(dive_log), f"udpout:127.0.0.1:{port}", speed=50.0)  # 120 s of log in 2.4 s
-    th.join(timeout=10)
-    assert sent > 5000
+    p = subprocess.run([sys.executable, "-m", "glider_tools.cli", "telemetry", "mavlink", "--log", str(dive_log),
+                        "--to", f"udpout:127.0.0.1:{port}", "--speed", "50", "--json"],
+                       capture_output=True, text=True, timeout=120)  # 120 s of log in 2.4 s
+    th.join(timeout=15)
+    listener.close()
+    assert p.returncode == 0, p.stderr
     hb = got["HEARTBEAT"]
-    assert len(hb) == 120  # 1 Hz over 120 s of log
+    # 1 Hz over 120 s of log. UDP may drop a datagram under load and a ground station tolerates
+    # it: at least 115 of 120 (none is lost on an idle loopback).
+    assert 115 <= len(hb) <= 120
     assert all(h.type == mav.MAV_TYPE_SUBMARINE for h in hb)
     assert {h.custom_mode for h in hb} == {1, 2, 3, 4}
     assert texts == ["mode DIVE", "mode GLIDE_DOWN", "mode PULLUP", "mode GLIDE_UP"]
     deep = got["GLOBAL_POSITION_INT"][-1]
     assert deep.alt == -8000 and deep.relative_alt == -8000        # 8 m deep = -8 m altitude, mm
     assert abs(got["VFR_HUD"][-1].alt + 8.0) < 1e-3
-    names = {n.name for n in got["NAMED_VALUE_FLOAT"]}
-    assert names == {"mass_pos", "pump_vol", "u_c_est", "w_c_est", "phase"}
+    assert {n.name for n in got["NAMED_VALUE_FLOAT"]} == {"mass_pos", "pump_vol", "u_c_est", "w_c_est", "phase"}
     assert "SYS_STATUS" in got and "ATTITUDE" in got
-    listener.close()
