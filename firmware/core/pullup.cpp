@@ -21,7 +21,6 @@ float interp(const float (&col)[ps::n], float t) {
 }  // namespace
 
 float PullupPlayer::duration() const { return ps::t_f; }
-float PullupPlayer::depth_change() { return ps::dz[ps::n - 1]; }
 
 void PullupPlayer::start(float t, bool mirror, float pump_volume_now) {
     t0_ = t;

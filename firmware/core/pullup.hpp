@@ -20,7 +20,6 @@ public:
     bool step(float t, float dt, PullupSetpoint& sp);
     bool active() const { return active_; }
     float duration() const;
-    static float depth_change();  // expected z change of the default schedule, m
 private:
     float t0_ = 0.0f;
     float volume_ = 0.0f;

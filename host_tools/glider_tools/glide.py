@@ -134,8 +134,8 @@ def glide_transient(v: Vehicle, strategy: str, current: Current, depth: float,
         return s[2] - 1e-3
     stalled.terminal, stalled.direction = True, -1
 
-    if t_max is None:
-        t_max = 200.0 * depth / max(glide_steady(v, strategy, current, depth).time_s / depth, 1e-3) ** -1
+    if t_max is None:  # generous: 200 times the steady glide's time to depth
+        t_max = 200.0 * glide_steady(v, strategy, current, depth).time_s
     sol = solve_ivp(f, (0.0, t_max), [0.0, 0.0, V0, gamma0], method="DOP853",
                     rtol=1e-10, atol=1e-10, events=(reached, stalled))
     if sol.t_events[0].size == 0:
