@@ -49,7 +49,7 @@ class Limits:
 
     @classmethod
     def of(cls, v: Vehicle) -> "Limits":
-        k = v.rho * v.g / v.m_eff  # W_m per m^3 of pumped volume (more volume = lighter)
+        k = -v.net_mass(1.0) * v.g / v.m_eff  # W_m lost per m^3 pumped (more volume = lighter)
         return cls(alpha_max=v.stall_margin * v.alpha_stall,
                    theta_max=PITCH_HOLD_FRACTION * math.atan2(min(abs(v.mm_r1x_min), v.mm_r1x_max), v.mm_r1z),
                    W_min=-k * VOLUME_AUTHORITY * v.pump_volume_max, W_max=-k * VOLUME_AUTHORITY * v.pump_volume_min,
@@ -84,7 +84,7 @@ class FlyableSchedule:
         return self.states[:, 2] - self.states[:, 1]
 
     def pump_rate(self, v: Vehicle) -> np.ndarray:  # m^3/s
-        return -self.U * v.m_eff / (v.rho * v.g)
+        return self.U * v.m_eff / (v.net_mass(1.0) * v.g)
 
     def summary(self) -> dict:
         V, g = self.states[:, 0], self.states[:, 1]

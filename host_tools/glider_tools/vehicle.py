@@ -109,6 +109,16 @@ class Vehicle:
     def C_D(self, C_L):
         return self.C_D0 + self.K * C_L * C_L  # eq. (2.46)
 
+    def net_mass(self, pump_volume: float) -> float:
+        """Net (negative) buoyancy mass, kg, at a pump volume (m^3): the pump convention of the whole
+        project is neutral at zero volume, each m^3 pumped out making the vehicle rho kg lighter."""
+        return -self.rho * pump_volume
+
+    @property
+    def dive_volume(self) -> float:
+        """The pump volume at which the net mass is the nominal m_net, m^3."""
+        return -self.m_net / self.rho
+
     def with_net_mass(self, m_net: float) -> "Vehicle":
         return dataclasses.replace(self, m_net=float(m_net))
 

@@ -101,7 +101,7 @@ def _initial_state(plant: Plant, sc: Scenario) -> None:
     s.theta = theta
     s.u = vx * math.cos(theta) - vz * math.sin(theta)
     s.w = vx * math.sin(theta) + vz * math.cos(theta)
-    s.pump_volume = -v.m_net / v.rho
+    s.pump_volume = v.dive_volume
     trim = -(v.C_m0 + v.C_m_alpha * alpha) * v.R_I * (vx * vx + vz * vz)
     s.r1x = moving_mass.mass_from_uq(v, trim, theta)
 

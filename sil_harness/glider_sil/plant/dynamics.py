@@ -87,8 +87,7 @@ class Plant:
         self.s = PlantState()
 
     def m_net(self, pump_volume: float) -> float:
-        """Net (negative) buoyancy mass: neutral at zero pump volume, -rho per m^3 pumped out."""
-        return -self.v.rho * pump_volume
+        return self.v.net_mass(pump_volume)
 
     def _rhs(self, x, z, th, u, w, q, r1x, vol):
         v = self.v
