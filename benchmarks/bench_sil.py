@@ -24,10 +24,14 @@ def main() -> None:
     report("SIL speed factor, default mission (lockstep, LCM)", r.speed_factor, "x", goal=">= 300x (team 1000x)",
            extra=f"{r.sim_time:.0f} s simulated in {r.wall_time:.1f} s, {r.steps} steps")
     per = 1e6 / r.steps
+    what = {"bus": "bus (LCM batch send/receive incl. waiting for the firmware)",
+            "codec": "codec (DBC encode/decode, CRC, counters)", "plant": "plant (RK4, actuators)",
+            "firmware": "firmware step() itself (as it reports)",
+            "record": "record (truth, trace, logs; overlaps the firmware's turn)"}
     for part, secs in r.wall_split.items():
-        what = {"bus": "bus (LCM send/receive incl. waiting for the firmware)", "codec": "codec (cantools encode/decode)",
-                "plant": "plant (RK4, actuators)", "firmware": "firmware step() itself (as it reports)"}[part]
-        report(f"  per step: {what}", secs * per, "us")
+        report(f"  per step: {what[part]}", secs * per, "us")
+    other = r.wall_time - sum(v for k, v in r.wall_split.items() if k != "firmware")
+    report("  per step: the rest (loop, sensors, faults)", other * per, "us")
 
 
 if __name__ == "__main__":

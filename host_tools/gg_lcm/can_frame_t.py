@@ -9,7 +9,7 @@ import struct
 
 class can_frame_t(object):
     """
-    One classic CAN frame carried on an LCM channel (the channel is the bus, e.g. "CAN0").
+    One classic CAN frame, the element of can_batch_t (the message on a CAN channel such as "CAN0").
     LCM delivers a node's own messages back to it: `sender` lets each node drop its own frames.
     """
 
@@ -24,7 +24,7 @@ class can_frame_t(object):
         """ LCM Type: int64_t """
         self.sender = 0
         """
-        wall time of sending, microseconds
+        time of sending, microseconds (sim time in lockstep)
         LCM Type: int64_t
         """
 

@@ -1,8 +1,8 @@
 """The lockstep loop: the plant owns the clock. Each step it reads the sensors, sends their
-frames and SIM_TICK, waits for the firmware's STEP_DONE (the firmware runs exactly one step per
-tick, so results do not depend on wall time; a wall-clock guard fails loudly instead of
-hanging), applies the commands and integrates the plant. Everything crosses a real python-can
-bus in DBC frames; truth and telemetry go on LCM and into the run's event log.
+frames and SIM_TICK (one batch on the bus), waits for the firmware's STEP_DONE (the firmware
+runs exactly one step per tick, so results do not depend on wall time; a wall-clock guard fails
+loudly instead of hanging), applies the commands and integrates the plant. Everything crosses a
+real python-can bus in DBC frames; truth and telemetry go on LCM and into the run's event log.
 """
 from __future__ import annotations
 
@@ -107,13 +107,240 @@ def _initial_state(plant: Plant, sc: Scenario) -> None:
 
 
 def _start_firmware(sc: Scenario, guidance: str, firmware: Path, lcm_url: str | None, log_path: Path):
-    if not firmware.exists():
-        raise SilError(f"firmware binary not found: {firmware} (run `make firmware`)")
     args = [str(firmware), "--can", "lcm:CAN0", "--target-depth", str(sc.target_depth), "--dives", str(sc.dives),
             "--guidance", guidance, "--node-id", str(FIRMWARE_NODE), "--idle-exit", "20"]
     if lcm_url:
         args += ["--lcm-url", lcm_url]
     return subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=log_path.open("w"))
+
+
+class _Lockstep:
+    """One SIL run. Per step k: wait for STEP_DONE k, apply the commands, integrate, send the
+    sensor frames and SIM_TICK of step k+1, and only then record step k (truth, trace, logs):
+    the bookkeeping overlaps the firmware's turn instead of lengthening the loop. The order of
+    everything that reaches the plant or the firmware is that of strict lockstep."""
+
+    def __init__(self, sc: Scenario, out: Path, guidance: str, firmware: Path, lcm_url: str | None,
+                 step_timeout_s: float):
+        self.sc, self.out, self.step_timeout_s = sc, out, step_timeout_s
+        self.v = v = load_vehicle(sc.vehicle)
+        db = load_db()
+        self.enc, self.checker = Encoder(db), Checker(db)
+        self.msg_by_id = {m.frame_id: m.name for m in db.messages}
+        self.plant = Plant(v, sc.current, munk_moment=sc.munk_moment)
+        _initial_state(self.plant, sc)
+        self.mass = actuators.moving_mass(v, self.plant.s.r1x)
+        self.pump = actuators.pump(v, self.plant.s.pump_volume)
+        self.sensors = Sensors(sc.sensors, sc.seed)
+        self.faults = FaultInjector(sc.faults, sc.seed)
+        # One LCM socket for the CAN channel and the telemetry: messages are dispatched in the
+        # order they were sent, and a step costs one datagram per direction on CAN0 (a batch).
+        self.lc = lcm.LCM(lcm_url) if lcm_url else lcm.LCM()
+        self.bus = can.Bus(interface="lcm", channel="CAN0", lcm_instance=self.lc, node_id=PLANT_NODE)
+        self.event_log = lcm.EventLog(str(out / "run.lcmlog"), "w", overwrite=True)
+        self.candump = can.Logger(str(out / "can.log"))
+        self.sim_us = 0  # stamp of the events logged as they arrive
+        self.guidance_msgs: list = []
+        self.lc.subscribe("GUIDANCE", self._on_guidance)
+        self.lc.subscribe("CAN0", self._log_event)  # the bus as it is, both directions (our own batches loop back)
+        self.fw = _start_firmware(sc, guidance, firmware, lcm_url, out / "firmware.log")
+        self.trace, self.mode_changes, self.dives = Trace(), [], []
+        self.status = {"mode": 0, "theta_target": 0.0, "u_c_est": 0.0, "w_c_est": 0.0}
+        self.commands = {"mass": self.plant.s.r1x, "pump": self.plant.s.pump_volume}
+        self.tx: list = []       # the frames of the step being sent, SIM_TICK last
+        self.delayed: list = []  # held back one step by a "delay" fault
+        self.split = {"plant": 0.0, "codec": 0.0, "bus": 0.0, "firmware": 0.0, "record": 0.0}
+        self.range_m = self.time_s = None
+        self.max_alpha, self.stalled, self.aborted, self.surfaced = 0.0, False, False, False
+
+    def _log_event(self, channel, data):
+        self.event_log.write_event(self.sim_us, channel, data)
+
+    def _on_guidance(self, channel, data):
+        self._log_event(channel, data)
+        self.guidance_msgs.append(data)
+
+    # 1. Sensors -> frames, then the tick, as one batch.
+    def _frame(self, name, values, step, t):
+        tc = time.perf_counter()
+        fid, data = self.enc.encode(name, values)
+        action = self.faults.frame_action(name, step)
+        self.split["codec"] += time.perf_counter() - tc
+        if action == "drop":
+            return
+        if action == "corrupt":
+            data = bytes((data[0] ^ 0x04,)) + data[1:]
+        msg = can.Message(timestamp=t, arbitration_id=fid, data=data, is_extended_id=False)
+        (self.delayed if action == "delay" else self.tx).append(msg)
+
+    def send_sensors(self, step: int) -> None:
+        sc, s, faults, send = self.sc, self.plant.s, self.faults, self._frame
+        t = step * sc.dt
+        self.sim_us = int(round(t * 1e6))
+        r = self.sensors.read(s)
+        depth = faults.sensor("depth", r.depth, step)
+        pitch = faults.sensor("pitch", r.pitch, step)
+        prate = faults.sensor("pitch_rate", r.pitch_rate, step)
+        for msg in self.delayed:  # held back one step: they go out first
+            msg.timestamp = t
+            self.tx.append(msg)
+        self.delayed.clear()
+        ok = lambda x: x == x  # noqa: E731  (NaN is sent as invalid)
+        send("NAV_DEPTH", {"depth": min(max(depth if ok(depth) else 0.0, -10.0), 645.0), "valid": int(ok(depth))}, step, t)
+        send("NAV_ATTITUDE", {"pitch": pitch if ok(pitch) else 0.0, "pitch_rate": min(max(prate if ok(prate) else 0.0, -0.65), 0.65),
+                              "valid": int(ok(pitch) and ok(prate))}, step, t)
+        if r.flow is not None:
+            send("NAV_FLOW", {"speed": min(max(r.flow[0], 0.0), 6.5), "aoa": r.flow[1], "valid": 1}, step, t)
+        if r.gps_x is not None:
+            send("NAV_GPS", {"x": r.gps_x, "valid": 1}, step, t)
+        send("ACT_FEEDBACK", {"mass_position": r.mass_position, "pump_volume": r.pump_volume, "valid": 1}, step, t)
+        if sc.current_hint and step % 100 == 0:
+            u_c, w_c = sc.current.at(s.z)
+            send("CURRENT_HINT", {"u_c": u_c, "w_c": w_c, "sigma": sc.hint_sigma, "valid_u": 1, "valid_w": 1}, step, t)
+        send("SIM_TICK", {"sim_time_ms": int(round(t * 1000)), "step": step & 0xFFFF}, step, t)
+        tb = time.perf_counter()
+        self.bus.send_batch(self.tx)
+        for msg in self.tx:
+            self.candump.on_message_received(msg)
+        self.tx.clear()
+        self.split["bus"] += time.perf_counter() - tb
+
+    # 2. Wait for STEP_DONE of this step (wall-clock guard).
+    def await_step_done(self, step: int) -> None:
+        t = step * self.sc.dt
+        tw = time.perf_counter()
+        deadline = tw + self.step_timeout_s
+        n_guidance = len(self.guidance_msgs)
+        status, commands, fw = self.status, self.commands, self.fw
+        codec0 = self.split["codec"]
+        while True:
+            left = deadline - time.perf_counter()
+            if left <= 0:
+                raise SilError(f"firmware did not answer step {step} (t = {t:.1f} s) within {self.step_timeout_s} s"
+                               + ("" if fw.poll() is None else f"; it exited with code {fw.returncode}"))
+            msg = self.bus.recv(timeout=min(left, 0.2))
+            if msg is None:
+                if fw.poll() is not None:
+                    raise SilError(f"firmware exited with code {fw.returncode} at step {step} (t = {t:.1f} s)")
+                continue
+            msg.timestamp = t
+            name = self.msg_by_id.get(msg.arbitration_id)
+            if name is not None and self.faults.corrupt_rx(name, step):
+                msg.data = bytearray(msg.data)
+                msg.data[1] ^= 0x10
+            self.candump.on_message_received(msg)
+            tc = time.perf_counter()
+            d = self.checker.check(msg.arbitration_id, bytes(msg.data))
+            self.split["codec"] += time.perf_counter() - tc
+            if d.status != "ok":
+                continue
+            if d.name == "CMD_MASS":
+                commands["mass"] = d.values["mass_position"]
+            elif d.name == "CMD_PUMP":
+                commands["pump"] = d.values["pump_volume"]
+            elif d.name == "GUIDANCE_STATUS":
+                status["mode"], status["theta_target"] = int(d.values["mode"]), d.values["theta_target"]
+            elif d.name == "GUIDANCE_EST":
+                status["u_c_est"], status["w_c_est"] = d.values["u_c_est"], d.values["w_c_est"]
+            elif d.name == "STEP_DONE" and int(d.values["step"]) == (step & 0xFFFF):
+                self.split["firmware"] += d.values["cost"] * 1e-9
+                break
+        # The firmware publishes one GUIDANCE message per step before STEP_DONE, from another
+        # socket: make sure it is in, so the event log's order does not depend on timing.
+        t_g = time.perf_counter()
+        while len(self.guidance_msgs) == n_guidance and time.perf_counter() - t_g < 1.0:
+            self.lc.handle_timeout(50)
+        self.split["bus"] += time.perf_counter() - tw - (self.split["codec"] - codec0)  # codec counted apart
+
+    @property
+    def mode(self) -> str:
+        m = self.status["mode"]
+        return MODES[m] if m < len(MODES) else str(m)
+
+    # 3. Commands -> actuators -> plant.
+    def integrate(self, step: int) -> tuple[float, float]:
+        """Returns (x, z) before the step."""
+        sc, s, mass, pump = self.sc, self.plant.s, self.mass, self.pump
+        t = step * sc.dt
+        mode = self.mode
+        if not self.mode_changes or self.mode_changes[-1]["mode"] != mode:
+            self.mode_changes.append({"t": round(t, 3), "mode": mode})
+            if mode == "DIVE":
+                self.dives.append({"start_t": t, "start_x": s.x, "range_m": None, "time_s": None})
+        tp = time.perf_counter()
+        mass.jammed = self.faults.jammed("mass", step)
+        pump.jammed = self.faults.jammed("pump", step)
+        mass.set_command(self.commands["mass"])
+        pump.set_command(self.commands["pump"])
+        before = (s.x, s.z)
+        h = sc.dt / sc.plant_substeps
+        for _ in range(sc.plant_substeps):
+            s.r1x = mass.step(h)
+            s.pump_volume = pump.step(h)
+            self.plant.step(h)
+        self.split["plant"] += time.perf_counter() - tp
+        return before
+
+    def finished(self) -> bool:
+        return self.mode in ("COMPLETE", "ABORT") and self.plant.s.floating
+
+    # 4. The step's record: dive legs, limits, truth on LCM and in the log, the trace.
+    def record(self, step: int, before: tuple[float, float]) -> None:
+        tr0 = time.perf_counter()
+        sc, v, plant, s, status, mode = self.sc, self.v, self.plant, self.plant.s, self.status, self.mode
+        t = step * sc.dt
+        x_before, z_before = before
+        if s.z >= sc.target_depth and z_before < sc.target_depth:  # a dive leg reaches the target depth
+            f = (sc.target_depth - z_before) / (s.z - z_before)
+            x_hit, t_hit = x_before + f * (s.x - x_before), t + f * sc.dt
+            if self.range_m is None:
+                self.range_m, self.time_s = x_hit, t_hit
+            if self.dives and self.dives[-1]["range_m"] is None:
+                self.dives[-1]["range_m"] = x_hit - self.dives[-1]["start_x"]
+                self.dives[-1]["time_s"] = t_hit - self.dives[-1]["start_t"]
+        self.max_alpha = max(self.max_alpha, abs(s.alpha))
+        # A stall is |alpha| beyond C_L_max / C_L_alpha in flight; leaving the surface from rest
+        # the flow angle is undefined (speed ~0) and is not counted.
+        self.stalled = self.stalled or (not s.floating and s.V_r > STALL_MIN_SPEED and abs(s.alpha) > v.alpha_stall)
+        self.aborted = self.aborted or mode == "ABORT"
+        self.surfaced = self.surfaced or (self.range_m is not None and s.floating)
+        u_c, w_c = sc.current.at(s.z)
+        V, gamma = plant.inertial_velocity()
+        truth = plant_truth_t()
+        truth.utime, truth.sim_time, truth.step = int(round(t * 1e6)), s.t, step
+        truth.s_x, truth.s_depth, truth.s_theta, truth.s_q = s.x, s.z, s.theta, s.q
+        truth.s_u, truth.s_w, truth.s_V_r, truth.s_gamma_r, truth.s_alpha = s.u, s.w, s.V_r, s.gamma_r, s.alpha
+        truth.s_V, truth.s_gamma, truth.s_u_c, truth.s_w_c = V, gamma, u_c, w_c
+        truth.s_mass_position, truth.s_pump_volume = s.r1x, s.pump_volume
+        truth.s_m_net, truth.s_stalled = plant.m_net(s.pump_volume), abs(s.alpha) > v.alpha_stall
+        data = truth.encode()
+        self.event_log.write_event(truth.utime, "TRUTH", data)
+        self.lc.publish("TRUTH", data)
+        tr = self.trace
+        tr.t.append(s.t)
+        tr.x.append(s.x)
+        tr.z.append(s.z)
+        tr.theta.append(s.theta)
+        tr.theta_target.append(status["theta_target"])
+        tr.alpha.append(s.alpha)
+        tr.r1x.append(s.r1x)
+        tr.pump.append(s.pump_volume)
+        tr.u_c.append(u_c)
+        tr.w_c.append(w_c)
+        tr.u_c_est.append(status["u_c_est"])
+        tr.w_c_est.append(status["w_c_est"])
+        tr.mode.append(mode)
+        self.split["record"] += time.perf_counter() - tr0
+
+    def close(self) -> None:
+        self.fw.terminate()
+        try:
+            self.fw.wait(timeout=5)
+        except subprocess.TimeoutExpired:
+            self.fw.kill()
+        self.bus.shutdown()
+        self.candump.stop()
+        self.event_log.close()
 
 
 def run(sc: Scenario, out_dir: str | Path, guidance: str | None = None, firmware: Path = FIRMWARE,
@@ -123,214 +350,34 @@ def run(sc: Scenario, out_dir: str | Path, guidance: str | None = None, firmware
     guidance = guidance or sc.guidance
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    v = load_vehicle(sc.vehicle)
-    db = load_db()
-    enc, checker = Encoder(db), Checker(db)
-    plant = Plant(v, sc.current, munk_moment=sc.munk_moment)
-    _initial_state(plant, sc)
-    mass = actuators.moving_mass(v, plant.s.r1x)
-    pump = actuators.pump(v, plant.s.pump_volume)
-    sensors = Sensors(sc.sensors, sc.seed)
-    faults = FaultInjector(sc.faults, sc.seed)
-    msg_by_id = {m.frame_id: m for m in db.messages}
-
-    bus = can.Bus(interface="lcm", channel="CAN0", lcm_url=lcm_url, node_id=PLANT_NODE)
-    tele = lcm.LCM(lcm_url) if lcm_url else lcm.LCM()
-    event_log = lcm.EventLog(str(out / "run.lcmlog"), "w", overwrite=True)
-    candump = can.Logger(str(out / "can.log"))
-    sim_us = [0]
-
-    def log_event(channel, data):
-        event_log.write_event(sim_us[0], channel, data)
-
-    from gg_lcm import can_frame_t
-
-    def log_can(msg, sender):
-        m = can_frame_t()
-        m.utime, m.sender, m.id, m.dlc = sim_us[0], sender, msg.arbitration_id, msg.dlc
-        m.data, m.is_error = bytes(msg.data).ljust(8, b"\0"), msg.is_error_frame
-        log_event("CAN0", m.encode())
-
-    guidance_msgs, fw_steps = [], [0]
-
-    def on_guidance(channel, data):
-        log_event(channel, data)
-        guidance_msgs.append(data)
-    tele.subscribe("GUIDANCE", on_guidance)
-
-    fw = _start_firmware(sc, guidance, Path(firmware), lcm_url, out / "firmware.log")
-    trace, mode_changes, dives = Trace(), [], []
-    status = {"mode": 0, "theta_target": 0.0, "u_c_est": 0.0, "w_c_est": 0.0}
-    commands = {"mass": plant.s.r1x, "pump": plant.s.pump_volume}
-    delayed: list = []
-    split = {"plant": 0.0, "codec": 0.0, "bus": 0.0, "firmware": 0.0}
-    dt, sub = sc.dt, sc.plant_substeps
-    steps = max_steps or int(sc.max_sim_time / dt)
-    wall0 = time.perf_counter()
-    range_m = time_s = None
-    max_alpha, stalled, aborted, surfaced = 0.0, False, False, False
+    if not Path(firmware).exists():
+        raise SilError(f"firmware binary not found: {firmware} (run `make firmware`)")
+    ls = _Lockstep(sc, out, guidance, Path(firmware), lcm_url, step_timeout_s)
+    steps = max_steps or int(sc.max_sim_time / sc.dt)
     step = 0
-
-    def send(name, values, step, t):
-        tc = time.perf_counter()
-        fid, data = enc.encode(name, values)
-        action = faults.frame_action(name, step)
-        split["codec"] += time.perf_counter() - tc
-        if action == "drop":
-            return
-        if action == "corrupt":
-            data = bytearray(data)
-            data[0] ^= 0x04
-            data = bytes(data)
-        msg = can.Message(timestamp=t, arbitration_id=fid, data=data, is_extended_id=False)
-        if action == "delay":
-            delayed.append(msg)
-            return
-        tb = time.perf_counter()
-        bus.send(msg)
-        candump.on_message_received(msg)
-        log_can(msg, PLANT_NODE)
-        split["bus"] += time.perf_counter() - tb
-
+    wall0 = time.perf_counter()
     try:
         time.sleep(0.05)  # let the firmware subscribe (frames sent before that are lost)
+        wall0 = time.perf_counter()
+        ls.send_sensors(0)
         for step in range(steps):
-            s = plant.s
-            t = step * dt
-            sim_us[0] = int(round(t * 1e6))
-            # 1. Sensors -> frames, then the tick.
-            r = sensors.read(s)
-            depth = faults.sensor("depth", r.depth, step)
-            pitch = faults.sensor("pitch", r.pitch, step)
-            prate = faults.sensor("pitch_rate", r.pitch_rate, step)
-            for msg in delayed:
-                bus.send(msg)
-            delayed.clear()
-            ok = lambda x: x == x  # noqa: E731  (NaN is sent as invalid)
-            send("NAV_DEPTH", {"depth": min(max(depth if ok(depth) else 0.0, -10.0), 645.0), "valid": int(ok(depth))}, step, t)
-            send("NAV_ATTITUDE", {"pitch": pitch if ok(pitch) else 0.0, "pitch_rate": min(max(prate if ok(prate) else 0.0, -0.65), 0.65),
-                                  "valid": int(ok(pitch) and ok(prate))}, step, t)
-            if r.flow is not None:
-                send("NAV_FLOW", {"speed": min(max(r.flow[0], 0.0), 6.5), "aoa": r.flow[1], "valid": 1}, step, t)
-            if r.gps_x is not None:
-                send("NAV_GPS", {"x": r.gps_x, "valid": 1}, step, t)
-            send("ACT_FEEDBACK", {"mass_position": r.mass_position, "pump_volume": r.pump_volume, "valid": 1}, step, t)
-            if sc.current_hint and step % 100 == 0:
-                u_c, w_c = sc.current.at(s.z)
-                send("CURRENT_HINT", {"u_c": u_c, "w_c": w_c, "sigma": sc.hint_sigma, "valid_u": 1, "valid_w": 1}, step, t)
-            send("SIM_TICK", {"sim_time_ms": int(round(t * 1000)), "step": step & 0xFFFF}, step, t)
-
-            # 2. Wait for STEP_DONE of this step (wall-clock guard).
-            tw = time.perf_counter()
-            deadline = tw + step_timeout_s
-            done = False
-            while not done:
-                left = deadline - time.perf_counter()
-                if left <= 0:
-                    raise SilError(f"firmware did not answer step {step} (t = {t:.1f} s) within {step_timeout_s} s"
-                                   + ("" if fw.poll() is None else f"; it exited with code {fw.returncode}"))
-                msg = bus.recv(timeout=min(left, 0.2))
-                if msg is None:
-                    if fw.poll() is not None:
-                        raise SilError(f"firmware exited with code {fw.returncode} at step {step} (t = {t:.1f} s)")
-                    continue
-                msg.timestamp = t
-                name = msg_by_id.get(msg.arbitration_id)
-                if name is not None and faults.corrupt_rx(name.name, step):
-                    msg.data = bytearray(msg.data)
-                    msg.data[1] ^= 0x10
-                candump.on_message_received(msg)
-                log_can(msg, FIRMWARE_NODE)
-                tc = time.perf_counter()
-                d = checker.check(msg.arbitration_id, bytes(msg.data))
-                split["codec"] += time.perf_counter() - tc
-                if d.status != "ok":
-                    continue
-                if d.name == "CMD_MASS":
-                    commands["mass"] = d.values["mass_position"]
-                elif d.name == "CMD_PUMP":
-                    commands["pump"] = d.values["pump_volume"]
-                elif d.name == "GUIDANCE_STATUS":
-                    status["mode"], status["theta_target"] = int(d.values["mode"]), d.values["theta_target"]
-                elif d.name == "GUIDANCE_EST":
-                    status["u_c_est"], status["w_c_est"] = d.values["u_c_est"], d.values["w_c_est"]
-                elif d.name == "STEP_DONE" and int(d.values["step"]) == (step & 0xFFFF):
-                    done = True
-                    split["firmware"] += d.values["cost"] * 1e-9
-            # The firmware publishes one GUIDANCE message per step before STEP_DONE, on another
-            # socket: wait for it so the event log's order does not depend on timing.
-            t_g = time.perf_counter()
-            while len(guidance_msgs) < fw_steps[0] + 1 and time.perf_counter() - t_g < 1.0:
-                tele.handle_timeout(50)
-            fw_steps[0] = len(guidance_msgs)
-            split["bus"] += time.perf_counter() - tw
-            mode = MODES[status["mode"]] if status["mode"] < len(MODES) else str(status["mode"])
-            if not mode_changes or mode_changes[-1]["mode"] != mode:
-                mode_changes.append({"t": round(t, 3), "mode": mode})
-                if mode == "DIVE":
-                    dives.append({"start_t": t, "start_x": s.x, "range_m": None, "time_s": None})
-
-            # 3. Commands -> actuators -> plant.
-            tp = time.perf_counter()
-            mass.jammed = faults.jammed("mass", step)
-            pump.jammed = faults.jammed("pump", step)
-            mass.set_command(commands["mass"])
-            pump.set_command(commands["pump"])
-            z_before, x_before = s.z, s.x
-            for _ in range(sub):
-                s.r1x = mass.step(dt / sub)
-                s.pump_volume = pump.step(dt / sub)
-                plant.step(dt / sub)
-            split["plant"] += time.perf_counter() - tp
-            if s.z >= sc.target_depth and z_before < sc.target_depth:  # a dive leg reaches the target depth
-                f = (sc.target_depth - z_before) / (s.z - z_before)
-                x_hit, t_hit = x_before + f * (s.x - x_before), t + f * dt
-                if range_m is None:
-                    range_m, time_s = x_hit, t_hit
-                if dives and dives[-1]["range_m"] is None:
-                    dives[-1]["range_m"] = x_hit - dives[-1]["start_x"]
-                    dives[-1]["time_s"] = t_hit - dives[-1]["start_t"]
-            max_alpha = max(max_alpha, abs(s.alpha))
-            # A stall is |alpha| beyond C_L_max / C_L_alpha in flight; leaving the surface from rest
-            # the flow angle is undefined (speed ~0) and is not counted.
-            stalled = stalled or (not s.floating and s.V_r > STALL_MIN_SPEED and abs(s.alpha) > v.alpha_stall)
-            aborted = aborted or mode == "ABORT"
-            surfaced = surfaced or (range_m is not None and s.floating)
-            u_c, w_c = sc.current.at(s.z)
-            V, gamma = plant.inertial_velocity()
-            truth = plant_truth_t()
-            truth.utime, truth.sim_time, truth.step = sim_us[0], s.t, step
-            truth.s_x, truth.s_depth, truth.s_theta, truth.s_q = s.x, s.z, s.theta, s.q
-            truth.s_u, truth.s_w, truth.s_V_r, truth.s_gamma_r, truth.s_alpha = s.u, s.w, s.V_r, s.gamma_r, s.alpha
-            truth.s_V, truth.s_gamma, truth.s_u_c, truth.s_w_c = V, gamma, u_c, w_c
-            truth.s_mass_position, truth.s_pump_volume = s.r1x, s.pump_volume
-            truth.s_m_net, truth.s_stalled = plant.m_net(s.pump_volume), abs(s.alpha) > v.alpha_stall
-            data = truth.encode()
-            log_event("TRUTH", data)
-            tele.publish("TRUTH", data)
-            for name, val in (("t", s.t), ("x", s.x), ("z", s.z), ("theta", s.theta), ("theta_target", status["theta_target"]),
-                              ("alpha", s.alpha), ("r1x", s.r1x), ("pump", s.pump_volume), ("u_c", u_c), ("w_c", w_c),
-                              ("u_c_est", status["u_c_est"]), ("w_c_est", status["w_c_est"]), ("mode", mode)):
-                getattr(trace, name).append(val)
-            if mode in ("COMPLETE", "ABORT") and s.floating:
+            t_step = time.perf_counter()
+            ls.await_step_done(step)
+            before = ls.integrate(step)
+            last = ls.finished() or step + 1 == steps
+            if not last:
+                ls.send_sensors(step + 1)  # the firmware's turn starts now ...
+            ls.record(step, before)        # ... and the record of this step overlaps it
+            if last:
                 break
-            if pace_s:
-                while time.perf_counter() - tw < pace_s:
-                    pass
+            while pace_s and time.perf_counter() - t_step < pace_s:
+                pass
     finally:
         wall = time.perf_counter() - wall0
-        fw.terminate()
-        try:
-            fw.wait(timeout=5)
-        except subprocess.TimeoutExpired:
-            fw.kill()
-        bus.shutdown()
-        candump.stop()
-        event_log.close()
-    fw_rx = _firmware_rx(guidance_msgs)
-    return RunResult(sc.name, guidance, trace, mode_changes, range_m, time_s, max_alpha, stalled, aborted, surfaced,
-                     step + 1, plant.s.t, wall, checker.stats.as_dict(), fw_rx, dict(faults.injected), split, str(out),
-                     dives)
+        ls.close()
+    return RunResult(sc.name, guidance, ls.trace, ls.mode_changes, ls.range_m, ls.time_s, ls.max_alpha, ls.stalled,
+                     ls.aborted, ls.surfaced, step + 1, ls.plant.s.t, wall, ls.checker.stats.as_dict(),
+                     _firmware_rx(ls.guidance_msgs), dict(ls.faults.injected), ls.split, str(out), ls.dives)
 
 
 def _firmware_rx(msgs) -> dict:

@@ -35,3 +35,38 @@ def test_candump_log_round_trip(tmp_path):
     vals = [chk.check(m.arbitration_id, bytes(m.data)) for m in can.LogReader(str(path))]
     assert [v.status for v in vals] == ["ok"] * 20
     assert vals[7].values["pitch"] == pytest.approx(-0.23, abs=1e-4)
+
+
+def test_a_batch_arrives_as_its_frames_in_order_and_a_shared_lcm_keeps_other_channels(netns):
+    import lcm
+    from glider_sil.bus.lcm_can import MAX_BATCH
+    lc = lcm.LCM()
+    other = []
+    lc.subscribe("OTHER", lambda ch, data: other.append(data))
+    a = can.Bus(interface="lcm", channel="TESTBATCH", node_id=21)
+    b = can.Bus(interface="lcm", channel="TESTBATCH", node_id=22, lcm_instance=lc)
+    try:
+        enc = Encoder()
+        msgs = [can.Message(arbitration_id=fid, data=data, is_extended_id=False, timestamp=2.0)
+                for fid, data in (enc.encode("NAV_DEPTH", {"depth": 1.0 * k, "valid": 1}) for k in range(7))]
+        lc.publish("OTHER", b"x")
+        a.send_batch(msgs)
+        got = [b.recv(timeout=2.0) for _ in msgs]
+        assert [bytes(m.data) for m in got] == [bytes(m.data) for m in msgs]  # every frame, in bus order
+        assert b.recv(timeout=0.1) is None
+        assert other == [b"x"]  # the shared LCM still dispatched the other channel
+        with pytest.raises(can.CanOperationError, match="at most"):
+            a.send_batch(msgs * (MAX_BATCH // len(msgs) + 1))
+        lc.publish("TESTBATCH", b"not a batch")  # garbage on the channel: counted, never a frame
+        assert b.recv(timeout=0.3) is None and b.undecodable == 1
+    finally:
+        a.shutdown()
+        b.shutdown()
+
+
+def test_the_own_batch_filter_reads_the_sender_where_can_batch_t_puts_it():
+    from glider_sil.bus.lcm_can import _SENDER, _SENDER_OFFSET
+    from gg_lcm import can_batch_t
+    m = can_batch_t()
+    m.utime, m.sender, m.n_frames, m.frames = 123, -987654321, 0, []
+    assert _SENDER.unpack_from(m.encode(), _SENDER_OFFSET)[0] == -987654321

@@ -95,7 +95,7 @@ def _masked_log(path):
     """The event log with the wall-clock step cost (a measurement of the machine, in the
     telemetry and in STEP_DONE frames) zeroed; everything else must be identical."""
     import lcm
-    from gg_lcm import can_frame_t, guidance_state_t
+    from gg_lcm import can_batch_t, guidance_state_t
     out = []
     for ev in lcm.EventLog(str(path), "r"):
         data = ev.data
@@ -104,10 +104,11 @@ def _masked_log(path):
             m.x_step_cost_ns = 0
             data = m.encode()
         elif ev.channel == "CAN0":
-            m = can_frame_t.decode(data)
-            if m.id == 0x7F0:  # STEP_DONE: cost in bytes 2..5, CRC in byte 7
-                m.data = m.data[:2] + b"\0\0\0\0" + m.data[6:7] + b"\0"
-                data = m.encode()
+            b = can_batch_t.decode(data)
+            for m in b.frames:
+                if m.id == 0x7F0:  # STEP_DONE: cost in bytes 2..5, CRC in byte 7
+                    m.data = m.data[:2] + b"\0\0\0\0" + m.data[6:7] + b"\0"
+            data = b.encode()
         out.append((ev.timestamp, ev.channel, data))
     return out
 

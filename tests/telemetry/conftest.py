@@ -4,7 +4,7 @@ import math
 import lcm
 import pytest
 
-from gg_lcm import can_frame_t, guidance_state_t, plant_truth_t
+from gg_lcm import can_batch_t, can_frame_t, guidance_state_t, plant_truth_t
 
 MODE_SEQ = [(0.0, 1), (5.0, 2), (60.0, 3), (90.0, 4)]  # (t, mode)
 
@@ -36,7 +36,9 @@ def write_dive(path, steps=1200, dt=0.1):
         fid, data = enc.encode("NAV_DEPTH", {"depth": tr.s_depth, "valid": 1})
         c = can_frame_t()
         c.utime, c.sender, c.id, c.dlc, c.data = us, 1, fid, 8, data
-        log.write_event(us, "CAN0", c.encode())
+        b = can_batch_t()
+        b.utime, b.sender, b.n_frames, b.frames = us, 1, 1, [c]
+        log.write_event(us, "CAN0", b.encode())
     log.write_event(int(steps * dt * 1e6), "SOMETHING_ELSE", b"\x01\x02\x03")
     log.close()
     return path

@@ -6,7 +6,7 @@
 
 #include <lcm/lcm-cpp.hpp>
 
-#include "gg_lcm/can_frame_t.hpp"
+#include "gg_lcm/can_batch_t.hpp"
 
 #ifdef __linux__
 #include <linux/can.h>
@@ -26,19 +26,27 @@ class LcmPort : public CanPort {
 public:
     LcmPort(const std::string& channel, const std::string& url, std::int64_t node_id)
         : lcm_(url), channel_(channel), sender_(node_id) {
-        if (lcm_.good()) lcm_.subscribe(channel_, &LcmPort::on_frame, this);
+        if (lcm_.good()) lcm_.subscribe(channel_, &LcmPort::on_batch, this);
     }
     void set_time_us(std::int64_t t) override { time_us_ = t; }
     bool good() const override { return const_cast<lcm::LCM&>(lcm_).good(); }
-    void send(const bus::CanFrame& f) override {
-        gg_lcm::can_frame_t m{};
-        m.utime = time_us_;
-        m.sender = sender_;
-        m.id = static_cast<std::int32_t>(f.id);
-        m.dlc = static_cast<std::int8_t>(f.dlc);
-        std::memcpy(m.data, f.data, 8);
-        m.is_error = false;
-        lcm_.publish(channel_, &m);
+    void send(const bus::CanFrame& f) override { send_batch(&f, 1); }
+    void send_batch(const bus::CanFrame* f, int n) override {
+        if (n <= 0) return;
+        batch_.utime = time_us_;
+        batch_.sender = sender_;
+        batch_.frames.resize(static_cast<std::size_t>(n));
+        for (int i = 0; i < n; ++i) {
+            gg_lcm::can_frame_t& m = batch_.frames[static_cast<std::size_t>(i)];
+            m.utime = time_us_;
+            m.sender = sender_;
+            m.id = static_cast<std::int32_t>(f[i].id);
+            m.dlc = static_cast<std::int8_t>(f[i].dlc);
+            std::memcpy(m.data, f[i].data, 8);
+            m.is_error = false;
+        }
+        batch_.n_frames = static_cast<std::int16_t>(n);
+        lcm_.publish(channel_, &batch_);
     }
     bool receive(bus::CanFrame& f, int timeout_ms) override {
         if (queue_.empty()) lcm_.handleTimeout(timeout_ms);
@@ -52,19 +60,23 @@ public:
     }
     lcm::LCM& lcm() { return lcm_; }
 private:
-    void on_frame(const lcm::ReceiveBuffer*, const std::string&, const gg_lcm::can_frame_t* m) {
-        if (m->sender == sender_ || m->is_error) return;  // our own frame, or an error frame
-        bus::CanFrame f;
-        f.id = static_cast<std::uint32_t>(m->id);
-        f.dlc = static_cast<std::uint8_t>(m->dlc);
-        std::memcpy(f.data, m->data, 8);
-        queue_.push_back(f);
+    void on_batch(const lcm::ReceiveBuffer*, const std::string&, const gg_lcm::can_batch_t* b) {
+        if (b->sender == sender_) return;  // our own batch, looped back
+        for (const gg_lcm::can_frame_t& m : b->frames) {
+            if (m.is_error) continue;
+            bus::CanFrame f;
+            f.id = static_cast<std::uint32_t>(m.id);
+            f.dlc = static_cast<std::uint8_t>(m.dlc);
+            std::memcpy(f.data, m.data, 8);
+            queue_.push_back(f);
+        }
     }
     lcm::LCM lcm_;
     std::string channel_;
     std::int64_t sender_ = 0;
     std::int64_t time_us_ = 0;
     std::deque<bus::CanFrame> queue_;
+    gg_lcm::can_batch_t batch_{};  // reused: no allocation per step once grown
 };
 
 #ifdef __linux__

@@ -1,4 +1,5 @@
-// A CAN port for the host build: LCM (raw frames on a channel) or SocketCAN.
+// A CAN port for the host build: LCM (batches of raw frames on a channel, interfaces/lcm/
+// can_batch_t.lcm) or SocketCAN.
 #pragma once
 
 #include <cstdint>
@@ -14,6 +15,10 @@ public:
     virtual ~CanPort() = default;
     virtual bool good() const = 0;
     virtual void send(const bus::CanFrame& f) = 0;
+    // Puts n frames on the bus at one instant, in order (LCM: one datagram; SocketCAN: n writes).
+    virtual void send_batch(const bus::CanFrame* f, int n) {
+        for (int i = 0; i < n; ++i) send(f[i]);
+    }
     // Waits up to timeout_ms for one frame; false on timeout.
     virtual bool receive(bus::CanFrame& f, int timeout_ms) = 0;
     // Timestamp for the frames sent next (lockstep: sim time, so logs are reproducible).

@@ -134,7 +134,7 @@ int main(int argc, char** argv) {
             const gg::bus::CanFrame tick = rt_tick.sim_tick(static_cast<std::uint32_t>(rt_step * 100u), static_cast<std::uint16_t>(rt_step));
             ++rt_step;
             const int n = ls.on_frame(tick, out);
-            for (int i = 0; i < n; ++i) port->send(out[i]);
+            port->send_batch(out, n);
             if (n > 0) publish_state(telemetry_lcm, telemetry, ls, static_cast<std::int32_t>(ls.steps()));
         }
         if (!port->receive(in, realtime ? 5 : 100)) {
@@ -151,7 +151,7 @@ int main(int argc, char** argv) {
         if (n == 0) continue;
         publish_state(telemetry_lcm, telemetry, ls, static_cast<std::int32_t>(ls.steps()));
         port->set_time_us(static_cast<std::int64_t>(static_cast<double>(ls.inputs().t) * 1e6));
-        for (int i = 0; i < n; ++i) port->send(out[i]);  // STEP_DONE last
+        port->send_batch(out, n);  // one batch, STEP_DONE last
     }
     const gg::bus::RxStats& rx = ls.rx_stats();
     std::fprintf(stderr, "glider_fw: %u steps, rx ok %u, bad crc %u, repeat %u, gap %u, unknown %u\n", ls.steps(), rx.ok,

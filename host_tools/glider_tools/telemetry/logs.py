@@ -1,7 +1,7 @@
 """LCM event logs: record every channel, read them back into tidy per-channel tables.
 
 Known channels are decoded with the types of interfaces/lcm/: TRUTH (plant_truth_t), GUIDANCE
-(guidance_state_t), CAN0 (can_frame_t, and its frames through the DBC). Unknown channels are
+(guidance_state_t), CAN0 (can_batch_t: a row per frame, decoded through the DBC). Unknown channels are
 kept as raw byte counts and reported, never dropped silently. A truncated or corrupt log keeps
 every event read before the damage and says where it stopped.
 """
@@ -15,7 +15,7 @@ from pathlib import Path
 
 import lcm
 
-from gg_lcm import can_frame_t, guidance_state_t, plant_truth_t
+from gg_lcm import can_batch_t, guidance_state_t, plant_truth_t
 
 TYPES = {"TRUTH": plant_truth_t, "GUIDANCE": guidance_state_t}
 CAN_CHANNELS = ("CAN0",)
@@ -66,10 +66,13 @@ def read_log(path: str | Path, channels: set | None = None) -> LogTables:
                 if ch in TYPES:
                     row = {"log_time_s": ev.timestamp * 1e-6} | _fields(TYPES[ch].decode(ev.data))
                 elif ch in CAN_CHANNELS:
-                    m = can_frame_t.decode(ev.data)
-                    d = checker.check(m.id, bytes(m.data[:m.dlc]))
-                    row = {"log_time_s": ev.timestamp * 1e-6, "sender": m.sender, "id": m.id, "dlc": m.dlc,
-                           "data": bytes(m.data[:m.dlc]).hex(), "message": d.name, "status": d.status} | d.values
+                    for m in can_batch_t.decode(ev.data).frames:
+                        data = bytes(m.data[:max(0, min(m.dlc, 8))])
+                        d = checker.check(m.id, data)
+                        out.rows.setdefault(ch, []).append(
+                            {"log_time_s": ev.timestamp * 1e-6, "sender": m.sender, "id": m.id, "dlc": m.dlc,
+                             "data": data.hex(), "message": d.name, "status": d.status} | d.values)
+                    continue
                 else:
                     out.unknown[ch] = out.unknown.get(ch, 0) + 1
                     continue

@@ -2,42 +2,66 @@
 process and the plant meet on machines without SocketCAN. Registered under the `can.interface`
 entry point as `lcm`, so `can.Bus(interface="lcm", channel="CAN0")` works like any other bus.
 
-LCM delivers a process's own messages back to it; every frame carries the sender's node id and
-a bus drops its own. Type: interfaces/lcm/can_frame_t.lcm.
+Every LCM message on the channel is a batch of frames (interfaces/lcm/can_batch_t.lcm):
+`send(msg)` sends a batch of one, `send_batch(msgs)` puts several frames on the bus at one
+instant in one datagram (the lockstep runner sends a step's frames so), and received batches
+come out of `recv()` frame by frame, in order.
+
+LCM delivers a process's own messages back to it; every batch carries the sender's node id and
+a bus drops its own. `lcm_instance` lets a bus share an open `lcm.LCM` with other subscriptions
+(one socket, and messages of all channels dispatched in the order they were sent).
 """
 from __future__ import annotations
 
 import collections
 import random
+import struct
 
 import can
 import lcm
 
-from gg_lcm import can_frame_t
+from gg_lcm import can_batch_t, can_frame_t
+
+MAX_BATCH = 64
+_SENDER = struct.Struct(">q")  # can_batch_t: 8-byte fingerprint, int64 utime, int64 sender, ...
+_SENDER_OFFSET = 16
 
 
 class LcmBus(can.BusABC):
-    def __init__(self, channel: str = "CAN0", lcm_url: str | None = None, node_id: int | None = None, **kwargs):
+    def __init__(self, channel: str = "CAN0", lcm_url: str | None = None, node_id: int | None = None,
+                 lcm_instance: lcm.LCM | None = None, **kwargs):
         super().__init__(channel=channel, **kwargs)
         self.channel = channel
         self.channel_info = f"LCM channel {channel}"
         self.node_id = random.getrandbits(62) if node_id is None else int(node_id)
-        try:
-            self._lc = lcm.LCM(lcm_url) if lcm_url else lcm.LCM()
-        except RuntimeError as e:
-            raise can.CanInitializationError(
-                f"cannot open LCM ({e}); is multicast routed on loopback? "
-                "(ip link set lo multicast on; ip route add 224.0.0.0/4 dev lo)") from None
+        if lcm_instance is not None:
+            self._lc = lcm_instance
+        else:
+            try:
+                self._lc = lcm.LCM(lcm_url) if lcm_url else lcm.LCM()
+            except RuntimeError as e:
+                raise can.CanInitializationError(
+                    f"cannot open LCM ({e}); is multicast routed on loopback? "
+                    "(ip link set lo multicast on; ip route add 224.0.0.0/4 dev lo)") from None
         self._queue: collections.deque = collections.deque()
-        self._sub = self._lc.subscribe(channel, self._on_frame)
+        self.undecodable = 0  # LCM messages on the channel that are not a can_batch_t
+        self._sub = self._lc.subscribe(channel, self._on_batch)
 
-    def _on_frame(self, _channel, data):
-        m = can_frame_t.decode(data)
-        if m.sender == self.node_id:
+    def _on_batch(self, _channel, data):
+        if len(data) >= _SENDER_OFFSET + 8 and _SENDER.unpack_from(data, _SENDER_OFFSET)[0] == self.node_id:
+            return  # our own batch, looped back: not worth decoding
+        try:
+            b = can_batch_t.decode(data)
+        except ValueError:
+            self.undecodable += 1
             return
-        self._queue.append(can.Message(timestamp=m.utime / 1e6, arbitration_id=m.id, is_extended_id=False,
-                                       dlc=m.dlc, data=bytes(m.data[:max(0, min(m.dlc, 8))]),
-                                       is_error_frame=m.is_error, channel=self.channel, is_rx=True))
+        if b.sender == self.node_id:
+            return
+        for m in b.frames:
+            n = max(0, min(m.dlc, 8))
+            self._queue.append(can.Message(timestamp=m.utime / 1e6, arbitration_id=m.id, is_extended_id=False,
+                                           dlc=n, data=bytes(m.data[:n]), is_error_frame=m.is_error,
+                                           channel=self.channel, is_rx=True))
 
     def _recv_internal(self, timeout):
         if not self._queue:
@@ -48,7 +72,7 @@ class LcmBus(can.BusABC):
                 self._lc.handle_timeout(max(0, int(timeout * 1000)))
         return (self._queue.popleft() if self._queue else None), False
 
-    def send(self, msg: can.Message, timeout=None) -> None:
+    def _frame(self, msg: can.Message) -> can_frame_t:
         if msg.is_extended_id or msg.dlc > 8:
             raise can.CanOperationError("the gliderguide bus is classic CAN with 11-bit IDs")
         m = can_frame_t()
@@ -58,7 +82,27 @@ class LcmBus(can.BusABC):
         m.dlc = msg.dlc
         m.data = bytes(msg.data).ljust(8, b"\0")
         m.is_error = msg.is_error_frame
-        self._lc.publish(self.channel, m.encode())
+        return m
+
+    def encode_batch(self, msgs) -> bytes:
+        """The can_batch_t datagram that send_batch(msgs) publishes (also what a log records)."""
+        if len(msgs) > MAX_BATCH:
+            raise can.CanOperationError(f"a batch holds at most {MAX_BATCH} frames, not {len(msgs)}")
+        b = can_batch_t()
+        b.frames = [self._frame(m) for m in msgs]
+        b.n_frames = len(b.frames)
+        b.sender = self.node_id
+        b.utime = b.frames[-1].utime if b.frames else 0
+        return b.encode()
+
+    def send_batch(self, msgs) -> bytes:
+        """Puts the frames on the bus at one instant, in order, as one LCM message. Returns it."""
+        data = self.encode_batch(msgs)
+        self._lc.publish(self.channel, data)
+        return data
+
+    def send(self, msg: can.Message, timeout=None) -> None:
+        self.send_batch([msg])
 
     def shutdown(self) -> None:
         try:

@@ -14,7 +14,7 @@ namespace gg_lcm
 {
 
 /**
- * One classic CAN frame carried on an LCM channel (the channel is the bus, e.g. "CAN0").
+ * One classic CAN frame, the element of can_batch_t (the message on a CAN channel such as "CAN0").
  * LCM delivers a node's own messages back to it: `sender` lets each node drop its own frames.
  */
 class can_frame_t
@@ -23,7 +23,7 @@ class can_frame_t
         int64_t    utime;
 
         /**
-         * wall time of sending, microseconds
+         * time of sending, microseconds (sim time in lockstep)
          */
         int64_t    sender;
 
