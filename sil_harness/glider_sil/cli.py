@@ -21,15 +21,17 @@ def _run_one(path, out, guidance, compare, lcm_url):
     sc = load_scenario(path)
     out = Path(out or REPO_ROOT / "runs" / f"{sc.name}-{time.strftime('%Y%m%d-%H%M%S')}")
     main = run(sc, out, guidance=guidance, lcm_url=lcm_url)
-    baseline = optimum = None
+    baseline = optimum = achievable = None
     v = load_vehicle(sc.vehicle)
     if compare:
         baseline = run(sc, out / "baseline", guidance="ldmax", lcm_url=lcm_url)
         optimum = report.offline_optimum(sc, v)
-    s = report.summary(main, baseline, optimum)
+        if sc.initial != "surface_rest":
+            achievable = report.achievable_optimum(sc, v)
+    s = report.summary(main, baseline, optimum, achievable)
     s["alpha_stall"] = v.alpha_stall
     report.write_summary(out / "summary.json", s)
-    report.plot(out / "trajectory.png", main, v, baseline, optimum)
+    report.plot(out / "trajectory.png", main, v, baseline, optimum, achievable)
     return s, str(out)
 
 
@@ -56,7 +58,7 @@ def main(argv=None) -> int:
             s, out = _run_one(args.scenario, args.out, args.guidance, not args.no_compare, args.lcm_url)
             if args.json:
                 keys = ("range_m", "time_s", "max_alpha", "stalled", "aborted", "mode_changes", "speed_factor",
-                        "baseline", "optimum")
+                        "baseline", "optimum", "achievable")
                 print(json.dumps({k: s.get(k) for k in keys} | {"out": out}))
             else:
                 print(table(s, out))
@@ -66,12 +68,15 @@ def main(argv=None) -> int:
         for path in tqdm(args.scenarios, desc="scenarios", unit="run"):
             out = Path(args.out) / Path(path).stem if args.out else None
             rows.append((path, *_run_one(path, out, None, True, args.lcm_url)))
-        print(f"{'scenario':<28}{'range m':>9}{'baseline':>10}{'optimum':>9}{'% opt':>7}{'stall':>7}")
+        print(f"{'scenario':<28}{'range m':>9}{'baseline':>10}{'optimum':>9}{'achievable':>11}{'% opt':>7}"
+              f"{'% gain':>8}{'% gain ach':>11}{'stall':>7}")
+        nan = float("nan")
         for path, s, _ in rows:
-            b, o = s.get("baseline") or {}, s.get("optimum") or {}
-            print(f"{Path(path).stem:<28}{s['range_m'] or float('nan'):9.1f}{b.get('range_m') or float('nan'):10.1f}"
-                  f"{o.get('range_m') or float('nan'):9.1f}{100 * (s.get('fraction_of_optimum') or float('nan')):7.1f}"
-                  f"{'yes' if s['stalled'] else 'no':>7}")
+            b, o, a = s.get("baseline") or {}, s.get("optimum") or {}, s.get("achievable") or {}
+            print(f"{Path(path).stem:<28}{s['range_m'] or nan:9.1f}{b.get('range_m') or nan:10.1f}"
+                  f"{o.get('range_m') or nan:9.1f}{a.get('range_m') or nan:11.1f}"
+                  f"{100 * (s.get('fraction_of_optimum') or nan):7.1f}{100 * (s.get('gain_captured') or nan):8.0f}"
+                  f"{100 * (s.get('gain_captured_of_achievable') or nan):11.0f}{'yes' if s['stalled'] else 'no':>7}")
         return 0
     except (ScenarioError, VehicleError) as e:
         print(f"glider-sil: {e}", file=sys.stderr)

@@ -25,7 +25,21 @@ def offline_optimum(sc, v):
     return solve_optimal(v, Current(c.u_surface, c.u_bottom, c.z_bottom, c.w_c), sc.target_depth, "steady", V0, gamma0)
 
 
-def summary(run, baseline=None, optimum=None) -> dict:
+def achievable_optimum(sc, v):
+    """The best any pitch controller can do from the same start: the range-optimal dive leg with
+    the pitch dynamics (5.9) and the moving-mass servo limits (glider_tools.optimal_rigid)."""
+    from glider_tools.glide import Current
+    from glider_tools.optimal_rigid import solve_optimal_rigid
+
+    from .scenario import inertial_start
+    c = sc.current
+    if c.profile or c.u_surface != c.u_bottom:
+        return None
+    V0, gamma0 = inertial_start(sc)
+    return solve_optimal_rigid(v, Current.uniform(c.u_surface, c.w_c), sc.target_depth, V0, gamma0)
+
+
+def summary(run, baseline=None, optimum=None, achievable=None) -> dict:
     s = {"range_m": run.range_m, "time_s": run.time_s, "max_alpha": run.max_alpha, "stalled": run.stalled,
          "aborted": run.aborted, "surfaced": run.surfaced, "mode_changes": run.mode_changes,
          "speed_factor": run.speed_factor, "steps": run.steps, "sim_time_s": run.sim_time, "wall_time_s": run.wall_time,
@@ -38,6 +52,12 @@ def summary(run, baseline=None, optimum=None) -> dict:
         s["fraction_of_optimum"] = run.range_m / optimum.range_m
         s["gain_captured"] = (run.range_m - baseline.range_m) / gain if abs(gain) > 1e-6 else None
         s["gain_percent_vs_baseline"] = 100.0 * (run.range_m / baseline.range_m - 1.0)
+    if achievable is not None:
+        s["achievable"] = {"range_m": achievable.range_m, "time_s": achievable.time_s}
+        if baseline and run.range_m is not None and baseline.range_m is not None:
+            gain = achievable.range_m - baseline.range_m
+            s["fraction_of_achievable"] = run.range_m / achievable.range_m
+            s["gain_captured_of_achievable"] = (run.range_m - baseline.range_m) / gain if abs(gain) > 1e-6 else None
     return s
 
 
@@ -45,7 +65,7 @@ def write_summary(path: Path, s: dict) -> None:
     path.write_text(json.dumps(s, indent=2, default=float))
 
 
-def plot(path: Path, run, v, baseline=None, optimum=None) -> None:
+def plot(path: Path, run, v, baseline=None, optimum=None, achievable=None) -> None:
     tr = run.trace
     t = np.array(tr.t)
     fig, ax = plt.subplots(3, 2, figsize=(12, 9))
@@ -55,6 +75,9 @@ def plot(path: Path, run, v, baseline=None, optimum=None) -> None:
         a.plot(baseline.trace.x, baseline.trace.z, "--", label="(L/D)max baseline")
     if optimum is not None:
         a.plot(optimum.states[:, 0], optimum.states[:, 1], ":", label="offline optimum (dive leg)")
+    if achievable is not None:
+        a.plot(achievable.states[:, 0], achievable.states[:, 1], "-.", label="achievable optimum (first %.0f s)"
+               % achievable.horizon_s)
     a.invert_yaxis()
     a.set_xlabel("range (m)")
     a.set_ylabel("depth (m)")
@@ -63,6 +86,8 @@ def plot(path: Path, run, v, baseline=None, optimum=None) -> None:
     a = ax[0, 1]
     a.plot(t, np.degrees(tr.theta), label="pitch")
     a.plot(t, np.degrees(tr.theta_target), "--", label="target")
+    if achievable is not None:
+        a.plot(achievable.t, np.degrees(achievable.states[:, 4]), "-.", label="achievable optimum")
     a.set_ylabel("deg")
     a.legend(fontsize=8)
     a.set_title("pitch")
@@ -107,11 +132,16 @@ def table(s: dict, out_dir: str) -> str:
     lines = ["", f"  gliderguide SIL: {out_dir}", "  " + "-" * 58,
              f"  firmware ({s['guidance']:7s})   {fmt(s)}",
              f"  (L/D)max baseline    {fmt(s.get('baseline'))}",
-             f"  offline optimum      {fmt(s.get('optimum'))}"]
+             f"  offline optimum      {fmt(s.get('optimum'))}   (point mass, instant C_L)",
+             f"  achievable optimum   {fmt(s.get('achievable'))}   (pitch dynamics, servo limits)"]
     if s.get("gain_percent_vs_baseline") is not None:
         lines.append(f"  range gain vs baseline {s['gain_percent_vs_baseline']:+.1f} %, "
                      f"{100 * s['fraction_of_optimum']:.1f} % of the optimum"
                      + (f", {100 * s['gain_captured']:.0f} % of its gain captured" if s.get("gain_captured") is not None else ""))
+    if s.get("fraction_of_achievable") is not None:
+        lines.append(f"  {100 * s['fraction_of_achievable']:.1f} % of the achievable optimum"
+                     + (f", {100 * s['gain_captured_of_achievable']:.0f} % of its gain captured"
+                        if s.get("gain_captured_of_achievable") is not None else ""))
     stall_margin = 100 * (1 - s["max_alpha"] / s["alpha_stall"]) if s.get("alpha_stall") else None
     lines.append(f"  pull-up: max |alpha| {math.degrees(s['max_alpha']):.1f} deg"
                  + (f" ({stall_margin:.0f} % below stall)" if stall_margin is not None else "")

@@ -83,27 +83,25 @@ class RunResult:
 
 
 def _initial_state(plant: Plant, sc: Scenario) -> None:
-    """The seed's initial glide (inertial V0, gamma0 at the surface, trimmed for the seed model,
-    at dive volume), or at rest at the surface, light."""
-    from glider_tools import moving_mass
-    from glider_tools.polar import ldmax_C_L
+    """The seed's initial glide (inertial V0, gamma0 at the surface, the (L/D)max angle of attack,
+    mass at trim, dive volume: glider_tools.optimal_rigid.initial_rigid_state, the start the
+    achievable optimum uses too), or at rest at the surface, light."""
+    from glider_tools.optimal_rigid import initial_rigid_state
     v, s = plant.v, plant.s
     if sc.initial == "surface_rest":
         s.pump_volume, s.theta, s.floating = v.pump_volume_max, 0.0, True
         s.r1x = v.mm_r1x_min
         return
     from .scenario import inertial_start
-    alpha = ldmax_C_L(v) / v.C_L_alpha
     u_c, w_c = sc.current.at(0.0)
     V0, gamma0 = inertial_start(sc)
-    vx, vz = V0 * math.cos(gamma0) - u_c, -V0 * math.sin(gamma0) - w_c  # relative to the water, z down
-    theta = math.atan2(-vz, vx) + alpha
+    V_r, gamma_r, theta, r1x = initial_rigid_state(v, u_c, w_c, V0, gamma0)
+    vx, vz = V_r * math.cos(gamma_r), -V_r * math.sin(gamma_r)  # relative to the water, z down
     s.theta = theta
     s.u = vx * math.cos(theta) - vz * math.sin(theta)
     s.w = vx * math.sin(theta) + vz * math.cos(theta)
     s.pump_volume = v.dive_volume
-    trim = -(v.C_m0 + v.C_m_alpha * alpha) * v.R_I * (vx * vx + vz * vz)
-    s.r1x = moving_mass.mass_from_uq(v, trim, theta)
+    s.r1x = r1x
 
 
 def _start_firmware(sc: Scenario, guidance: str, firmware: Path, lcm_url: str | None, log_path: Path):

@@ -2,7 +2,9 @@
 
 Targets (issue): from the seed's initial glide the firmware's range to 100 m is >= 97 % of the
 offline optimum from the same start (host tools, terminal `steady`) and captures >= 80 % of the
-optimum's gain over the (L/D)max baseline flown in the same SIL."""
+optimum's gain over the (L/D)max baseline flown in the same SIL. Beside the point-mass optimum
+(instant C_L) the summary carries the achievable optimum (pitch dynamics and the servo,
+glider_tools.optimal_rigid): what any pitch controller can do at best from the same start."""
 import dataclasses
 import json
 import subprocess
@@ -22,7 +24,8 @@ def fly(name, tmp_path, **kw):
     main = run(sc, tmp_path / "main")
     base = run(sc, tmp_path / "base", guidance="ldmax")
     opt = report.offline_optimum(sc, v)
-    return sc, v, main, base, report.summary(main, base, opt)
+    ach = report.achievable_optimum(sc, v)
+    return sc, v, main, base, report.summary(main, base, opt, ach)
 
 
 @pytest.fixture(scope="module")
@@ -57,12 +60,23 @@ def test_downdraft_range_vs_optimum(downdraft):
     assert not s["stalled"]
 
 
-@pytest.mark.xfail(strict=True, reason="measured 74-76 %: from the tables' inertial start the vehicle is "
-                   "+15 deg nose up in a 0.2 m/s downdraft; the 0.4 cm/s mass servo needs ~20 s to pitch "
-                   "down, which costs 1.9 m that the point-mass optimum (instant C_L) does not pay. "
-                   "From a steady start the gain captured is 96 % (next test).")
+@pytest.mark.xfail(strict=True, reason="measured 74 %, and no controller can do 80 %: from the tables' inertial "
+                   "start the vehicle is +15 deg nose up in a 0.2 m/s downdraft and the 0.4 cm/s mass servo "
+                   "takes ~10 s to pitch it down. The achievable optimum (pitch dynamics, servo limit) is "
+                   "99.52 m, 72 % of the point-mass gain over this baseline; the firmware flies 99.65 m. "
+                   "From a steady start the gain captured is 96 % (test below).")
 def test_downdraft_gain_captured_from_the_tables_start(downdraft):
     assert downdraft[4]["gain_captured"] >= 0.80
+
+
+def test_downdraft_against_the_achievable_optimum(downdraft):
+    s = downdraft[4]
+    print(json.dumps({k: s[k] for k in ("range_m", "baseline", "optimum", "achievable", "gain_captured",
+                                        "fraction_of_achievable", "gain_captured_of_achievable")}))
+    # the SIL plant (body-axis added masses, post-stall model) is not model 5.9: within 1 % of it
+    assert s["fraction_of_achievable"] >= 0.99          # measured 1.001 (99.65 m against 99.52 m)
+    assert s["gain_captured_of_achievable"] >= 0.90     # measured 1.03
+    assert s["achievable"]["range_m"] < s["optimum"]["range_m"]
 
 
 def test_downdraft_from_a_steady_glide(firmware, tmp_path):
