@@ -40,7 +40,12 @@ float PitchController::step(const PitchState& s, const PitchState& law_state, fl
     const float U = clampf(unsat, lo, hi);
     const bool saturated = U != unsat;
     if (saturated) flags = static_cast<std::uint16_t>(flags | FLAG_MASS_SATURATED);
-    // Anti-windup: integrate only when not pushing further into a saturated limit.
+    // Anti-windup: integrate only when not pushing further into a saturated limit (of U_q, the
+    // mass travel). The servo's speed limit is deliberately not a reason to hold: in a large
+    // pitch-down (a dive starting 15 deg nose up) the error stored while the mass slews makes
+    // the pitch overshoot the glide by ~7 deg for ~30 s, which is what the achievable optimum
+    // (glider_tools.optimal_rigid) flies to regain speed. Holding the integral then made the
+    // +0.2 m/s downdraft dive 1.8 m shorter (97.9 m against 99.7 m; SIL, measured).
     if (!saturated || (unsat > hi && e < 0.0f) || (unsat < lo && e > 0.0f)) {
         integral_ = clampf(integral_ + e * dt, -params::integral_limit / params::k_i, params::integral_limit / params::k_i);
     }
