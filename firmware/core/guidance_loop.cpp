@@ -213,6 +213,15 @@ void GuidanceLoop::step(const Inputs& in, Outputs& out) {
         case Mode::GLIDE_UP:
             pump_target_ = params::climb_volume;
             if (!holding) mass_target = glide_mass_command(in, W_m < 0.0f ? W_m : -vp::W_m_nominal, true, out, flags);
+            if (mode_since_ == t || !(climb_check_t_ >= mode_since_)) { climb_check_t_ = t; climb_check_depth_ = last_depth_; }
+            if (depth_ok && t - climb_check_t_ >= cfg_.climb_check_period) {
+                if (last_depth_ > climb_check_depth_ - cfg_.climb_check_rise) {
+                    set_mode(Mode::ABORT, Reason::NO_CLIMB, t);
+                    break;
+                }
+                climb_check_t_ = t;
+                climb_check_depth_ = last_depth_;
+            }
             if (depth_ok && last_depth_ <= cfg_.surface_depth) {
                 if (!cfg_.surface_between_dives && dives_done_ < cfg_.dives) {
                     player_.start(t, true, volume);

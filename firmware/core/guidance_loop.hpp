@@ -41,6 +41,7 @@ private:
     float next_w_update_ = 0.0f;
     float alpha_target_ = 0.0f;  // of the last glide target: selects the flight-model branch
     float surface_since_ = 0.0f;
+    float climb_check_t_ = 0.0f, climb_check_depth_ = 0.0f;  // last checkpoint of the climb's progress
     int dives_done_ = 0;
     bool started_ = false;
     bool steep_start_ = false;

@@ -33,6 +33,7 @@ const char* reason_name(Reason r) {
         case Reason::STALE_ACTUATOR: return "actuator feedback stale";
         case Reason::INVALID_TABLE: return "invalid table";
         case Reason::STALL_GUARD: return "stall guard";
+        case Reason::NO_CLIMB: return "climb makes no way";
     }
     return "?";
 }

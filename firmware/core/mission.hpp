@@ -16,6 +16,11 @@ struct Config {
     bool surface_between_dives = true;  // false: yo-yo with a push-over at surface_depth
     float gps_sigma = 3.0f;             // m, 1-sigma of a surface fix
     float surface_wait_max = 120.0f;    // s without a fix before diving anyway
+    // A climb must rise climb_check_rise in every climb_check_period, or the vehicle aborts: a
+    // downdraft stronger than the climb rate (0.2 m/s against the Slocum's 0.12 m/s at full
+    // buoyancy, SIL) would otherwise carry it down past its depth rating while it "climbs".
+    float climb_check_period = 60.0f;   // s
+    float climb_check_rise = 1.0f;      // m (a normal climb rises about 10 m in 60 s)
 };
 
 struct Transition {

@@ -12,6 +12,7 @@ namespace test {
 struct Kinematic {
     float t = 0.0f, depth = 0.0f, x = 0.0f, theta = -0.3245f, mass = 0.0266f;
     float volume = -gg::generated::vehicle::m_net_nominal / gg::generated::vehicle::rho;
+    float w_c = 0.0f;  // m/s, vertical current (downdraft > 0)
 
     gg::Inputs inputs() const {
         gg::Inputs in;
@@ -31,6 +32,7 @@ struct Kinematic {
         theta += 0.2f * (out.theta_target - theta);
         const float W = -gg::generated::vehicle::rho * volume * gg::generated::vehicle::g / gg::generated::vehicle::m_eff;
         const gg::SteadyState s = gg::steady_from_pitch(theta, W);
+        depth += w_c * dt;
         if (s.ok) {
             depth += -s.V_r * std::sin(s.gamma_r) * dt;
             x += s.V_r * std::cos(s.gamma_r) * dt;

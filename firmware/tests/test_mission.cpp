@@ -36,6 +36,44 @@ TEST(Mission, OneDiveVisitsEveryModeInOrderWithReasons) {
     EXPECT_NEAR(done.t - pull.t, ps::t_f, 0.15f);  // plays the whole schedule
 }
 
+TEST(Mission, AClimbThatMakesNoWayAborts) {
+    gg::Config cfg;
+    cfg.target_depth = 30.0f;
+    gg::GuidanceLoop loop(cfg);
+    test::Kinematic k;
+    gg::Outputs out;
+    float climb_start = -1.0f, abort_t = -1.0f, deepest = 0.0f;
+    for (int i = 0; i < 40000 && abort_t < 0.0f; ++i) {
+        loop.step(k.inputs(), out);
+        if (out.mode == gg::Mode::GLIDE_UP && climb_start < 0.0f) {
+            climb_start = k.t;
+            k.w_c = 0.3f;  // a downdraft stronger than the climb rate from here on
+        }
+        if (out.mode == gg::Mode::ABORT) abort_t = k.t;
+        k.advance(out, cfg.dt);
+        deepest = std::fmax(deepest, k.depth);
+    }
+    ASSERT_GT(climb_start, 0.0f);
+    ASSERT_GT(abort_t, 0.0f);
+    EXPECT_NEAR(abort_t - climb_start, cfg.climb_check_period, 0.15f);  // at the first checkpoint
+    EXPECT_EQ(loop.log().at(loop.log().count() - 1).reason, gg::Reason::NO_CLIMB);
+    EXPECT_STREQ(gg::reason_name(gg::Reason::NO_CLIMB), "climb makes no way");
+}
+
+TEST(Mission, AnOrdinaryClimbPassesEveryCheckpoint) {
+    gg::Config cfg;
+    cfg.target_depth = 200.0f;  // a climb of several checkpoints
+    gg::GuidanceLoop loop(cfg);
+    test::Kinematic k;
+    gg::Outputs out;
+    for (int i = 0; i < 100000 && loop.mode() != gg::Mode::COMPLETE; ++i) {
+        loop.step(k.inputs(), out);
+        k.advance(out, cfg.dt);
+    }
+    EXPECT_EQ(loop.mode(), gg::Mode::COMPLETE);
+    for (int i = 0; i < loop.log().count(); ++i) EXPECT_NE(loop.log().at(i).to, gg::Mode::ABORT);
+}
+
 TEST(Mission, PullupPlaysTheScheduleWithinActuatorLimits) {
     gg::Config cfg;
     cfg.target_depth = 20.0f;

@@ -44,7 +44,7 @@ def summary(run, baseline=None, optimum=None, achievable=None) -> dict:
          "aborted": run.aborted, "surfaced": run.surfaced, "mode_changes": run.mode_changes,
          "speed_factor": run.speed_factor, "steps": run.steps, "sim_time_s": run.sim_time, "wall_time_s": run.wall_time,
          "guidance": run.guidance, "plant_rx": run.plant_rx, "firmware_rx": run.firmware_rx, "faults": run.faults,
-         "wall_split_s": run.wall_split,
+         "wall_split_s": run.wall_split, "transitions": run.transitions,
          "baseline": {"range_m": baseline.range_m, "time_s": baseline.time_s} if baseline else None,
          "optimum": {"range_m": optimum.range_m, "time_s": optimum.time_s} if optimum else None}
     if baseline and optimum and run.range_m is not None and baseline.range_m is not None:
@@ -126,6 +126,13 @@ def plot(path: Path, run, v, baseline=None, optimum=None, achievable=None) -> No
     plt.close(fig)
 
 
+def _abort(s: dict) -> str:
+    if not s["aborted"]:
+        return "no abort"
+    why = [e["reason"] for e in s.get("transitions") or [] if e["to"] == "ABORT"]
+    return f"ABORTED ({why[-1]})" if why else "ABORTED"
+
+
 def table(s: dict, out_dir: str) -> str:
     def fmt(r):
         return "-" if r is None or r.get("range_m") is None else f"{r['range_m']:8.1f} m  {r['time_s']:7.0f} s"
@@ -145,7 +152,7 @@ def table(s: dict, out_dir: str) -> str:
     stall_margin = 100 * (1 - s["max_alpha"] / s["alpha_stall"]) if s.get("alpha_stall") else None
     lines.append(f"  pull-up: max |alpha| {math.degrees(s['max_alpha']):.1f} deg"
                  + (f" ({stall_margin:.0f} % below stall)" if stall_margin is not None else "")
-                 + f", {'STALLED' if s['stalled'] else 'no stall'}, {'ABORTED' if s['aborted'] else 'no abort'}, "
+                 + f", {'STALLED' if s['stalled'] else 'no stall'}, {_abort(s)}, "
                  f"{'surfaced' if s['surfaced'] else 'did not surface'}")
     lines.append(f"  speed factor {s['speed_factor']:.0f}x ({s['sim_time_s']:.0f} s simulated in {s['wall_time_s']:.1f} s)")
     lines.append(f"  files: {out_dir}/summary.json, trajectory.png, run.lcmlog, can.log")

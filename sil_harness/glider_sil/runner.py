@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import shutil
 import subprocess
 import time
@@ -30,6 +31,7 @@ from .sensors import Sensors
 FIRMWARE = REPO_ROOT / "build" / "host" / "platform" / "host" / "glider_fw"
 PLANT_NODE, FIRMWARE_NODE = 1, 2
 STALL_MIN_SPEED = 0.15  # m/s: below it the flow angle says nothing about the wing
+ABORT_WATCH_S = 120.0   # s of sim time the run goes on after an abort that does not surface
 MODES = ["INIT", "DIVE", "GLIDE_DOWN", "PULLUP", "GLIDE_UP", "PUSHOVER", "SURFACE", "ABORT", "COMPLETE"]
 
 
@@ -76,6 +78,7 @@ class RunResult:
     wall_split: dict
     out_dir: str
     dives: list  # per dive leg: {"start_t", "start_x", "range_m", "time_s"} (range from where it left the surface)
+    transitions: list = field(default_factory=list)  # the firmware's own log: {"t", "from", "to", "reason"}
 
     @property
     def speed_factor(self) -> float:
@@ -149,6 +152,7 @@ class _Lockstep:
         self.delayed: list = []  # held back one step by a "delay" fault
         self.split = {"plant": 0.0, "codec": 0.0, "bus": 0.0, "firmware": 0.0, "record": 0.0}
         self.range_m = self.time_s = None
+        self.abort_t = None
         self.max_alpha, self.stalled, self.aborted, self.surfaced = 0.0, False, False, False
 
     def _log_event(self, channel, data):
@@ -280,7 +284,13 @@ class _Lockstep:
         return before
 
     def finished(self) -> bool:
-        return self.mode in ("COMPLETE", "ABORT") and self.plant.s.floating
+        """The mission is over: complete, or aborted, and floating; an abort that cannot reach
+        the surface (a downdraft beyond the climb rate) ends the run ABORT_WATCH_S later."""
+        mode, s = self.mode, self.plant.s
+        if mode == "ABORT" and self.abort_t is None:
+            self.abort_t = s.t
+        return (mode in ("COMPLETE", "ABORT") and s.floating) or (
+            self.abort_t is not None and s.t - self.abort_t >= ABORT_WATCH_S)
 
     # 4. The step's record: dive legs, limits, truth on LCM and in the log, the trace.
     def record(self, step: int, before: tuple[float, float]) -> None:
@@ -375,7 +385,21 @@ def run(sc: Scenario, out_dir: str | Path, guidance: str | None = None, firmware
         ls.close()
     return RunResult(sc.name, guidance, ls.trace, ls.mode_changes, ls.range_m, ls.time_s, ls.max_alpha, ls.stalled,
                      ls.aborted, ls.surfaced, step + 1, ls.plant.s.t, wall, ls.checker.stats.as_dict(),
-                     _firmware_rx(ls.guidance_msgs), dict(ls.faults.injected), ls.split, str(out), ls.dives)
+                     _firmware_rx(ls.guidance_msgs), dict(ls.faults.injected), ls.split, str(out), ls.dives,
+                     _firmware_transitions(out / "firmware.log"))
+
+
+_TRANSITION = re.compile(r"^glider_fw: t = ([-0-9.]+) s: (\w+) -> (\w+) \((.*)\)$")
+
+
+def _firmware_transitions(log_path: Path) -> list:
+    """Mode transitions with their reasons, as glider_fw wrote them to its stderr (firmware.log)."""
+    try:
+        lines = log_path.read_text().splitlines()
+    except OSError:
+        return []
+    return [{"t": float(m[1]), "from": m[2], "to": m[3], "reason": m[4]}
+            for m in map(_TRANSITION.match, lines) if m]
 
 
 def _firmware_rx(msgs) -> dict:

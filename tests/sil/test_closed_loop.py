@@ -44,6 +44,8 @@ def test_pullup_below_stall_and_climb_surfaces(default_mission):
     sc, v, main, _, s = default_mission
     modes = [m["mode"] for m in main.mode_changes]
     assert modes == ["DIVE", "GLIDE_DOWN", "PULLUP", "GLIDE_UP", "SURFACE", "COMPLETE"]
+    assert [e["reason"] for e in main.transitions] == ["start", "dive volume reached", "target depth",
+                                                       "schedule done", "near surface", "mission done"]
     assert not s["stalled"] and s["max_alpha"] < v.alpha_stall
     assert main.surfaced and not main.aborted
     assert main.plant_rx["bad_crc"] == 0 and main.firmware_rx["bad_crc"] == 0
@@ -58,6 +60,17 @@ def test_downdraft_range_vs_optimum(downdraft):
     _, _, main, _, s = downdraft
     assert s["fraction_of_optimum"] >= 0.97       # measured 0.982
     assert not s["stalled"]
+
+
+def test_downdraft_climb_that_cannot_rise_aborts_with_its_reason(downdraft):
+    """0.2 m/s of downdraft against 0.12 m/s of climb at full buoyancy: the vehicle sinks while
+    climbing; the firmware says so at its first 60 s checkpoint instead of sinking for hours."""
+    main = downdraft[2]
+    last = main.transitions[-1]
+    assert (last["from"], last["to"], last["reason"]) == ("GLIDE_UP", "ABORT", "climb makes no way")
+    climb = next(e for e in main.transitions if e["to"] == "GLIDE_UP")
+    assert last["t"] - climb["t"] == pytest.approx(60.0, abs=0.2)
+    assert main.aborted and not main.surfaced
 
 
 @pytest.mark.xfail(strict=True, reason="measured 74 %, and no controller can do 80 %: from the tables' inertial "

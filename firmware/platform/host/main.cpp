@@ -82,6 +82,17 @@ void publish_state(lcm::LCM& lcm, const std::string& channel, const gg::Lockstep
     lcm.publish(channel, &m);
 }
 
+// Prints the mode transitions logged since the last call (stderr: the SIL keeps it as firmware.log).
+void print_transitions(const gg::Lockstep& ls, int& printed) {
+    const gg::TransitionLog& log = ls.loop().log();
+    if (log.count() - printed > gg::TransitionLog::capacity) printed = log.count() - gg::TransitionLog::capacity;
+    for (; printed < log.count(); ++printed) {
+        const gg::Transition& e = log.at(printed);
+        std::fprintf(stderr, "glider_fw: t = %.1f s: %s -> %s (%s)\n", static_cast<double>(e.t), gg::mode_name(e.from),
+                     gg::mode_name(e.to), gg::reason_name(e.reason));
+    }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -124,6 +135,7 @@ int main(int argc, char** argv) {
     auto last_frame = std::chrono::steady_clock::now();
     auto next_rt = last_frame;
     std::uint32_t rt_step = 0;
+    int transitions_printed = 0;
     gg::bus::Transmitter rt_tick;  // real time: the firmware clocks itself with local ticks
     std::fprintf(stderr, "glider_fw: on %s, %s, target %.1f m, %d dive(s), %s guidance\n", can.c_str(),
                  realtime ? "real time" : "lockstep", static_cast<double>(cfg.target_depth), cfg.dives,
@@ -136,6 +148,7 @@ int main(int argc, char** argv) {
             const int n = ls.on_frame(tick, out);
             port->send_batch(out, n);
             if (n > 0) publish_state(telemetry_lcm, telemetry, ls, static_cast<std::int32_t>(ls.steps()));
+            print_transitions(ls, transitions_printed);
         }
         if (!port->receive(in, realtime ? 5 : 100)) {
             const double idle = std::chrono::duration<double>(std::chrono::steady_clock::now() - last_frame).count();
@@ -152,6 +165,7 @@ int main(int argc, char** argv) {
         publish_state(telemetry_lcm, telemetry, ls, static_cast<std::int32_t>(ls.steps()));
         port->set_time_us(static_cast<std::int64_t>(static_cast<double>(ls.inputs().t) * 1e6));
         port->send_batch(out, n);  // one batch, STEP_DONE last
+        print_transitions(ls, transitions_printed);
     }
     const gg::bus::RxStats& rx = ls.rx_stats();
     std::fprintf(stderr, "glider_fw: %u steps, rx ok %u, bad crc %u, repeat %u, gap %u, unknown %u\n", ls.steps(), rx.ok,
