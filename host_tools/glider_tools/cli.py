@@ -40,6 +40,10 @@ def cmd_range(args, v) -> dict:
     if args.strategy == "optimal":
         from .optimal import solve_optimal
         return solve_optimal(v, current, args.depth, args.terminal, args.v0, args.gamma0).as_dict()
+    if args.strategy == "achievable":
+        from .optimal_rigid import solve_optimal_rigid
+        r = solve_optimal_rigid(v, current, args.depth, args.v0, args.gamma0)
+        return r.as_dict() | {"servo_limited": r.servo_limited, "horizon_s": r.horizon_s}
     if args.steady:
         return glide_steady(v, args.strategy, current, args.depth).as_dict()
     return glide_transient(v, args.strategy, current, args.depth, args.v0, args.gamma0).as_dict()
@@ -131,7 +135,8 @@ def build_parser() -> argparse.ArgumentParser:
     sp.set_defaults(run=cmd_polar)
 
     sp = sub.add_parser("range", parents=[common], help="range and time to a depth")
-    sp.add_argument("--strategy", choices=("polar", "fit", "ldmax", "optimal"), default="polar")
+    sp.add_argument("--strategy", choices=("polar", "fit", "ldmax", "optimal", "achievable"), default="polar",
+                    help="achievable: the optimum with pitch dynamics and the moving-mass servo (uniform currents)")
     sp.add_argument("--uc", type=float, default=0.0, help="uniform horizontal current, m/s")
     sp.add_argument("--wc", type=float, default=0.0, help="vertical current, m/s")
     sp.add_argument("--uc-surface", type=float, help="linear profile: current at the surface, m/s")

@@ -38,10 +38,19 @@ def test_range_json(args, expect):
     (["polar", "--wc", "-0.3"], "updraft"),
     (["polar", "--vehicle", "/nonexistent.toml"], "not found"),
     (["range", "--uc-surface", "0.1"], "both --uc-surface and --uc-bottom"),
+    (["range", "--strategy", "achievable", "--uc-surface", "-0.3", "--uc-bottom", "0.1"], "uniform currents only"),
 ])
 def test_bad_input_exit_2_with_message(args, words):
     p = run(*args, "--json")
     assert p.returncode == 2 and words in p.stderr and p.stdout == ""
+
+
+def test_range_achievable_json():
+    p = run("range", "--strategy", "achievable", "--wc", "0.2", "--json")
+    assert p.returncode == 0, p.stderr
+    out = json.loads(p.stdout)
+    assert set(out) == {"range_m", "time_s", "servo_limited", "horizon_s"}
+    assert out["range_m"] == pytest.approx(99.52, abs=0.01)  # tests/host_tools/test_optimal_rigid.py
 
 
 def test_singular_json():
