@@ -4,7 +4,7 @@ DO NOT MODIFY BY HAND!!!!
 lcm-gen 1.5.3
 """
 
+from .can_batch_t import can_batch_t as can_batch_t
 from .can_frame_t import can_frame_t as can_frame_t
 from .guidance_state_t import guidance_state_t as guidance_state_t
 from .plant_truth_t import plant_truth_t as plant_truth_t
-from .can_batch_t import can_batch_t as can_batch_t

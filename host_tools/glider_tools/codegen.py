@@ -290,6 +290,9 @@ def write_lcm_types(cpp_out: Path, py_out: Path) -> list[Path]:
     import sys
     lcm_gen = Path(sys.executable).with_name("lcm-gen")
     files = sorted(str(p) for p in LCM_DIR.glob("*.lcm"))
+    # lcm-gen appends new types to an existing package __init__.py (and never drops a removed
+    # one): start from none, so the file depends only on interfaces/lcm/.
+    (py_out / "gg_lcm" / "__init__.py").unlink(missing_ok=True)
     subprocess.run([str(lcm_gen), "--cpp", "--cpp-hpath", str(cpp_out), *files], check=True, capture_output=True)
     subprocess.run([str(lcm_gen), "--python", "--ppath", str(py_out), *files], check=True, capture_output=True)
     return sorted((cpp_out / "gg_lcm").glob("*.hpp")) + sorted((py_out / "gg_lcm").glob("*.py"))
