@@ -46,6 +46,19 @@ float alpha_peak() {
     return peak;
 }
 
+float alpha_pitch_limit() {
+    static const float limit = [] {  // bisection on d theta / d alpha (central difference); no heap
+        const auto slope = [](float a) { return (residual(a + 1e-3f, 0.0f) - residual(a - 1e-3f, 0.0f)) / 2e-3f; };
+        float lo = 0.01f, hi = alpha_peak();
+        for (int i = 0; i < 40; ++i) {
+            const float m = 0.5f * (lo + hi);
+            if (slope(m) >= params::min_pitch_sensitivity) lo = m; else hi = m;
+        }
+        return lo;
+    }();
+    return limit;
+}
+
 SteadyState steady_from_pitch(float theta, float W_m, bool high_branch) {
     SteadyState s{0.0f, 0.0f, 0.0f, false};
     if (!std::isfinite(theta) || !std::isfinite(W_m) || W_m == 0.0f) return s;

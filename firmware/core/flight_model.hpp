@@ -17,5 +17,10 @@ struct SteadyState {
 // a high-alpha glide; `high_branch` picks the one beyond alpha_peak.
 SteadyState steady_from_pitch(float theta, float W_m, bool high_branch = false);
 float alpha_peak();
+// The largest alpha on the low branch where the pitch still says where alpha is: d theta / d alpha
+// >= params::min_pitch_sensitivity (about 0.098 rad, C_L 0.315, for the Slocum file). Between it
+// and alpha_peak C_L 0.31..0.35 all lie within 0.1 deg of pitch, so pitch-only control cannot
+// hold one of them; the glides are capped here.
+float alpha_pitch_limit();
 
 }  // namespace gg

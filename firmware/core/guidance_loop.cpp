@@ -49,6 +49,11 @@ float GuidanceLoop::glide_mass_command(const Inputs& in, float W_m, bool climb, 
     GlideTarget g = polar_target(est_.u_c(), est_.w_c(), std::fabs(W_m), climb,
                                  est_.finite() ? cfg_.guidance : Guidance::LDMAX);
     if (g.clamped) flags = set(flags, FLAG_TABLE_CLAMPED);
+    const float C_L_cap = std::fmin(params::glide_C_L_max, vp::C_L_alpha * alpha_pitch_limit());
+    if (std::fabs(g.C_L) > C_L_cap) {  // closer to stall, or to the pitch peak, than pitch control can hold
+        g = steady_glide(C_L_cap, std::fabs(W_m), climb);
+        flags = set(flags, FLAG_C_L_CAPPED);
+    }
     if (g.fallback || !est_.finite()) flags = set(flags, FLAG_LDMAX_FALLBACK);
     // Raising the nose in a dive (lowering it in a climb) is slew-limited to theta_ref_rate: the
     // (L/D)max pitch is next to the maximum of theta(alpha) on the steady family, so a step

@@ -34,6 +34,7 @@ enum Flag : std::uint16_t {
     FLAG_STALL_GUARD = 1u << 7,       // |alpha| estimate near stall: command limited
     FLAG_HOLDING = 1u << 8,           // degraded: holding the last actuator commands
     FLAG_FLOW_USED = 1u << 9,         // water-relative velocity sensor used this step
+    FLAG_C_L_CAPPED = 1u << 10,       // the optimum's C_L is beyond what pitch control holds: capped
 };
 
 struct Inputs {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <vector>
 
+#include "flight_model.hpp"
 #include "guidance_loop.hpp"
 #include "heap_guard.hpp"
 #include "pullup_schedule.hpp"
@@ -128,4 +129,27 @@ TEST(HeapGuard, StepAllocatesNothing) {
     EXPECT_EQ(heap_guard::allocations() - before, 0);
     std::vector<int> v(10);  // the guard itself works: this allocates
     EXPECT_GT(heap_guard::allocations() - before, 0);
+}
+
+TEST(Mission, GlidesNeverTargetMoreLiftThanPitchControlHolds) {
+    gg::Config cfg;
+    cfg.target_depth = 30.0f;
+    gg::GuidanceLoop loop(cfg);
+    test::Kinematic k;
+    gg::Outputs out;
+    const float cap = vp::C_L_alpha * gg::alpha_pitch_limit();
+    bool capped = false;
+    for (int i = 0; i < 4000; ++i) {
+        gg::Inputs in = k.inputs();
+        in.hint_u_c = {0.0f, k.t, true};
+        in.hint_w_c = {-0.1f, k.t, true};  // a 0.1 m/s updraft: the optimum is C_L = 0.524
+        in.hint_sigma = 0.01f;
+        loop.step(in, out);
+        if (out.mode == gg::Mode::GLIDE_DOWN) {
+            EXPECT_LE(std::fabs(out.C_L_target), cap + 1e-5f);
+            capped = capped || (out.flags & gg::FLAG_C_L_CAPPED);
+        }
+        k.advance(out, cfg.dt);
+    }
+    EXPECT_TRUE(capped);
 }

@@ -3,6 +3,8 @@
 
 #include <cmath>
 
+#include "flight_model.hpp"
+#include "params.hpp"
 #include "polar_table.hpp"
 #include "test_vectors.hpp"
 #include "vehicle_params.hpp"
@@ -52,4 +54,20 @@ TEST(PolarTable, ClampsAndFlagsOutsideAndFallsBackOnNaN) {
     const gg::GlideTarget ld = gg::polar_target(-0.2f, 0.0f, vp::W_m_nominal, false, gg::Guidance::LDMAX);
     EXPECT_NEAR(ld.C_L, gg::ldmax_C_L(), 1e-6f);
     EXPECT_FALSE(ld.fallback);
+}
+
+// theta(alpha) on the steady dive family, the relation steady_from_pitch inverts (3.3, 3.6).
+static double theta_of_alpha(double a) {
+    const double C_L = double(vp::C_L_alpha) * a;
+    return a - std::atan2(double(vp::C_D0) + double(vp::K) * C_L * C_L, C_L);
+}
+
+TEST(FlightModel, PitchLimitIsWherePitchStillMovesWithAlpha) {
+    const double a = gg::alpha_pitch_limit();
+    const double slope = (theta_of_alpha(a + 1e-5) - theta_of_alpha(a - 1e-5)) / 2e-5;
+    EXPECT_NEAR(slope, double(gg::params::min_pitch_sensitivity), 0.01);
+    EXPECT_LT(a, gg::alpha_peak());
+    EXPECT_NEAR(vp::C_L_alpha * a, 0.315, 0.005);  // Slocum file (Python: 0.3150)
+    // between the limit and the peak the pitch changes by less than 0.15 deg: not controllable
+    EXPECT_LT(std::fabs(theta_of_alpha(gg::alpha_peak()) - theta_of_alpha(a)), 0.15 * M_PI / 180.0);
 }

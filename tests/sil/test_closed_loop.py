@@ -191,3 +191,15 @@ def test_cli_json(firmware, tmp_path):
     assert (tmp_path / "summary.json").exists() and (tmp_path / "trajectory.png").stat().st_size > 10000
     bad = subprocess.run([sys.executable, "-m", "glider_sil.cli", "run", "/nope.toml"], capture_output=True, text=True)
     assert bad.returncode == 2 and "not found" in bad.stderr
+
+
+def test_updraft_glide_is_capped_below_stall_and_still_gains(firmware, tmp_path):
+    """Table 3.5's 0.1 m/s updraft: the optimum C_L is 0.524, 95 % of C_L_max, where pitch cannot
+    tell alpha apart (a 0.5 deg pitch band covers C_L 0.3..0.5). Flown uncapped it stalled every
+    ~170 s; capped at the pitch limit (C_L 0.315) it flies steady."""
+    sc = load_scenario("table35_up010.toml")
+    main = run(sc, tmp_path / "main")
+    base = run(sc, tmp_path / "base", guidance="ldmax")
+    assert not main.stalled and main.surfaced and not main.aborted
+    assert main.max_alpha < 0.75 * load_vehicle(sc.vehicle).alpha_stall   # measured 5.7 deg of 9.8
+    assert main.range_m >= 1.15 * base.range_m                            # measured 972.8 m against 789.3 m
