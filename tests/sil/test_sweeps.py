@@ -1,0 +1,48 @@
+"""The shipped sweeps of Tables 3.3 and 3.5 in the SIL (slow: `make test-all`, about 6 minutes).
+
+Per row: the real firmware, the (L/D)max baseline in the same SIL, and the achievable optimum
+(pitch dynamics and servo limits, glider_tools.optimal_rigid) from the tables' inertial start.
+Floors are the measured fraction of the achievable optimum less about half a percent
+(measured 2026-12-14 in brackets). No row may stall.
+"""
+import pytest
+
+from glider_sil import report
+from glider_sil.runner import run
+from glider_sil.scenario import load_scenario
+from glider_tools.vehicle import load_vehicle
+
+FLOORS = {  # scenario: least fraction of the achievable optimum
+    "table33_um005": 0.995,   # [0.999]
+    "table33_um010": 0.995,   # [0.999]
+    "table33_um015": 0.995,   # [0.999]
+    "table33_um020": 0.995,   # [0.999]
+    "table33_um025": 0.99,    # [0.998]
+    "table33_up000": 0.995,   # [1.000]
+    "table33_up005": 0.995,   # [1.000]
+    "table33_up010": 0.995,   # [0.999]
+    "table33_up015": 0.99,    # [0.994]
+    "table33_up020": 0.96,    # [0.966] slow bleed of excess speed near the peak of theta(alpha)
+    "table35_down005": 0.995, # [1.000]
+    "table35_down010": 0.995, # [1.000]
+    "table35_down015": 0.995, # [0.998]
+    "table35_down020": 0.995, # [1.001]
+    "table35_up005": 0.99,    # [0.993]
+    "table35_up010": 0.74,    # [0.745] C_L capped at 0.315 where pitch still sets alpha (optimum 0.524)
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", sorted(FLOORS))
+def test_sweep_row(firmware, tmp_path, name):
+    sc = load_scenario(f"{name}.toml")
+    v = load_vehicle(sc.vehicle)
+    main = run(sc, tmp_path / "main")
+    base = run(sc, tmp_path / "base", guidance="ldmax")
+    ach = report.achievable_optimum(sc, v)
+    s = report.summary(main, base, report.offline_optimum(sc, v), ach)
+    print(name, {k: s.get(k) for k in ("range_m", "fraction_of_optimum", "fraction_of_achievable",
+                                       "gain_captured", "gain_captured_of_achievable")})
+    assert not main.stalled and not base.stalled
+    assert s["fraction_of_achievable"] >= FLOORS[name]
+    assert main.range_m >= base.range_m - 0.5   # never worse than holding (L/D)max (0.5 m: noise)
