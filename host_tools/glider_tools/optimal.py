@@ -41,6 +41,17 @@ class OptimalGlide:
         return {"range_m": self.range_m, "time_s": self.time_s}
 
 
+def solve_nlp(opti: ca.Opti, what: str, tol: float, max_iter: int):
+    """IPOPT, quiet; returns (solution, seconds). InfeasibleGlide with IPOPT's status if it fails."""
+    opti.solver("ipopt", {"print_time": False}, {"print_level": 0, "sb": "yes", "tol": tol, "max_iter": max_iter})
+    t0 = time.perf_counter()
+    try:
+        sol = opti.solve()
+    except RuntimeError as e:
+        raise InfeasibleGlide(f"{what} did not converge: {opti.stats().get('return_status', e)}") from None
+    return sol, time.perf_counter() - t0
+
+
 def clustered_mesh(n: int) -> np.ndarray:
     """n intervals on [0, 1], Chebyshev-clustered at both ends."""
     return 0.5 * (1.0 - np.cos(np.pi * np.arange(n + 1) / n))
@@ -116,14 +127,7 @@ def solve_optimal(v: Vehicle, current: Current, depth: float, terminal: str = "s
         opti.set_initial(Xc[k][2, :], start.V)
         opti.set_initial(Xc[k][3, :], start.gamma)
     opti.set_initial(U, start.C_L)
-    opti.solver("ipopt", {"print_time": False},
-                {"print_level": 0, "sb": "yes", "tol": 1e-10, "max_iter": 500})
-    t0 = time.perf_counter()
-    try:
-        sol = opti.solve()
-    except RuntimeError as e:
-        raise InfeasibleGlide(f"collocation did not converge: {opti.stats().get('return_status', e)}") from None
-    solve_s = time.perf_counter() - t0
+    sol, solve_s = solve_nlp(opti, "collocation", tol=1e-10, max_iter=500)
     Tv = float(sol.value(T))
     Xv = np.asarray(sol.value(X)).T
     return OptimalGlide(range_m=float(Xv[-1, 0]), time_s=Tv, t=Tv * tau, states=Xv,

@@ -26,7 +26,6 @@ smooth (it moves the range by well under a millimetre, tested).
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass
 
 import casadi as ca
@@ -34,7 +33,7 @@ import numpy as np
 
 from . import moving_mass, rigidbody
 from .glide import Current
-from .optimal import SEED_GAMMA0, SEED_V0, InfeasibleGlide
+from .optimal import SEED_GAMMA0, SEED_V0, InfeasibleGlide, solve_nlp
 from .polar import ldmax_C_L, polar_optimum
 from .vehicle import Vehicle
 
@@ -122,13 +121,7 @@ def solve_optimal_rigid(v: Vehicle, current: Current, depth: float, V0: float = 
         opti.set_initial(X[i, :], val)
     J = X[0, N] + (depth - X[1, N]) * end.range_per_depth
     opti.minimize(-J + MASS_SPEED_WEIGHT * ca.sumsqr(R / speed) / N)
-    opti.solver("ipopt", {"print_time": False}, {"print_level": 0, "sb": "yes", "tol": 1e-9, "max_iter": 3000})
-    t0 = time.perf_counter()
-    try:
-        sol = opti.solve()
-    except RuntimeError as e:
-        raise InfeasibleGlide(f"rigid-body collocation did not converge: {opti.stats().get('return_status', e)}") from None
-    solve_s = time.perf_counter() - t0
+    sol, solve_s = solve_nlp(opti, "rigid-body collocation", tol=1e-9, max_iter=3000)
     Xv, Rv = np.asarray(sol.value(X)).T, np.asarray(sol.value(R)).ravel()
     z_T = float(Xv[-1, 1])
     return RigidOptimalGlide(range_m=float(sol.value(J)), time_s=T + (depth - z_T) / end.sink_rate, horizon_s=T,
