@@ -7,7 +7,7 @@ BUILD := build/host
 ARM_BUILD := build/arm
 JOBS  ?= 2
 
-.PHONY: setup test test-all bench generate check-generated firmware firmware-arm sil clean
+.PHONY: setup test test-all bench generate check-generated firmware firmware-arm sil pil clean
 
 ## setup: Debian packages (when root) and the pinned Python venv; fast when all is there
 setup: $(STAMP)
@@ -60,6 +60,10 @@ bench: setup firmware
 ## sil: the main job (lands with the SIL issue)
 sil: setup firmware
 	@bash scripts/netns.sh $(VENV)/bin/glider-sil run sil_harness/scenarios/default.toml --out runs/default
+
+## pil: the default mission flown by the Cortex-M flight image under QEMU (processor in the loop)
+pil: setup firmware firmware-arm
+	@bash scripts/netns.sh $(VENV)/bin/glider-sil run sil_harness/scenarios/default.toml --target qemu --out runs/pil
 
 clean:
 	rm -rf build .pytest_cache

@@ -14,17 +14,17 @@ from pathlib import Path
 from glider_tools.vehicle import REPO_ROOT, VehicleError, load_vehicle
 
 
-def _run_one(path, out, guidance, compare, lcm_url):
+def _run_one(path, out, guidance, compare, lcm_url, target="host"):
     from . import report
     from .runner import run
     from .scenario import load_scenario
     sc = load_scenario(path)
     out = Path(out or REPO_ROOT / "runs" / f"{sc.name}-{time.strftime('%Y%m%d-%H%M%S')}")
-    main = run(sc, out, guidance=guidance, lcm_url=lcm_url)
+    main = run(sc, out, guidance=guidance, lcm_url=lcm_url, target=target)
     baseline = optimum = achievable = None
     v = load_vehicle(sc.vehicle)
     if compare:
-        baseline = run(sc, out / "baseline", guidance="ldmax", lcm_url=lcm_url)
+        baseline = run(sc, out / "baseline", guidance="ldmax", lcm_url=lcm_url)  # on the host build
         optimum = report.offline_optimum(sc, v)
         if sc.initial != "surface_rest":
             achievable = report.achievable_optimum(sc, v)
@@ -45,6 +45,9 @@ def main(argv=None) -> int:
     r.add_argument("--guidance", choices=("optimal", "ldmax"), help="override the scenario's guidance")
     r.add_argument("--no-compare", action="store_true", help="skip the (L/D)max baseline and the offline optimum")
     r.add_argument("--lcm-url", help="LCM URL (default LCM_DEFAULT_URL or udpm)")
+    r.add_argument("--target", choices=("host", "qemu"), default="host",
+                   help="qemu: processor in the loop, the Cortex-M flight image under QEMU over SLCAN "
+                        "(its built-in mission; the baseline still flies on the host build)")
     w = sub.add_parser("sweep", help="run several scenarios, then print a table")
     w.add_argument("scenarios", nargs="+")
     w.add_argument("--out", help="parent folder of the run folders")
@@ -55,7 +58,7 @@ def main(argv=None) -> int:
     from .report import table
     try:
         if args.command == "run":
-            s, out = _run_one(args.scenario, args.out, args.guidance, not args.no_compare, args.lcm_url)
+            s, out = _run_one(args.scenario, args.out, args.guidance, not args.no_compare, args.lcm_url, args.target)
             if args.json:
                 keys = ("range_m", "time_s", "max_alpha", "stalled", "aborted", "mode_changes", "speed_factor",
                         "baseline", "optimum", "achievable")

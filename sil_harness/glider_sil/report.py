@@ -43,7 +43,7 @@ def summary(run, baseline=None, optimum=None, achievable=None) -> dict:
     s = {"range_m": run.range_m, "time_s": run.time_s, "max_alpha": run.max_alpha, "stalled": run.stalled,
          "aborted": run.aborted, "surfaced": run.surfaced, "mode_changes": run.mode_changes,
          "speed_factor": run.speed_factor, "steps": run.steps, "sim_time_s": run.sim_time, "wall_time_s": run.wall_time,
-         "guidance": run.guidance, "plant_rx": run.plant_rx, "firmware_rx": run.firmware_rx, "faults": run.faults,
+         "guidance": run.guidance, "target": run.target, "plant_rx": run.plant_rx, "firmware_rx": run.firmware_rx, "faults": run.faults,
          "wall_split_s": run.wall_split, "transitions": run.transitions,
          "baseline": {"range_m": baseline.range_m, "time_s": baseline.time_s} if baseline else None,
          "optimum": {"range_m": optimum.range_m, "time_s": optimum.time_s} if optimum else None}
@@ -136,7 +136,8 @@ def _abort(s: dict) -> str:
 def table(s: dict, out_dir: str) -> str:
     def fmt(r):
         return "-" if r is None or r.get("range_m") is None else f"{r['range_m']:8.1f} m  {r['time_s']:7.0f} s"
-    lines = ["", f"  gliderguide SIL: {out_dir}", "  " + "-" * 58,
+    what = "PIL (Cortex-M flight image under QEMU)" if s.get("target") == "qemu" else "SIL"
+    lines = ["", f"  gliderguide {what}: {out_dir}", "  " + "-" * 58,
              f"  firmware ({s['guidance']:7s})   {fmt(s)}",
              f"  (L/D)max baseline    {fmt(s.get('baseline'))}",
              f"  offline optimum      {fmt(s.get('optimum'))}   (point mass, instant C_L)",

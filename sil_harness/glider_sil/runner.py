@@ -22,6 +22,8 @@ from glider_tools.can_codec import Checker, Encoder, load_db
 from glider_tools.vehicle import REPO_ROOT, load_vehicle
 from gg_lcm import plant_truth_t
 
+from .bus.lcm_can import encode_batch
+
 from . import actuators
 from .faults import FaultInjector
 from .plant import Plant
@@ -29,6 +31,11 @@ from .scenario import Scenario
 from .sensors import Sensors
 
 FIRMWARE = REPO_ROOT / "build" / "host" / "platform" / "host" / "glider_fw"
+FLIGHT_IMAGE = REPO_ROOT / "build" / "arm" / "platform" / "cortex_m" / "gg_fw.elf"
+# The Cortex-M flight image flies the firmware's default mission (gg::Config in
+# firmware/core/mission.hpp; tests/sil/test_pil.py checks these against it).
+FLIGHT_IMAGE_MISSION = {"target_depth": 100.0, "dives": 1, "guidance": "optimal"}
+TARGETS = ("host", "qemu")
 PLANT_NODE, FIRMWARE_NODE = 1, 2
 STALL_MIN_SPEED = 0.15  # m/s: below it the flow angle says nothing about the wing
 ABORT_WATCH_S = 120.0   # s of sim time the run goes on after an abort that does not surface
@@ -79,6 +86,7 @@ class RunResult:
     out_dir: str
     dives: list  # per dive leg: {"start_t", "start_x", "range_m", "time_s"} (range from where it left the surface)
     transitions: list = field(default_factory=list)  # the firmware's own log: {"t", "from", "to", "reason"}
+    target: str = "host"  # host: glider_fw on LCM; qemu: the flight image under QEMU (PIL)
 
     @property
     def speed_factor(self) -> float:
@@ -115,6 +123,37 @@ def _start_firmware(sc: Scenario, guidance: str, firmware: Path, lcm_url: str | 
     return subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=log_path.open("w"))
 
 
+def _start_qemu(image: Path, log_path: Path):
+    """QEMU mps2-an386 running the flight image, its UART on a loopback TCP socket, and
+    python-can's `slcan` bus on that socket (shared/notes: interrupt-driven RX on the board)."""
+    import socket
+    if shutil.which("qemu-system-arm") is None:
+        raise SilError("qemu-system-arm not found (run `make setup`)")
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    qemu = subprocess.Popen(["qemu-system-arm", "-M", "mps2-an386", "-nographic", "-monitor", "none",
+                             "-chardev", f"socket,id=c0,host=127.0.0.1,port={port},server=on,wait=off,nodelay=on",
+                             "-serial", "chardev:c0", "-kernel", str(image)],
+                            stdout=subprocess.DEVNULL, stderr=log_path.open("w"))
+    for _ in range(100):
+        try:
+            bus = can.Bus(interface="slcan", channel=f"socket://127.0.0.1:{port}", sleep_after_open=0)
+        except (can.CanError, OSError):
+            if qemu.poll() is not None:
+                break
+            time.sleep(0.05)
+            continue
+        # pyserial's socket:// leaves Nagle on: the second small write of a step then waits for
+        # QEMU's delayed ACK, 44 ms a step (measured). Its socket is private; set it if it is there.
+        sock = getattr(getattr(bus, "serialPortOrig", None), "_socket", None)
+        if sock is not None:
+            sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+        return qemu, bus
+    qemu.kill()
+    raise SilError(f"QEMU's serial socket on port {port} did not open (see {log_path})")
+
+
 class _Lockstep:
     """One SIL run. Per step k: wait for STEP_DONE k, apply the commands, integrate, send the
     sensor frames and SIM_TICK of step k+1, and only then record step k (truth, trace, logs):
@@ -122,8 +161,8 @@ class _Lockstep:
     everything that reaches the plant or the firmware is that of strict lockstep."""
 
     def __init__(self, sc: Scenario, out: Path, guidance: str, firmware: Path, lcm_url: str | None,
-                 step_timeout_s: float):
-        self.sc, self.out, self.step_timeout_s = sc, out, step_timeout_s
+                 step_timeout_s: float, target: str = "host"):
+        self.sc, self.out, self.step_timeout_s, self.target = sc, out, step_timeout_s, target
         self.v = v = load_vehicle(sc.vehicle)
         db = load_db()
         self.enc, self.checker = Encoder(db), Checker(db)
@@ -134,17 +173,22 @@ class _Lockstep:
         self.pump = actuators.pump(v, self.plant.s.pump_volume)
         self.sensors = Sensors(sc.sensors, sc.seed)
         self.faults = FaultInjector(sc.faults, sc.seed)
-        # One LCM socket for the CAN channel and the telemetry: messages are dispatched in the
-        # order they were sent, and a step costs one datagram per direction on CAN0 (a batch).
-        self.lc = lcm.LCM(lcm_url) if lcm_url else lcm.LCM()
-        self.bus = can.Bus(interface="lcm", channel="CAN0", lcm_instance=self.lc, node_id=PLANT_NODE)
         self.event_log = lcm.EventLog(str(out / "run.lcmlog"), "w", overwrite=True)
         self.candump = can.Logger(str(out / "can.log"))
         self.sim_us = 0  # stamp of the events logged as they arrive
         self.guidance_msgs: list = []
-        self.lc.subscribe("GUIDANCE", self._on_guidance)
-        self.lc.subscribe("CAN0", self._log_event)  # the bus as it is, both directions (our own batches loop back)
-        self.fw = _start_firmware(sc, guidance, firmware, lcm_url, out / "firmware.log")
+        if target == "host":
+            # One LCM socket for the CAN channel and the telemetry: messages are dispatched in the
+            # order they were sent, and a step costs one datagram per direction on CAN0 (a batch).
+            self.lc = lcm.LCM(lcm_url) if lcm_url else lcm.LCM()
+            self.bus = can.Bus(interface="lcm", channel="CAN0", lcm_instance=self.lc, node_id=PLANT_NODE)
+            self.lc.subscribe("GUIDANCE", self._on_guidance)
+            self.lc.subscribe("CAN0", self._log_event)  # the bus as it is, both directions (our own batches loop back)
+            self.fw = _start_firmware(sc, guidance, firmware, lcm_url, out / "firmware.log")
+        else:  # processor in the loop: the flight image under QEMU, SLCAN on its UART, no LCM
+            self.lc = None
+            self.fw, self.bus = _start_qemu(firmware, out / "firmware.log")
+        self.rx: list = []  # the firmware's frames of this step (logged as one batch, PIL)
         self.trace, self.mode_changes, self.dives = Trace(), [], []
         self.status = {"mode": 0, "theta_target": 0.0, "u_c_est": 0.0, "w_c_est": 0.0}
         self.commands = {"mass": self.plant.s.r1x, "pump": self.plant.s.pump_volume}
@@ -201,7 +245,12 @@ class _Lockstep:
             send("CURRENT_HINT", {"u_c": u_c, "w_c": w_c, "sigma": sc.hint_sigma, "valid_u": 1, "valid_w": 1}, step, t)
         send("SIM_TICK", {"sim_time_ms": int(round(t * 1000)), "step": step & 0xFFFF}, step, t)
         tb = time.perf_counter()
-        self.bus.send_batch(self.tx)
+        if self.lc is not None:
+            self.bus.send_batch(self.tx)
+        else:  # SLCAN: frame by frame; the log gets the batch as it would be on CAN0
+            for msg in self.tx:
+                self.bus.send(msg)
+            self._log_event("CAN0", encode_batch(self.tx, PLANT_NODE))
         for msg in self.tx:
             self.candump.on_message_received(msg)
         self.tx.clear()
@@ -225,6 +274,10 @@ class _Lockstep:
                 if fw.poll() is not None:
                     raise SilError(f"firmware exited with code {fw.returncode} at step {step} (t = {t:.1f} s)")
                 continue
+            if self.lc is None:
+                if msg.arbitration_id == 0 and msg.dlc == 0:
+                    continue  # python-can's slcan returns the firmware's acknowledgements as empty frames
+                self.rx.append(msg)
             msg.timestamp = t
             name = self.msg_by_id.get(msg.arbitration_id)
             if name is not None and self.faults.corrupt_rx(name, step):
@@ -247,10 +300,13 @@ class _Lockstep:
             elif d.name == "STEP_DONE" and int(d.values["step"]) == (step & 0xFFFF):
                 self.split["firmware"] += d.values["cost"] * 1e-9
                 break
+        if self.lc is None:
+            self._log_event("CAN0", encode_batch(self.rx, FIRMWARE_NODE))
+            self.rx.clear()
         # The firmware publishes one GUIDANCE message per step before STEP_DONE, from another
         # socket: make sure it is in, so the event log's order does not depend on timing.
         t_g = time.perf_counter()
-        while len(self.guidance_msgs) == n_guidance and time.perf_counter() - t_g < 1.0:
+        while self.lc is not None and len(self.guidance_msgs) == n_guidance and time.perf_counter() - t_g < 1.0:
             self.lc.handle_timeout(50)
         self.split["bus"] += time.perf_counter() - tw - (self.split["codec"] - codec0)  # codec counted apart
 
@@ -323,7 +379,8 @@ class _Lockstep:
         truth.s_m_net, truth.s_stalled = plant.m_net(s.pump_volume), abs(s.alpha) > v.alpha_stall
         data = truth.encode()
         self.event_log.write_event(truth.utime, "TRUTH", data)
-        self.lc.publish("TRUTH", data)
+        if self.lc is not None:
+            self.lc.publish("TRUTH", data)
         tr = self.trace
         tr.t.append(s.t)
         tr.x.append(s.x)
@@ -351,21 +408,32 @@ class _Lockstep:
         self.event_log.close()
 
 
-def run(sc: Scenario, out_dir: str | Path, guidance: str | None = None, firmware: Path = FIRMWARE,
+def run(sc: Scenario, out_dir: str | Path, guidance: str | None = None, firmware: Path | None = None,
         lcm_url: str | None = None, step_timeout_s: float = 5.0, max_steps: int | None = None,
-        pace_s: float = 0.0) -> RunResult:
-    """pace_s: minimum wall time per step (to show that a slower run gives the same result)."""
+        pace_s: float = 0.0, target: str = "host") -> RunResult:
+    """pace_s: minimum wall time per step (to show that a slower run gives the same result).
+    target: "host" (glider_fw on LCM) or "qemu" (processor in the loop: the Cortex-M flight image
+    under QEMU over SLCAN; it flies its built-in mission, FLIGHT_IMAGE_MISSION)."""
     guidance = guidance or sc.guidance
+    if target not in TARGETS:
+        raise SilError(f"unknown target {target!r} (host or qemu)")
+    firmware = Path(firmware or (FIRMWARE if target == "host" else FLIGHT_IMAGE))
+    if target == "qemu":
+        asked = {"target_depth": sc.target_depth, "dives": sc.dives, "guidance": guidance}
+        if asked != FLIGHT_IMAGE_MISSION:
+            raise SilError(f"the flight image flies its built-in mission {FLIGHT_IMAGE_MISSION}; "
+                           f"the scenario asks for {asked}")
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    if not Path(firmware).exists():
-        raise SilError(f"firmware binary not found: {firmware} (run `make firmware`)")
-    ls = _Lockstep(sc, out, guidance, Path(firmware), lcm_url, step_timeout_s)
+    if not firmware.exists():
+        raise SilError(f"firmware binary not found: {firmware} (run `make firmware`"
+                       + (" firmware-arm`)" if target == "qemu" else "`)"))
+    ls = _Lockstep(sc, out, guidance, firmware, lcm_url, step_timeout_s, target)
     steps = max_steps or int(sc.max_sim_time / sc.dt)
     step = 0
     wall0 = time.perf_counter()
     try:
-        time.sleep(0.05)  # let the firmware subscribe (frames sent before that are lost)
+        time.sleep(0.05 if target == "host" else 0.3)  # let the firmware subscribe / boot
         wall0 = time.perf_counter()
         ls.send_sensors(0)
         for step in range(steps):
@@ -386,7 +454,7 @@ def run(sc: Scenario, out_dir: str | Path, guidance: str | None = None, firmware
     return RunResult(sc.name, guidance, ls.trace, ls.mode_changes, ls.range_m, ls.time_s, ls.max_alpha, ls.stalled,
                      ls.aborted, ls.surfaced, step + 1, ls.plant.s.t, wall, ls.checker.stats.as_dict(),
                      _firmware_rx(ls.guidance_msgs), dict(ls.faults.injected), ls.split, str(out), ls.dives,
-                     _firmware_transitions(out / "firmware.log"))
+                     _firmware_transitions(out / "firmware.log"), target)
 
 
 _TRANSITION = re.compile(r"^glider_fw: t = ([-0-9.]+) s: (\w+) -> (\w+) \((.*)\)$")

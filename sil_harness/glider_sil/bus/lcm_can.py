@@ -27,6 +27,32 @@ _SENDER = struct.Struct(">q")  # can_batch_t: 8-byte fingerprint, int64 utime, i
 _SENDER_OFFSET = 16
 
 
+def frame_t(msg: can.Message, sender: int) -> can_frame_t:
+    """The can_frame_t of one python-can message."""
+    if msg.is_extended_id or msg.dlc > 8:
+        raise can.CanOperationError("the gliderguide bus is classic CAN with 11-bit IDs")
+    m = can_frame_t()
+    m.utime = int(round((msg.timestamp or 0.0) * 1e6))
+    m.sender = sender
+    m.id = msg.arbitration_id
+    m.dlc = msg.dlc
+    m.data = bytes(msg.data).ljust(8, b"\0")
+    m.is_error = msg.is_error_frame
+    return m
+
+
+def encode_batch(msgs, sender: int) -> bytes:
+    """The can_batch_t datagram of frames put on the bus at one instant (also what a log records)."""
+    if len(msgs) > MAX_BATCH:
+        raise can.CanOperationError(f"a batch holds at most {MAX_BATCH} frames, not {len(msgs)}")
+    b = can_batch_t()
+    b.frames = [frame_t(m, sender) for m in msgs]
+    b.n_frames = len(b.frames)
+    b.sender = sender
+    b.utime = b.frames[-1].utime if b.frames else 0
+    return b.encode()
+
+
 class LcmBus(can.BusABC):
     def __init__(self, channel: str = "CAN0", lcm_url: str | None = None, node_id: int | None = None,
                  lcm_instance: lcm.LCM | None = None, **kwargs):
@@ -72,28 +98,9 @@ class LcmBus(can.BusABC):
                 self._lc.handle_timeout(max(0, int(timeout * 1000)))
         return (self._queue.popleft() if self._queue else None), False
 
-    def _frame(self, msg: can.Message) -> can_frame_t:
-        if msg.is_extended_id or msg.dlc > 8:
-            raise can.CanOperationError("the gliderguide bus is classic CAN with 11-bit IDs")
-        m = can_frame_t()
-        m.utime = int(round((msg.timestamp or 0.0) * 1e6))
-        m.sender = self.node_id
-        m.id = msg.arbitration_id
-        m.dlc = msg.dlc
-        m.data = bytes(msg.data).ljust(8, b"\0")
-        m.is_error = msg.is_error_frame
-        return m
-
     def encode_batch(self, msgs) -> bytes:
-        """The can_batch_t datagram that send_batch(msgs) publishes (also what a log records)."""
-        if len(msgs) > MAX_BATCH:
-            raise can.CanOperationError(f"a batch holds at most {MAX_BATCH} frames, not {len(msgs)}")
-        b = can_batch_t()
-        b.frames = [self._frame(m) for m in msgs]
-        b.n_frames = len(b.frames)
-        b.sender = self.node_id
-        b.utime = b.frames[-1].utime if b.frames else 0
-        return b.encode()
+        """The can_batch_t datagram that send_batch(msgs) publishes."""
+        return encode_batch(msgs, self.node_id)
 
     def send_batch(self, msgs) -> bytes:
         """Puts the frames on the bus at one instant, in order, as one LCM message. Returns it."""
