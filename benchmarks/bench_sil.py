@@ -10,6 +10,7 @@ sys.path.insert(0, os.path.dirname(__file__))
 from common import report  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
+RUNS = 3
 
 
 def main() -> None:
@@ -19,10 +20,15 @@ def main() -> None:
         sys.exit("bench_sil: run inside scripts/netns.sh (make bench does)")
     subprocess.run(["make", "-s", "firmware"], cwd=REPO, check=True, capture_output=True)
     sc = load_scenario("default.toml")
-    with tempfile.TemporaryDirectory() as d:
-        r = run(sc, d)
-    report("SIL speed factor, default mission (lockstep, LCM)", r.speed_factor, "x", goal=">= 300x (team 1000x)",
-           extra=f"{r.sim_time:.0f} s simulated in {r.wall_time:.1f} s, {r.steps} steps")
+    runs = []
+    for _ in range(RUNS):  # the machine is noisy (a VM): the median of a few, and their spread
+        with tempfile.TemporaryDirectory() as d:
+            runs.append(run(sc, d))
+    runs.sort(key=lambda x: x.speed_factor)
+    r = runs[len(runs) // 2]
+    report("SIL speed factor, default mission (lockstep, LCM), median", r.speed_factor, "x", goal=">= 300x (team 1000x)",
+           extra=f"{r.sim_time:.0f} s simulated in {r.wall_time:.1f} s, {r.steps} steps; "
+                 f"{RUNS} runs {runs[0].speed_factor:.0f}-{runs[-1].speed_factor:.0f}x")
     per = 1e6 / r.steps
     what = {"bus": "bus (LCM batch send/receive incl. waiting for the firmware)",
             "codec": "codec (DBC encode/decode, CRC, counters)", "plant": "plant (RK4, actuators)",
