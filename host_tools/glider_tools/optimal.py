@@ -12,7 +12,6 @@ integrator, so the two cannot disagree.
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass
 
 import casadi as ca
@@ -20,6 +19,7 @@ import numpy as np
 
 from . import pointmass
 from .glide import SEED_GAMMA0, SEED_V0, Current
+from .nlp import solve_nlp
 from .polar import InfeasibleGlide, polar_optimum
 from .vehicle import Vehicle
 
@@ -39,17 +39,6 @@ class OptimalGlide:
 
     def as_dict(self) -> dict:
         return {"range_m": self.range_m, "time_s": self.time_s}
-
-
-def solve_nlp(opti: ca.Opti, what: str, tol: float, max_iter: int):
-    """IPOPT, quiet; returns (solution, seconds). InfeasibleGlide with IPOPT's status if it fails."""
-    opti.solver("ipopt", {"print_time": False}, {"print_level": 0, "sb": "yes", "tol": tol, "max_iter": max_iter})
-    t0 = time.perf_counter()
-    try:
-        sol = opti.solve()
-    except RuntimeError as e:
-        raise InfeasibleGlide(f"{what} did not converge: {opti.stats().get('return_status', e)}") from None
-    return sol, time.perf_counter() - t0
 
 
 def clustered_mesh(n: int) -> np.ndarray:
@@ -127,7 +116,7 @@ def solve_optimal(v: Vehicle, current: Current, depth: float, terminal: str = "s
         opti.set_initial(Xc[k][2, :], start.V)
         opti.set_initial(Xc[k][3, :], start.gamma)
     opti.set_initial(U, start.C_L)
-    sol, solve_s = solve_nlp(opti, "collocation", tol=1e-10, max_iter=500)
+    sol, solve_s = solve_nlp(opti, "collocation", tol=1e-10, max_iter=500, error=InfeasibleGlide)
     Tv = float(sol.value(T))
     Xv = np.asarray(sol.value(X)).T
     return OptimalGlide(range_m=float(Xv[-1, 0]), time_s=Tv, t=Tv * tau, states=Xv,

@@ -33,7 +33,8 @@ import numpy as np
 
 from . import moving_mass, rigidbody
 from .glide import Current
-from .optimal import SEED_GAMMA0, SEED_V0, InfeasibleGlide, solve_nlp
+from .nlp import solve_nlp
+from .optimal import SEED_GAMMA0, SEED_V0, InfeasibleGlide
 from .polar import ldmax_C_L, polar_optimum
 from .vehicle import Vehicle
 
@@ -121,7 +122,7 @@ def solve_optimal_rigid(v: Vehicle, current: Current, depth: float, V0: float = 
         opti.set_initial(X[i, :], val)
     J = X[0, N] + (depth - X[1, N]) * end.range_per_depth
     opti.minimize(-J + MASS_SPEED_WEIGHT * ca.sumsqr(R / speed) / N)
-    sol, solve_s = solve_nlp(opti, "rigid-body collocation", tol=1e-9, max_iter=3000)
+    sol, solve_s = solve_nlp(opti, "rigid-body collocation", tol=1e-9, max_iter=3000, error=InfeasibleGlide)
     Xv, Rv = np.asarray(sol.value(X)).T, np.asarray(sol.value(R)).ravel()
     z_T = float(Xv[-1, 1])
     return RigidOptimalGlide(range_m=float(sol.value(J)), time_s=T + (depth - z_T) / end.sink_rate, horizon_s=T,

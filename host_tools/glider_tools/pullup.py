@@ -25,6 +25,7 @@ import numpy as np
 import sympy as sp
 from scipy.integrate import solve_bvp
 
+from .nlp import solve_nlp
 from .polar import polar_optimum
 from .vehicle import Vehicle
 
@@ -152,15 +153,10 @@ def solve_direct(p: PullupProblem, intervals: int = 150) -> PullupSolution:
     opti.set_initial(X[2, :], W0 + (Wf - W0) * tt / p.t_f)
     opti.set_initial(U, (Wf - W0) / p.t_f)
     opti.minimize(J)
-    opti.solver("ipopt", {"print_time": False}, {"print_level": 0, "sb": "yes", "tol": 1e-12, "max_iter": 1000})
-    t0 = time.perf_counter()
-    try:
-        s = opti.solve()
-    except RuntimeError:
-        raise RuntimeError(f"pull-up collocation did not converge: {opti.stats().get('return_status')}") from None
+    s, solve_s = solve_nlp(opti, "pull-up collocation", tol=1e-12, max_iter=1000)
     Xv = np.asarray(s.value(X))
     return PullupSolution(tt, Xv[0], Xv[1], Xv[2], np.asarray(s.value(A)).ravel(), np.asarray(s.value(U)).ravel(),
-                          float(s.value(J)), "direct", solve_s=time.perf_counter() - t0)
+                          float(s.value(J)), "direct", solve_s=solve_s)
 
 
 # --- indirect: TPBVP ---------------------------------------------------------------------

@@ -14,7 +14,6 @@ The collocation nodes are the schedule's fixed step (SCHEDULE_STEP).
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass
 
 import casadi as ca
@@ -22,6 +21,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from . import moving_mass, rigidbody
+from .nlp import solve_nlp
 from .polar import polar_optimum
 from .pullup import ALPHA_REF, U_REF
 from .vehicle import Vehicle
@@ -169,14 +169,7 @@ def _solve_once(v: Vehicle, t_f: float, R_alpha: float, R_U: float, dip: float) 
     opti.set_initial(U, (xf[4] - x0[4]) / t_f)
     opti.set_initial(R, (xf[5] - x0[5]) / t_f)
     opti.minimize(J)
-    opti.solver("ipopt", {"print_time": False}, {"print_level": 0, "sb": "yes", "tol": 1e-10, "max_iter": 3000})
-    t0 = time.perf_counter()
-    try:
-        s = opti.solve()
-    except RuntimeError:
-        raise RuntimeError(f"flyable pull-up (t_f={t_f}, R_U/R_alpha={R_U / R_alpha}) did not converge: "
-                           f"{opti.stats().get('return_status')}") from None
-    solve_s = time.perf_counter() - t0
+    s, solve_s = solve_nlp(opti, f"flyable pull-up (t_f={t_f}, R_U/R_alpha={R_U / R_alpha})", tol=1e-10, max_iter=3000)
     Xv, Rv, Uv = np.asarray(s.value(X)), np.asarray(s.value(R)).ravel(), np.asarray(s.value(U)).ravel()
     return FlyableSchedule(t_f, R_alpha, R_U, tt, Xv.T, Rv, Uv, float(s.value(J)), solve_s)
 
