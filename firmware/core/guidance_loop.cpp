@@ -42,6 +42,8 @@ void GuidanceLoop::set_mode(Mode m, Reason r, float t) {
     last_reason_ = r;
     pitch_.reset();
     theta_ref_ = last_theta_;  // the reference starts where the vehicle is
+    climb_check_t_ = t;        // a climb's progress is checked from where it began
+    climb_check_depth_ = last_depth_;
 }
 
 float GuidanceLoop::glide_mass_command(const Inputs& in, float W_m, bool climb, Outputs& out, std::uint16_t& flags,
@@ -218,7 +220,6 @@ void GuidanceLoop::step(const Inputs& in, Outputs& out) {
         case Mode::GLIDE_UP:
             pump_target_ = params::climb_volume;
             if (!holding) mass_target = glide_mass_command(in, W_m < 0.0f ? W_m : -vp::W_m_nominal, true, out, flags);
-            if (mode_since_ == t || !(climb_check_t_ >= mode_since_)) { climb_check_t_ = t; climb_check_depth_ = last_depth_; }
             if (depth_ok && t - climb_check_t_ >= cfg_.climb_check_period) {
                 if (last_depth_ > climb_check_depth_ - cfg_.climb_check_rise) {
                     set_mode(Mode::ABORT, Reason::NO_CLIMB, t);
