@@ -139,6 +139,16 @@ std::uint8_t Transmitter::next_counter(std::uint32_t id) {
 
 void Transmitter::set_counter(std::uint32_t id, std::uint8_t next) { counters_[tx_slot(id)] = static_cast<std::uint8_t>(next & 0x0Fu); }
 
+// A safety frame of DBC message struct m: packed by cantools' generated `pack`, then counter and CRC.
+template <class M, class Pack>
+CanFrame Transmitter::sealed(std::uint32_t id, const M& m, Pack pack) {
+    CanFrame f;
+    f.id = id;
+    pack(f.data, &m, 8);
+    seal(f);
+    return f;
+}
+
 void Transmitter::seal(CanFrame& f) {
     f.dlc = 8;
     f.data[6] = static_cast<std::uint8_t>((f.data[6] & 0xF0u) | next_counter(f.id));
@@ -152,20 +162,14 @@ CanFrame Transmitter::sim_tick(std::uint32_t sim_time_ms, std::uint16_t step) {
     glider_sim_tick_t m{};
     m.sim_time_ms = sim_time_ms;
     m.step = step;
-    CanFrame f;
-    GG_PACK(sim_tick, GLIDER_SIM_TICK_FRAME_ID, f, m);
-    seal(f);
-    return f;
+    return sealed(GLIDER_SIM_TICK_FRAME_ID, m, glider_sim_tick_pack);
 }
 
 CanFrame Transmitter::nav_depth(float depth, bool valid) {
     glider_nav_depth_t m{};
     m.depth = GG_ENC(m, nav_depth, depth, depth);
     m.valid = valid ? 1u : 0u;
-    CanFrame f;
-    GG_PACK(nav_depth, GLIDER_NAV_DEPTH_FRAME_ID, f, m);
-    seal(f);
-    return f;
+    return sealed(GLIDER_NAV_DEPTH_FRAME_ID, m, glider_nav_depth_pack);
 }
 
 CanFrame Transmitter::nav_attitude(float pitch, float pitch_rate, bool valid) {
@@ -173,10 +177,7 @@ CanFrame Transmitter::nav_attitude(float pitch, float pitch_rate, bool valid) {
     m.pitch = GG_ENC(m, nav_attitude, pitch, pitch);
     m.pitch_rate = GG_ENC(m, nav_attitude, pitch_rate, pitch_rate);
     m.valid = valid ? 1u : 0u;
-    CanFrame f;
-    GG_PACK(nav_attitude, GLIDER_NAV_ATTITUDE_FRAME_ID, f, m);
-    seal(f);
-    return f;
+    return sealed(GLIDER_NAV_ATTITUDE_FRAME_ID, m, glider_nav_attitude_pack);
 }
 
 CanFrame Transmitter::nav_flow(float speed, float aoa, bool valid) {
@@ -184,20 +185,14 @@ CanFrame Transmitter::nav_flow(float speed, float aoa, bool valid) {
     m.speed = GG_ENC(m, nav_flow, speed, speed);
     m.aoa = GG_ENC(m, nav_flow, aoa, aoa);
     m.valid = valid ? 1u : 0u;
-    CanFrame f;
-    GG_PACK(nav_flow, GLIDER_NAV_FLOW_FRAME_ID, f, m);
-    seal(f);
-    return f;
+    return sealed(GLIDER_NAV_FLOW_FRAME_ID, m, glider_nav_flow_pack);
 }
 
 CanFrame Transmitter::nav_gps(float x, bool valid) {
     glider_nav_gps_t m{};
     m.x = GG_ENC(m, nav_gps, x, x);
     m.valid = valid ? 1u : 0u;
-    CanFrame f;
-    GG_PACK(nav_gps, GLIDER_NAV_GPS_FRAME_ID, f, m);
-    seal(f);
-    return f;
+    return sealed(GLIDER_NAV_GPS_FRAME_ID, m, glider_nav_gps_pack);
 }
 
 CanFrame Transmitter::act_feedback(float mass_position, float pump_volume, bool valid) {
@@ -205,10 +200,7 @@ CanFrame Transmitter::act_feedback(float mass_position, float pump_volume, bool 
     m.mass_position = GG_ENC(m, act_feedback, mass_position, mass_position);
     m.pump_volume = GG_ENC(m, act_feedback, pump_volume, pump_volume);
     m.valid = valid ? 1u : 0u;
-    CanFrame f;
-    GG_PACK(act_feedback, GLIDER_ACT_FEEDBACK_FRAME_ID, f, m);
-    seal(f);
-    return f;
+    return sealed(GLIDER_ACT_FEEDBACK_FRAME_ID, m, glider_act_feedback_pack);
 }
 
 CanFrame Transmitter::current_hint(float u_c, float w_c, float sigma, bool valid_u, bool valid_w) {
@@ -218,40 +210,28 @@ CanFrame Transmitter::current_hint(float u_c, float w_c, float sigma, bool valid
     m.sigma = GG_ENC(m, current_hint, sigma, sigma);
     m.valid_u = valid_u ? 1u : 0u;
     m.valid_w = valid_w ? 1u : 0u;
-    CanFrame f;
-    GG_PACK(current_hint, GLIDER_CURRENT_HINT_FRAME_ID, f, m);
-    seal(f);
-    return f;
+    return sealed(GLIDER_CURRENT_HINT_FRAME_ID, m, glider_current_hint_pack);
 }
 
 CanFrame Transmitter::cmd_mass(float mass_position, std::uint16_t step) {
     glider_cmd_mass_t m{};
     m.mass_position = GG_ENC(m, cmd_mass, mass_position, mass_position);
     m.step = step;
-    CanFrame f;
-    GG_PACK(cmd_mass, GLIDER_CMD_MASS_FRAME_ID, f, m);
-    seal(f);
-    return f;
+    return sealed(GLIDER_CMD_MASS_FRAME_ID, m, glider_cmd_mass_pack);
 }
 
 CanFrame Transmitter::cmd_pump(float pump_volume, std::uint16_t step) {
     glider_cmd_pump_t m{};
     m.pump_volume = GG_ENC(m, cmd_pump, pump_volume, pump_volume);
     m.step = step;
-    CanFrame f;
-    GG_PACK(cmd_pump, GLIDER_CMD_PUMP_FRAME_ID, f, m);
-    seal(f);
-    return f;
+    return sealed(GLIDER_CMD_PUMP_FRAME_ID, m, glider_cmd_pump_pack);
 }
 
 CanFrame Transmitter::step_done(std::uint16_t step, std::uint32_t cost_ns) {
     glider_step_done_t m{};
     m.step = step;
     m.cost = cost_ns;
-    CanFrame f;
-    GG_PACK(step_done, GLIDER_STEP_DONE_FRAME_ID, f, m);
-    seal(f);
-    return f;
+    return sealed(GLIDER_STEP_DONE_FRAME_ID, m, glider_step_done_pack);
 }
 
 int Transmitter::encode_outputs(const Outputs& out, std::uint16_t step, CanFrame* frames, int max) {

@@ -58,6 +58,8 @@ public:
 private:
     std::uint8_t next_counter(std::uint32_t id);
     void seal(CanFrame& f);  // writes the CRC into byte 7
+    template <class M, class Pack>
+    CanFrame sealed(std::uint32_t id, const M& m, Pack pack);
     std::uint8_t counters_[16] = {};
     std::uint32_t out_of_range_ = 0;
 };
