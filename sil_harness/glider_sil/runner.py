@@ -120,7 +120,8 @@ def _start_firmware(sc: Scenario, guidance: str, firmware: Path, lcm_url: str | 
             "--guidance", guidance, "--node-id", str(FIRMWARE_NODE), "--idle-exit", "20"]
     if lcm_url:
         args += ["--lcm-url", lcm_url]
-    return subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=log_path.open("w"))
+    with log_path.open("w") as log:  # the child keeps its own copy of the descriptor
+        return subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=log)
 
 
 def _start_qemu(image: Path, log_path: Path):
@@ -132,10 +133,11 @@ def _start_qemu(image: Path, log_path: Path):
     with socket.socket() as probe:
         probe.bind(("127.0.0.1", 0))
         port = probe.getsockname()[1]
-    qemu = subprocess.Popen(["qemu-system-arm", "-M", "mps2-an386", "-nographic", "-monitor", "none",
-                             "-chardev", f"socket,id=c0,host=127.0.0.1,port={port},server=on,wait=off,nodelay=on",
-                             "-serial", "chardev:c0", "-kernel", str(image)],
-                            stdout=subprocess.DEVNULL, stderr=log_path.open("w"))
+    with log_path.open("w") as log:
+        qemu = subprocess.Popen(["qemu-system-arm", "-M", "mps2-an386", "-nographic", "-monitor", "none",
+                                 "-chardev", f"socket,id=c0,host=127.0.0.1,port={port},server=on,wait=off,nodelay=on",
+                                 "-serial", "chardev:c0", "-kernel", str(image)],
+                                stdout=subprocess.DEVNULL, stderr=log)
     for _ in range(100):
         try:
             bus = can.Bus(interface="slcan", channel=f"socket://127.0.0.1:{port}", sleep_after_open=0)

@@ -27,7 +27,7 @@ _SENDER = struct.Struct(">q")  # can_batch_t: 8-byte fingerprint, int64 utime, i
 _SENDER_OFFSET = 16
 
 
-def frame_t(msg: can.Message, sender: int) -> can_frame_t:
+def _frame_t(msg: can.Message, sender: int) -> can_frame_t:
     """The can_frame_t of one python-can message."""
     if msg.is_extended_id or msg.dlc > 8:
         raise can.CanOperationError("the gliderguide bus is classic CAN with 11-bit IDs")
@@ -46,7 +46,7 @@ def encode_batch(msgs, sender: int) -> bytes:
     if len(msgs) > MAX_BATCH:
         raise can.CanOperationError(f"a batch holds at most {MAX_BATCH} frames, not {len(msgs)}")
     b = can_batch_t()
-    b.frames = [frame_t(m, sender) for m in msgs]
+    b.frames = [_frame_t(m, sender) for m in msgs]
     b.n_frames = len(b.frames)
     b.sender = sender
     b.utime = b.frames[-1].utime if b.frames else 0
@@ -98,13 +98,9 @@ class LcmBus(can.BusABC):
                 self._lc.handle_timeout(max(0, int(timeout * 1000)))
         return (self._queue.popleft() if self._queue else None), False
 
-    def encode_batch(self, msgs) -> bytes:
-        """The can_batch_t datagram that send_batch(msgs) publishes."""
-        return encode_batch(msgs, self.node_id)
-
     def send_batch(self, msgs) -> bytes:
         """Puts the frames on the bus at one instant, in order, as one LCM message. Returns it."""
-        data = self.encode_batch(msgs)
+        data = encode_batch(msgs, self.node_id)
         self._lc.publish(self.channel, data)
         return data
 
