@@ -14,7 +14,8 @@ RUNS = 3
 
 
 def main() -> None:
-    from glider_sil.runner import netns_ready, run
+    from glider_sil.netns import netns_ready
+    from glider_sil.runner import run
     from glider_sil.scenario import load_scenario
     if not netns_ready():
         sys.exit("bench_sil: run inside scripts/netns.sh (make bench does)")

@@ -21,7 +21,7 @@ def vehicle_text():
 @pytest.fixture(scope="session")
 def netns():
     """LCM (UDP multicast) tests run only inside the private network namespace of `make test`."""
-    from glider_sil.runner import netns_ready
+    from glider_sil.netns import netns_ready
     if not netns_ready():
         pytest.fail("LCM tests must run in a private network namespace: use `make test` "
                     "(or scripts/netns.sh .venv/bin/python -m pytest)")

@@ -2,8 +2,10 @@
 
 #include <cmath>
 
+#include "../generated/dbc_ranges.hpp"
 #include "crc8.hpp"
 #include "glider.h"
+#include "params.hpp"
 
 namespace gg::bus {
 
@@ -121,7 +123,7 @@ bool Receiver::accept(const CanFrame& f, float t, Inputs& in, Tick& tick) {
             stamp(in.hint_u_c, glider_current_hint_u_c_decode(m.u_c), m.valid_u != 0, t);
             stamp(in.hint_w_c, glider_current_hint_w_c_decode(m.w_c), m.valid_w != 0, t);
             const float sigma = glider_current_hint_sigma_decode(m.sigma);
-            in.hint_sigma = sigma > 0.002f ? sigma : 0.002f;
+            in.hint_sigma = sigma > params::hint_sigma_floor ? sigma : params::hint_sigma_floor;
             break;
         }
         default: break;
@@ -250,9 +252,10 @@ int Transmitter::encode_outputs(const Outputs& out, std::uint16_t step, CanFrame
     glider_guidance_est_t e{};
     e.u_c_est = GG_ENC(e, guidance_est, u_c_est, out.u_c_est);
     e.w_c_est = GG_ENC(e, guidance_est, w_c_est, out.w_c_est);
-    // The DBC's sigma range ends at 0.51 m/s: larger uncertainties are reported saturated.
-    e.u_c_sigma = GG_ENC(e, guidance_est, u_c_sigma, out.u_c_sigma < 0.5f ? out.u_c_sigma : 0.5f);
-    e.w_c_sigma = GG_ENC(e, guidance_est, w_c_sigma, out.w_c_sigma < 0.5f ? out.w_c_sigma : 0.5f);
+    // Uncertainties beyond the DBC's sigma range are reported saturated at its end.
+    constexpr float sigma_max = gg::generated::dbc::guidance_est_u_c_sigma_max;
+    e.u_c_sigma = GG_ENC(e, guidance_est, u_c_sigma, out.u_c_sigma < sigma_max ? out.u_c_sigma : sigma_max);
+    e.w_c_sigma = GG_ENC(e, guidance_est, w_c_sigma, out.w_c_sigma < sigma_max ? out.w_c_sigma : sigma_max);
     e.alpha_est = GG_ENC(e, guidance_est, alpha_est, out.alpha_est);
     GG_PACK(guidance_est, GLIDER_GUIDANCE_EST_FRAME_ID, frames[3], e);
     frames[3].dlc = 8;

@@ -2,32 +2,24 @@
 
 #include <cmath>
 
-namespace gg {
+#include "params.hpp"
 
-namespace {
-constexpr float initial_sigma = 0.3f;       // m/s: nothing known at start
-constexpr float walk_u = 2e-4f;             // m/s per sqrt(s): currents drift slowly
-constexpr float walk_w = 1e-3f;
-constexpr float max_abs_current = 2.0f;     // m/s: anything beyond is a fault, not ocean
-// Alpha-beta gains for 10 Hz depth at ~1 cm noise: ~10 s rate time constant.
-constexpr float ab_alpha = 0.15f;
-constexpr float ab_beta = 0.004f;
-}  // namespace
+namespace gg {
 
 CurrentEstimator::CurrentEstimator() { reset(); }
 
 void CurrentEstimator::reset() {
     x_.setZero();
-    P_ = Eigen::Matrix2f::Identity() * (initial_sigma * initial_sigma);
+    P_ = Eigen::Matrix2f::Identity() * (params::current_initial_sigma * params::current_initial_sigma);
 }
 
 void CurrentEstimator::predict(float dt) {
-    P_(0, 0) += walk_u * walk_u * dt;
-    P_(1, 1) += walk_w * walk_w * dt;
+    P_(0, 0) += params::current_walk_u * params::current_walk_u * dt;
+    P_(1, 1) += params::current_walk_w * params::current_walk_w * dt;
 }
 
 void CurrentEstimator::update(int i, float z, float sigma) {
-    if (!std::isfinite(z) || !std::isfinite(sigma) || sigma <= 0.0f || std::fabs(z) > max_abs_current) return;
+    if (!std::isfinite(z) || !std::isfinite(sigma) || sigma <= 0.0f || std::fabs(z) > params::current_max_abs) return;
     const float S = P_(i, i) + sigma * sigma;
     const Eigen::Vector2f K = P_.col(i) / S;
     x_ += K * (z - x_(i));
@@ -45,8 +37,8 @@ float CurrentEstimator::filter_depth(float depth, float dt) {
     if (!depth_init_) { reset_depth(depth); return 0.0f; }
     const float pred = z_ + zdot_ * dt;
     const float r = depth - pred;
-    z_ = pred + ab_alpha * r;
-    zdot_ += ab_beta * r / dt;
+    z_ = pred + params::depth_filter_alpha * r;
+    zdot_ += params::depth_filter_beta * r / dt;
     return zdot_;
 }
 
@@ -58,11 +50,10 @@ bool CurrentEstimator::surface_fix(float x_fix, float t, float gps_sigma) {
     if (!dr_active_ || !std::isfinite(x_fix)) return false;
     dr_active_ = false;
     const float T = t - t_start_;
-    if (T < 30.0f) return false;  // too short to separate current from fix noise
+    if (T < params::dac_min_time) return false;  // too short to separate current from fix noise
     // depth-averaged current = (ground track - water track) / time (x' = V_r cos + u_c)
     const float u = (x_fix - x_start_ - x_dr_) / T;
-    const float model_sigma = 0.01f;  // dead-reckoning model error, m/s
-    update_u(u, std::sqrt(2.0f * gps_sigma * gps_sigma / (T * T) + model_sigma * model_sigma));
+    update_u(u, std::sqrt(2.0f * gps_sigma * gps_sigma / (T * T) + params::dac_model_sigma * params::dac_model_sigma));
     return true;
 }
 

@@ -2,269 +2,151 @@
 
 #include <cmath>
 
+#include "../generated/dbc_ranges.hpp"
 #include "flight_model.hpp"
 #include "params.hpp"
 #include "polar_table.hpp"
+#include "stall_guard.hpp"
 
 namespace gg {
 
 namespace vp = gg::generated::vehicle;
+namespace dbc = gg::generated::dbc;
 
 namespace {
 float clampf(float x, float lo, float hi) { return x < lo ? lo : (x > hi ? hi : x); }
 bool finite_in(float x, float lo, float hi) { return std::isfinite(x) && x >= lo && x <= hi; }
+// Within a DBC signal's range: a reading saturated at the range's end is valid, and its decoded
+// value may pass the end by float rounding, so half a resolution step of slack.
+bool in_signal_range(float x, float lo, float hi, float lsb) { return finite_in(x, lo - 0.5f * lsb, hi + 0.5f * lsb); }
 std::uint16_t set(std::uint16_t f, Flag b) { return static_cast<std::uint16_t>(f | b); }
-constexpr float w_update_period = 1.0f;     // s between vertical-current updates
-constexpr float w_meas_sigma = 0.01f;       // m/s, depth-rate residual noise incl. model error
-constexpr float settle_time = 40.0f;        // s in a glide mode before residuals are trusted
-constexpr float k_guard = 0.5f;             // rad/s^2 per rad of alpha beyond the limit
-constexpr float volume_tolerance = 5e-6f;   // m^3 (5 cc)
-constexpr float dive_wait_max = 60.0f;      // s of waiting for the nose to come down
-constexpr float dive_start_extra_pitch = 0.25f;  // rad steeper than the glide when leaving the surface
-constexpr float dive_start_depth = 3.0f;    // m
-constexpr float theta_ref_rate = 0.01f;     // rad/s, pitch reference slew toward a flatter glide
-constexpr float theta_steepen_rate = 0.05f; // rad/s, toward a steeper one
 float net_weight(float pump_volume) { return -vp::rho * pump_volume * vp::g / vp::m_eff; }  // W_m, m/s^2
+// Valid, finite, and measured within `timeout` before t (never in its future).
+bool fresh(const Sample& s, float t, float timeout) {
+    return s.valid && std::isfinite(s.value) && std::isfinite(s.stamp) && t - s.stamp <= timeout &&
+           s.stamp <= t + params::future_stamp_tolerance;
+}
+
+// The glide to fly: the polar-tangent optimum for the estimated current (or (L/D)max), capped
+// where pitch control can no longer hold it (closer to stall, or to the top of theta(alpha)).
+GlideTarget glide_target(const CurrentEstimator& est, Guidance guidance, float W_m, bool climb, std::uint16_t& flags) {
+    GlideTarget g = polar_target(est.u_c(), est.w_c(), std::fabs(W_m), climb, est.finite() ? guidance : Guidance::LDMAX);
+    if (g.clamped) flags = set(flags, FLAG_TABLE_CLAMPED);
+    const float C_L_cap = std::fmin(params::glide_C_L_max, vp::C_L_alpha * alpha_pitch_limit());
+    if (std::fabs(g.C_L) > C_L_cap) {
+        g = steady_glide(C_L_cap, std::fabs(W_m), climb);
+        flags = set(flags, FLAG_C_L_CAPPED);
+    }
+    if (g.fallback || !est.finite()) flags = set(flags, FLAG_LDMAX_FALLBACK);
+    return g;
+}
 }  // namespace
 
 GuidanceLoop::GuidanceLoop(const Config& cfg)
     : cfg_(cfg), mass_(0.0f), pump_cmd_(params::dive_volume), pump_target_(params::dive_volume) {}
 
-bool GuidanceLoop::fresh(const Sample& s, float t, float timeout) const {
-    return s.valid && std::isfinite(s.value) && std::isfinite(s.stamp) && t - s.stamp <= timeout && s.stamp <= t + 1e-3f;
-}
-
-void GuidanceLoop::set_mode(Mode m, Reason r, float t) {
-    if (m == mode_) return;
-    log_.add(t, mode_, m, r);
-    mode_ = m;
-    mode_since_ = t;
-    last_reason_ = r;
-    pitch_.reset();
-    theta_ref_ = last_theta_;  // the reference starts where the vehicle is
-    climb_check_t_ = t;        // a climb's progress is checked from where it began
-    climb_check_depth_ = last_depth_;
-}
-
-float GuidanceLoop::glide_mass_command(const Inputs& in, float W_m, bool climb, Outputs& out, std::uint16_t& flags,
-                                       float pitch_offset) {
-    GlideTarget g = polar_target(est_.u_c(), est_.w_c(), std::fabs(W_m), climb,
-                                 est_.finite() ? cfg_.guidance : Guidance::LDMAX);
-    if (g.clamped) flags = set(flags, FLAG_TABLE_CLAMPED);
-    const float C_L_cap = std::fmin(params::glide_C_L_max, vp::C_L_alpha * alpha_pitch_limit());
-    if (std::fabs(g.C_L) > C_L_cap) {  // closer to stall, or to the pitch peak, than pitch control can hold
-        g = steady_glide(C_L_cap, std::fabs(W_m), climb);
-        flags = set(flags, FLAG_C_L_CAPPED);
-    }
-    if (g.fallback || !est_.finite()) flags = set(flags, FLAG_LDMAX_FALLBACK);
-    // Raising the nose in a dive (lowering it in a climb) is slew-limited to theta_ref_rate: the
-    // (L/D)max pitch is next to the maximum of theta(alpha) on the steady family, so a step
-    // toward it can overshoot onto the high-alpha glide with the same pitch; a slow reference
-    // follows the low branch. Steepening moves away from that branch: unlimited, except on a dive
-    // that left the surface from rest, where a +25 -> -40 deg step overshoots to -50 deg (measured)
-    // and theta_steepen_rate (about what the 0.4 cm/s mass servo follows) applies.
-    const float goal = g.theta + pitch_offset;
-    const float d = goal - theta_ref_;
-    const bool toward_flat = climb ? d < 0.0f : d > 0.0f;
-    if (toward_flat || steep_start_) {
-        const float max_move = (toward_flat ? theta_ref_rate : theta_steepen_rate) * cfg_.dt;
-        theta_ref_ += clampf(d, -max_move, max_move);
-    } else {
-        theta_ref_ = goal;
-    }
-    g.theta = theta_ref_;
-    out.C_L_target = g.C_L;
-    out.alpha_target = g.alpha;
-    out.theta_target = g.theta;
-    out.gamma_target = g.gamma_r;
-    out.V_target = g.V_r;
-    alpha_target_ = g.alpha;
-    const SteadyState ss = steady_from_pitch(last_theta_, W_m, std::fabs(g.alpha) > alpha_peak());
-    PitchState ps{ss.ok ? ss.V_r : g.V_r, ss.ok ? ss.gamma_r : g.gamma_r, last_theta_, last_q_};
-    if (fresh(in.flow_speed, in.t, params::attitude_timeout) && fresh(in.flow_aoa, in.t, params::attitude_timeout) &&
-        finite_in(in.flow_speed.value, 0.02f, 3.0f) && finite_in(in.flow_aoa.value, -0.5f, 0.5f)) {
-        ps.V_r = in.flow_speed.value;
-        ps.gamma_r = last_theta_ - in.flow_aoa.value;
-        flags = set(flags, FLAG_FLOW_USED);
-    }
-    const PitchState reference{g.V_r, g.gamma_r, g.theta, 0.0f};
-    float U = pitch_.step(ps, reference, g.theta, g.alpha, W_m, est_.u_c(), est_.w_c(), cfg_.dt, flags);
-    const float alpha_est = last_theta_ - ps.gamma_r;
-    out.alpha_est = alpha_est;
-    const float excess = std::fabs(alpha_est) - params::glide_alpha_limit;
-    if (excess > 0.0f) {  // near stall: push the nose toward smaller |alpha|
-        U -= (alpha_est > 0.0f ? 1.0f : -1.0f) * k_guard * excess;
-        flags = set(flags, FLAG_STALL_GUARD);
-    }
-    out.U_q = U;
-    return mass_from_uq(U, last_theta_);
-}
+// --- the loop's outline ---------------------------------------------------------------------
 
 void GuidanceLoop::step(const Inputs& in, Outputs& out) {
-    const float t = in.t;
-    const float dt = cfg_.dt;
-    std::uint16_t flags = 0;
+    Step s{in, in.t, false, false, false, false, 0.0f, 0.0f, 0, mass_.value()};
+    validate(s);     // 1. finite, in range, fresh: invalid inputs are never used
+    estimate(s);     // 2. the current, from the depth rate, hints and surface fixes
+    degrade(s);      // 3. inputs missing too long: abort
+    run_mode(s, out);  // 4. the mission mode's handler sets the targets
+    command(s, out);   // 5. bounded, rate-limited, finite commands
+}
 
-    // 1. Validate inputs: finite, in range, fresh. Invalid ones are never used.
-    const bool depth_ok = fresh(in.depth, t, params::depth_timeout) && finite_in(in.depth.value, -5.0f, 2000.0f);
-    const bool att_ok = fresh(in.pitch, t, params::attitude_timeout) && fresh(in.pitch_rate, t, params::attitude_timeout) &&
-                        finite_in(in.pitch.value, -1.5f, 1.5f) && finite_in(in.pitch_rate.value, -2.0f, 2.0f);
-    const bool act_ok = fresh(in.mass_position, t, params::actuator_timeout) && fresh(in.pump_volume, t, params::actuator_timeout) &&
-                        finite_in(in.mass_position.value, vp::mm_r1x_min - 0.01f, vp::mm_r1x_max + 0.01f) &&
-                        finite_in(in.pump_volume.value, vp::pump_volume_min - 2e-5f, vp::pump_volume_max + 2e-5f);
+void GuidanceLoop::validate(Step& s) {
+    const Inputs& in = s.in;
+    const float t = s.t;
+    // Ranges of the sensor signals are the DBC's; the actuator feedback must lie within the travel.
+    s.depth_ok = fresh(in.depth, t, params::depth_timeout) &&
+                 in_signal_range(in.depth.value, dbc::nav_depth_depth_min, dbc::nav_depth_depth_max, dbc::nav_depth_depth_lsb);
+    s.att_ok = fresh(in.pitch, t, params::attitude_timeout) && fresh(in.pitch_rate, t, params::attitude_timeout) &&
+               in_signal_range(in.pitch.value, dbc::nav_attitude_pitch_min, dbc::nav_attitude_pitch_max,
+                               dbc::nav_attitude_pitch_lsb) &&
+               in_signal_range(in.pitch_rate.value, dbc::nav_attitude_pitch_rate_min, dbc::nav_attitude_pitch_rate_max,
+                               dbc::nav_attitude_pitch_rate_lsb);
+    s.act_ok = fresh(in.mass_position, t, params::actuator_timeout) && fresh(in.pump_volume, t, params::actuator_timeout) &&
+               finite_in(in.mass_position.value, vp::mm_r1x_min - params::mass_feedback_slack,
+                         vp::mm_r1x_max + params::mass_feedback_slack) &&
+               finite_in(in.pump_volume.value, vp::pump_volume_min - params::pump_feedback_slack,
+                         vp::pump_volume_max + params::pump_feedback_slack);
     if (!started_) {
         last_depth_ok_ = last_att_ok_ = last_act_ok_ = t;
         started_ = true;
-        if (act_ok) {  // the first commands start where the actuators are (never a jump later)
+        if (s.act_ok) {  // the first commands start where the actuators are (never a jump later)
             mass_.reset(clampf(in.mass_position.value, vp::mm_r1x_min, vp::mm_r1x_max));
             pump_cmd_ = clampf(in.pump_volume.value, vp::pump_volume_min, vp::pump_volume_max);
+            s.mass_target = mass_.value();
         }
     }
-    if (depth_ok) { last_depth_ = in.depth.value; last_depth_ok_ = t; } else flags = set(flags, FLAG_DEPTH_STALE);
-    if (att_ok) { last_theta_ = in.pitch.value; last_q_ = in.pitch_rate.value; last_att_ok_ = t; } else flags = set(flags, FLAG_ATTITUDE_STALE);
-    if (act_ok) last_act_ok_ = t; else flags = set(flags, FLAG_ACTUATOR_STALE);
-    const float volume = act_ok ? in.pump_volume.value : pump_cmd_;
-    const float W_m = net_weight(volume);
+    if (s.depth_ok) { last_depth_ = in.depth.value; last_depth_ok_ = t; } else s.flags = set(s.flags, FLAG_DEPTH_STALE);
+    if (s.att_ok) { last_theta_ = in.pitch.value; last_q_ = in.pitch_rate.value; last_att_ok_ = t; }
+    else s.flags = set(s.flags, FLAG_ATTITUDE_STALE);
+    if (s.act_ok) last_act_ok_ = t; else s.flags = set(s.flags, FLAG_ACTUATOR_STALE);
+    s.holding = !s.depth_ok || !s.att_ok;
+    s.volume = s.act_ok ? in.pump_volume.value : pump_cmd_;
+    s.W_m = net_weight(s.volume);
+}
 
+void GuidanceLoop::estimate(Step& s) {
+    const Inputs& in = s.in;
+    const float t = s.t, dt = cfg_.dt;
     // External current hints: each new one once.
-    if (fresh(in.hint_u_c, t, 5.0f) && in.hint_u_c.stamp != hint_u_stamp_) {
+    if (fresh(in.hint_u_c, t, params::hint_max_age) && in.hint_u_c.stamp != hint_u_stamp_) {
         est_.update_u(in.hint_u_c.value, in.hint_sigma);
         hint_u_stamp_ = in.hint_u_c.stamp;
     }
-    if (fresh(in.hint_w_c, t, 5.0f) && in.hint_w_c.stamp != hint_w_stamp_) {
+    if (fresh(in.hint_w_c, t, params::hint_max_age) && in.hint_w_c.stamp != hint_w_stamp_) {
         est_.update_w(in.hint_w_c.value, in.hint_sigma);
         hint_w_stamp_ = in.hint_w_c.stamp;
     }
-
-    // 2. Estimate the current.
     est_.predict(dt);
-    const bool underwater = last_depth_ > 0.5f;
-    if (depth_ok) est_.filter_depth(in.depth.value, dt);
-    const SteadyState ss = steady_from_pitch(last_theta_, W_m, std::fabs(alpha_target_) > alpha_peak());
+    const bool underwater = last_depth_ > params::underwater_depth;
+    if (s.depth_ok) est_.filter_depth(in.depth.value, dt);
+    const SteadyState ss = steady_from_pitch(last_theta_, s.W_m, std::fabs(alpha_target_) > alpha_peak());
     const bool gliding = mode_ == Mode::GLIDE_DOWN || mode_ == Mode::GLIDE_UP;
     // Dead reckoning of the water track: the steady model in glides; the pull-up and push-over
     // reckon with their schedule's expected flight (the steady model has no solution there).
     const bool manoeuvre = mode_ == Mode::PULLUP || mode_ == Mode::PUSHOVER;
-    if (att_ok && ss.ok && underwater && !manoeuvre) est_.dead_reckon(ss.V_r, ss.gamma_r, dt);
-    if (gliding && depth_ok && att_ok && ss.ok && t - mode_since_ > settle_time && t >= next_w_update_ &&
-        std::fabs(last_q_) < 0.01f) {
-        est_.update_w(est_.depth_rate() + ss.V_r * std::sin(ss.gamma_r), w_meas_sigma);  // z' = -V_r sin + w_c
-        next_w_update_ = t + w_update_period;
+    if (s.att_ok && ss.ok && underwater && !manoeuvre) est_.dead_reckon(ss.V_r, ss.gamma_r, dt);
+    if (gliding && s.depth_ok && s.att_ok && ss.ok && t - mode_since_ > params::settle_time && t >= next_w_update_ &&
+        std::fabs(last_q_) < params::level_pitch_rate) {
+        est_.update_w(est_.depth_rate() + ss.V_r * std::sin(ss.gamma_r), params::w_meas_sigma);  // z' = -V_r sin + w_c
+        next_w_update_ = t + params::w_update_period;
     }
+}
 
-    // 3. Degradation: missing inputs hold the commands, then abort.
-    const bool holding = !depth_ok || !att_ok;
-    if (mode_ != Mode::ABORT && mode_ != Mode::COMPLETE) {
-        if (t - last_depth_ok_ > params::hold_time) set_mode(Mode::ABORT, Reason::STALE_DEPTH, t);
-        else if (t - last_att_ok_ > params::hold_time) set_mode(Mode::ABORT, Reason::STALE_ATTITUDE, t);
-        else if (t - last_act_ok_ > params::hold_time) set_mode(Mode::ABORT, Reason::STALE_ACTUATOR, t);
-    }
+void GuidanceLoop::degrade(Step& s) {
+    if (mode_ == Mode::ABORT || mode_ == Mode::COMPLETE) return;
+    if (s.t - last_depth_ok_ > params::hold_time) set_mode(Mode::ABORT, Reason::STALE_DEPTH, s);
+    else if (s.t - last_att_ok_ > params::hold_time) set_mode(Mode::ABORT, Reason::STALE_ATTITUDE, s);
+    else if (s.t - last_act_ok_ > params::hold_time) set_mode(Mode::ABORT, Reason::STALE_ACTUATOR, s);
+}
 
-    // 4. Mission modes.
-    float mass_target = mass_.value();
+void GuidanceLoop::run_mode(Step& s, Outputs& out) {
     switch (mode_) {
         case Mode::INIT:
-            est_.start_dive(fresh(in.gps_x, t, 5.0f) ? in.gps_x.value : 0.0f, t);
-            set_mode(Mode::DIVE, Reason::START, t);
-            [[fallthrough]];
-        case Mode::DIVE:
-            // Nose down first, then heavy (as a Slocum leaves the surface): going heavy nose-up
-            // from rest sinks the vehicle flat into a high-alpha glide it cannot see without a
-            // flow sensor. The pump waits until the pitch is within 0.1 rad of the dive target
-            // (or dive_wait_max has passed).
-            //
-            // From rest the same pitch has two steady glides (low and high alpha, see
-            // flight_model.hpp) and a vehicle sinking from rest lands on the high-alpha one (10 deg,
-            // at stall; measured in the SIL). So a dive that starts light at the surface pitches
-            // dive_start_extra_pitch steeper than the glide down to dive_start_depth, building speed
-            // on the low-alpha branch, then eases into the glide.
-            if (mode_since_ == t) steep_start_ = volume > params::dive_volume + volume_tolerance && last_depth_ < 0.5f;
-            if (!holding) mass_target = glide_mass_command(in, W_m > 0.0f ? W_m : vp::W_m_nominal, false, out, flags,
-                                                          steep_start_ ? -dive_start_extra_pitch : 0.0f);
-            if (last_theta_ <= out.theta_target + 0.1f || t - mode_since_ > dive_wait_max) pump_target_ = params::dive_volume;
-            else pump_target_ = volume;
-            if (std::fabs(volume - params::dive_volume) < volume_tolerance && last_depth_ > (steep_start_ ? dive_start_depth : 0.5f))
-                set_mode(Mode::GLIDE_DOWN, Reason::SPEED_SETTLED, t);
+            set_mode(Mode::DIVE, Reason::START, s);
+            on_dive(s, out);  // the first step already flies
             break;
-        case Mode::GLIDE_DOWN:
-            pump_target_ = params::dive_volume;
-            if (!holding) mass_target = glide_mass_command(in, W_m, false, out, flags);
-            if (depth_ok && last_depth_ >= cfg_.target_depth) {
-                ++dives_done_;
-                player_.start(t, false, volume);
-                set_mode(Mode::PULLUP, Reason::TARGET_DEPTH, t);
-            }
-            break;
+        case Mode::DIVE: on_dive(s, out); break;
+        case Mode::GLIDE_DOWN: on_glide_down(s, out); break;
         case Mode::PULLUP:
-        case Mode::PUSHOVER: {
-            PullupSetpoint sp{};
-            if (!player_.step(t, dt, sp) || !player_.active()) {
-                set_mode(mode_ == Mode::PULLUP ? Mode::GLIDE_UP : Mode::GLIDE_DOWN, Reason::SCHEDULE_DONE, t);
-            }
-            pump_target_ = sp.pump_volume;
-            est_.dead_reckon(sp.V, sp.gamma, dt);
-            // Track the scheduled pitch around the scheduled mass position.
-            const float U_fb = params::k_theta * (sp.theta - last_theta_) - params::k_q * (last_q_ - sp.q);
-            const float alpha_est = last_theta_ - sp.gamma;
-            float U_guard = 0.0f;
-            const float excess = std::fabs(alpha_est) - params::alpha_limit;
-            if (excess > 0.0f) { U_guard = -(alpha_est > 0.0f ? 1.0f : -1.0f) * k_guard * excess; flags = set(flags, FLAG_STALL_GUARD); }
-            out.alpha_est = alpha_est;
-            out.theta_target = sp.theta;
-            out.gamma_target = sp.gamma;
-            out.V_target = sp.V;
-            out.U_q = U_fb + U_guard;
-            if (!holding) mass_target = sp.r1x + (mass_from_uq(U_fb + U_guard, last_theta_) - mass_from_uq(0.0f, last_theta_));
-            break;
-        }
-        case Mode::GLIDE_UP:
-            pump_target_ = params::climb_volume;
-            if (!holding) mass_target = glide_mass_command(in, W_m < 0.0f ? W_m : -vp::W_m_nominal, true, out, flags);
-            if (depth_ok && t - climb_check_t_ >= cfg_.climb_check_period) {
-                if (last_depth_ > climb_check_depth_ - cfg_.climb_check_rise) {
-                    set_mode(Mode::ABORT, Reason::NO_CLIMB, t);
-                    break;
-                }
-                climb_check_t_ = t;
-                climb_check_depth_ = last_depth_;
-            }
-            if (depth_ok && last_depth_ <= cfg_.surface_depth) {
-                if (!cfg_.surface_between_dives && dives_done_ < cfg_.dives) {
-                    player_.start(t, true, volume);
-                    set_mode(Mode::PUSHOVER, Reason::NEAR_SURFACE, t);
-                } else {
-                    surface_since_ = t;
-                    set_mode(Mode::SURFACE, Reason::NEAR_SURFACE, t);
-                }
-            }
-            break;
-        case Mode::SURFACE:
-        case Mode::COMPLETE:
-            pump_target_ = vp::pump_volume_max;
-            mass_target = vp::mm_r1x_min;
-            if (mode_ == Mode::SURFACE) {
-                const bool fix = fresh(in.gps_x, t, 2.0f);
-                if (fix) est_.surface_fix(in.gps_x.value, t, cfg_.gps_sigma);
-                if (fix || t - surface_since_ > cfg_.surface_wait_max) {
-                    const Reason r = fix ? Reason::AT_SURFACE_FIX : Reason::SURFACE_TIMEOUT;
-                    if (dives_done_ < cfg_.dives) {
-                        est_.start_dive(fix ? in.gps_x.value : 0.0f, t);
-                        set_mode(Mode::DIVE, r, t);
-                    } else {
-                        set_mode(Mode::COMPLETE, Reason::MISSION_DONE, t);
-                    }
-                }
-            }
-            break;
-        case Mode::ABORT:  // full buoyancy, nose up, until someone recovers the vehicle
-            pump_target_ = vp::pump_volume_max;
-            mass_target = vp::mm_r1x_min;
-            break;
+        case Mode::PUSHOVER: on_manoeuvre(s, out); break;
+        case Mode::GLIDE_UP: on_glide_up(s, out); break;
+        case Mode::SURFACE: on_surface(s); break;
+        case Mode::ABORT:     // until someone recovers the vehicle
+        case Mode::COMPLETE: float_up(s); break;
     }
-    if (holding && mode_ != Mode::ABORT) flags = set(flags, FLAG_HOLDING);
+}
 
-    // 5. Bounded, rate-limited, finite commands.
-    out.mass_cmd = mass_.step(mass_target, dt);
+void GuidanceLoop::command(const Step& s, Outputs& out) {
+    const float dt = cfg_.dt;
+    std::uint16_t flags = s.flags;
+    if (s.holding && mode_ != Mode::ABORT) flags = set(flags, FLAG_HOLDING);
+    out.mass_cmd = mass_.step(s.mass_target, dt);
     const float pt = std::isfinite(pump_target_) ? clampf(pump_target_, vp::pump_volume_min, vp::pump_volume_max) : pump_cmd_;
     const float dv = vp::pump_rate_max * dt;
     pump_cmd_ = clampf(pump_cmd_ + clampf(pt - pump_cmd_, -dv, dv), vp::pump_volume_min, vp::pump_volume_max);
@@ -278,6 +160,157 @@ void GuidanceLoop::step(const Inputs& in, Outputs& out) {
     out.u_c_sigma = est_.sigma_u();
     out.w_c_sigma = est_.sigma_w();
     out.dive_index = static_cast<std::uint8_t>(dives_done_);
+}
+
+// --- mode changes ---------------------------------------------------------------------------
+
+void GuidanceLoop::set_mode(Mode m, Reason r, Step& s) {
+    if (m == mode_) return;
+    log_.add(s.t, mode_, m, r);
+    leave(mode_);
+    mode_ = m;
+    mode_since_ = s.t;
+    last_reason_ = r;
+    enter(m, s);
+}
+
+void GuidanceLoop::enter(Mode m, Step& s) {
+    // Every mode: the pitch loop starts afresh, its reference where the vehicle is, and a climb's
+    // progress is checked from where it began.
+    pitch_.reset();
+    theta_ref_.reset(last_theta_);
+    climb_check_t_ = s.t;
+    climb_check_depth_ = last_depth_;
+    switch (m) {
+        case Mode::DIVE:
+            // Leaving the surface light (from rest): a steeper pitch first (see on_dive).
+            steep_start_ = s.volume > params::dive_volume + params::volume_tolerance && last_depth_ < params::underwater_depth;
+            est_.start_dive(fresh(s.in.gps_x, s.t, params::start_fix_max_age) ? s.in.gps_x.value : 0.0f, s.t);
+            break;
+        case Mode::PULLUP:
+            ++dives_done_;
+            player_.start(s.t, false, s.volume);
+            break;
+        case Mode::PUSHOVER: player_.start(s.t, true, s.volume); break;
+        case Mode::SURFACE: surface_since_ = s.t; break;
+        default: break;
+    }
+}
+
+void GuidanceLoop::leave(Mode m) {
+    if (m == Mode::PULLUP || m == Mode::PUSHOVER) player_.stop();
+}
+
+// --- the mode handlers ----------------------------------------------------------------------
+
+// Nose down first, then heavy (as a Slocum leaves the surface): going heavy nose-up from rest sinks
+// the vehicle flat into a high-alpha glide it cannot see without a flow sensor. The pump waits
+// until the pitch is within pump_start_pitch_margin of the dive target (or dive_wait_max has
+// passed).
+//
+// From rest the same pitch has two steady glides (low and high alpha, see flight_model.hpp) and a
+// vehicle sinking from rest lands on the high-alpha one (10 deg, at stall; measured in the SIL).
+// So a dive that starts light at the surface pitches dive_start_extra_pitch steeper than the glide
+// down to dive_start_depth, building speed on the low-alpha branch, then eases into the glide.
+void GuidanceLoop::on_dive(Step& s, Outputs& out) {
+    if (!s.holding)
+        s.mass_target = glide_mass_command(s, s.W_m > 0.0f ? s.W_m : vp::W_m_nominal, false, out,
+                                           steep_start_ ? -params::dive_start_extra_pitch : 0.0f);
+    const bool nose_down = last_theta_ <= out.theta_target + params::pump_start_pitch_margin;
+    pump_target_ = nose_down || s.t - mode_since_ > params::dive_wait_max ? params::dive_volume : s.volume;
+    const float leave_depth = steep_start_ ? params::dive_start_depth : params::underwater_depth;
+    if (std::fabs(s.volume - params::dive_volume) < params::volume_tolerance && last_depth_ > leave_depth)
+        set_mode(Mode::GLIDE_DOWN, Reason::SPEED_SETTLED, s);
+}
+
+void GuidanceLoop::on_glide_down(Step& s, Outputs& out) {
+    pump_target_ = params::dive_volume;
+    if (!s.holding) s.mass_target = glide_mass_command(s, s.W_m, false, out);
+    if (s.depth_ok && last_depth_ >= cfg_.target_depth) set_mode(Mode::PULLUP, Reason::TARGET_DEPTH, s);
+}
+
+// Plays the schedule, tracking its pitch around its mass position; when it is done the glide
+// that follows it takes over (a pull-up ends climbing, a push-over diving).
+void GuidanceLoop::on_manoeuvre(Step& s, Outputs& out) {
+    PullupSetpoint sp{};
+    if (!player_.step(s.t, cfg_.dt, sp) || !player_.active())
+        set_mode(mode_ == Mode::PULLUP ? Mode::GLIDE_UP : Mode::GLIDE_DOWN, Reason::SCHEDULE_DONE, s);
+    pump_target_ = sp.pump_volume;
+    est_.dead_reckon(sp.V, sp.gamma, cfg_.dt);
+    const PullupCommand c = track(sp, last_theta_, last_q_, s.flags);
+    out.alpha_est = c.alpha_est;
+    out.theta_target = sp.theta;
+    out.gamma_target = sp.gamma;
+    out.V_target = sp.V;
+    out.U_q = c.U_q;
+    if (!s.holding) s.mass_target = c.mass;
+}
+
+void GuidanceLoop::on_glide_up(Step& s, Outputs& out) {
+    pump_target_ = params::climb_volume;
+    if (!s.holding) s.mass_target = glide_mass_command(s, s.W_m < 0.0f ? s.W_m : -vp::W_m_nominal, true, out);
+    if (s.depth_ok && s.t - climb_check_t_ >= cfg_.climb_check_period) {
+        if (last_depth_ > climb_check_depth_ - cfg_.climb_check_rise) {
+            set_mode(Mode::ABORT, Reason::NO_CLIMB, s);
+            return;
+        }
+        climb_check_t_ = s.t;
+        climb_check_depth_ = last_depth_;
+    }
+    if (!s.depth_ok || last_depth_ > cfg_.surface_depth) return;
+    const bool yo = !cfg_.surface_between_dives && dives_done_ < cfg_.dives;
+    set_mode(yo ? Mode::PUSHOVER : Mode::SURFACE, Reason::NEAR_SURFACE, s);
+}
+
+void GuidanceLoop::on_surface(Step& s) {
+    float_up(s);
+    const bool fix = fresh(s.in.gps_x, s.t, params::surface_fix_max_age);
+    if (fix) est_.surface_fix(s.in.gps_x.value, s.t, cfg_.gps_sigma);
+    if (!fix && s.t - surface_since_ <= cfg_.surface_wait_max) return;
+    if (dives_done_ < cfg_.dives) set_mode(Mode::DIVE, fix ? Reason::AT_SURFACE_FIX : Reason::SURFACE_TIMEOUT, s);
+    else set_mode(Mode::COMPLETE, Reason::MISSION_DONE, s);
+}
+
+void GuidanceLoop::float_up(Step& s) {
+    pump_target_ = vp::pump_volume_max;
+    s.mass_target = vp::mm_r1x_min;
+}
+
+// --- the glide's pitch control --------------------------------------------------------------
+
+// Flow-relative state of the vehicle for the pitch law: the steady glide at net weight W_m (the
+// glide's, not always the measured one: see on_dive) that has the measured pitch, on the target's
+// branch of theta(alpha); or the flow sensor where it is fitted and sane.
+PitchState GuidanceLoop::measured_pitch_state(Step& s, const GlideTarget& g, float W_m) {
+    const SteadyState ss = steady_from_pitch(last_theta_, W_m, std::fabs(g.alpha) > alpha_peak());
+    PitchState ps{ss.ok ? ss.V_r : g.V_r, ss.ok ? ss.gamma_r : g.gamma_r, last_theta_, last_q_};
+    const Inputs& in = s.in;
+    if (fresh(in.flow_speed, s.t, params::attitude_timeout) && fresh(in.flow_aoa, s.t, params::attitude_timeout) &&
+        finite_in(in.flow_speed.value, params::flow_speed_min, params::flow_speed_max) &&
+        finite_in(in.flow_aoa.value, -params::flow_aoa_max, params::flow_aoa_max)) {
+        ps.V_r = in.flow_speed.value;
+        ps.gamma_r = last_theta_ - in.flow_aoa.value;
+        s.flags = set(s.flags, FLAG_FLOW_USED);
+    }
+    return ps;
+}
+
+float GuidanceLoop::glide_mass_command(Step& s, float W_m, bool climb, Outputs& out, float pitch_offset) {
+    GlideTarget g = glide_target(est_, cfg_.guidance, W_m, climb, s.flags);
+    g.theta = theta_ref_.follow(g.theta + pitch_offset, climb, steep_start_, cfg_.dt);
+    out.C_L_target = g.C_L;
+    out.alpha_target = g.alpha;
+    out.theta_target = g.theta;
+    out.gamma_target = g.gamma_r;
+    out.V_target = g.V_r;
+    alpha_target_ = g.alpha;
+    const PitchState ps = measured_pitch_state(s, g, W_m);
+    const PitchState reference{g.V_r, g.gamma_r, g.theta, 0.0f};
+    const float U_pitch = pitch_.step(ps, reference, g.theta, g.alpha, W_m, est_.u_c(), est_.w_c(), cfg_.dt, s.flags);
+    const float alpha_est = last_theta_ - ps.gamma_r;
+    out.alpha_est = alpha_est;
+    out.U_q = U_pitch + stall_guard(alpha_est, params::glide_alpha_limit, s.flags);
+    return mass_from_uq(out.U_q, last_theta_);
 }
 
 }  // namespace gg

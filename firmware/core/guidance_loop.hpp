@@ -1,10 +1,16 @@
 // The firmware's one entry point: Inputs -> step() -> Outputs, at a fixed step. No I/O, no
 // clocks (time comes in Inputs::t), no heap.
+//
+// One step: validate the inputs, estimate the current, degrade on missing inputs, run the
+// handler of the current mode, then bound and rate-limit the commands. Each mode has one
+// handler; what happens once when a mode is entered or left is in enter() and leave().
 #pragma once
 
 #include "current_estimator.hpp"
 #include "mission.hpp"
 #include "moving_mass.hpp"
+#include "pitch_reference.hpp"
+#include "polar_table.hpp"
 #include "pullup.hpp"
 #include "singular_arc.hpp"
 #include "types.hpp"
@@ -20,17 +26,46 @@ public:
     const CurrentEstimator& estimator() const { return est_; }
 
 private:
-    void set_mode(Mode m, Reason r, float t);
-    bool fresh(const Sample& s, float t, float timeout) const;
-    float glide_mass_command(const Inputs& in, float W_m, bool climb, Outputs& out, std::uint16_t& flags,
-                             float pitch_offset = 0.0f);
+    // What one step knows, shared by its stages and the mode handlers.
+    struct Step {
+        const Inputs& in;
+        float t;
+        bool depth_ok, att_ok, act_ok;
+        bool holding;         // depth or attitude missing: the commands are held
+        float volume;         // m^3, measured pump volume (or the last command)
+        float W_m;            // m/s^2, net weight at that volume (> 0 heavy)
+        std::uint16_t flags;
+        float mass_target;    // m, the handler's moving-mass target
+    };
+
+    void validate(Step& s);
+    void estimate(Step& s);
+    void degrade(Step& s);
+    void run_mode(Step& s, Outputs& out);
+    void command(const Step& s, Outputs& out);
+
+    void set_mode(Mode m, Reason r, Step& s);
+    void enter(Mode m, Step& s);
+    void leave(Mode m);
+
+    void on_dive(Step& s, Outputs& out);
+    void on_glide_down(Step& s, Outputs& out);
+    void on_manoeuvre(Step& s, Outputs& out);  // PULLUP and PUSHOVER: schedule playback
+    void on_glide_up(Step& s, Outputs& out);
+    void on_surface(Step& s);
+    void float_up(Step& s);                    // SURFACE, ABORT, COMPLETE: full buoyancy, nose up
+
+    float glide_mass_command(Step& s, float W_m, bool climb, Outputs& out, float pitch_offset = 0.0f);
+    PitchState measured_pitch_state(Step& s, const GlideTarget& g, float W_m);
 
     Config cfg_;
     Mode mode_ = Mode::INIT;
     float mode_since_ = 0.0f;
+    Reason last_reason_ = Reason::NONE;
     TransitionLog log_;
     CurrentEstimator est_;
     PitchController pitch_;
+    PitchReference theta_ref_;  // slew-limited glide pitch reference
     PullupPlayer player_;
     MassCommand mass_;
     float pump_cmd_;
@@ -44,9 +79,7 @@ private:
     float climb_check_t_ = 0.0f, climb_check_depth_ = 0.0f;  // last checkpoint of the climb's progress
     int dives_done_ = 0;
     bool started_ = false;
-    bool steep_start_ = false;
-    float theta_ref_ = 0.0f;    // rad, slew-limited glide pitch reference  // this dive left the surface light: steeper pitch at first
-    Reason last_reason_ = Reason::NONE;
+    bool steep_start_ = false;  // this dive left the surface light: steeper pitch at first
 };
 
 }  // namespace gg

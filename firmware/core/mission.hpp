@@ -1,4 +1,5 @@
-// Mission configuration and the log of mode transitions (each with its reason).
+// Mission configuration and the log of mode transitions (each with its reason). The defaults are
+// the mission spec's default mission (interfaces/mission.toml -> generated/mission_spec.hpp).
 #pragma once
 
 #include <cstdint>
@@ -8,19 +9,16 @@
 namespace gg {
 
 struct Config {
-    float dt = 0.1f;                    // s, the fixed step (10 Hz pitch loop)
-    float target_depth = 100.0f;        // m, pull-up trigger
-    float surface_depth = 1.0f;         // m, the climb ends here
-    int dives = 1;
-    Guidance guidance = Guidance::OPTIMAL;
-    bool surface_between_dives = true;  // false: yo-yo with a push-over at surface_depth
-    float gps_sigma = 3.0f;             // m, 1-sigma of a surface fix
-    float surface_wait_max = 120.0f;    // s without a fix before diving anyway
-    // A climb must rise climb_check_rise in every climb_check_period, or the vehicle aborts: a
-    // downdraft stronger than the climb rate (0.2 m/s against the Slocum's 0.12 m/s at full
-    // buoyancy, SIL) would otherwise carry it down past its depth rating while it "climbs".
-    float climb_check_period = 60.0f;   // s
-    float climb_check_rise = 1.0f;      // m (a normal climb rises about 10 m in 60 s)
+    float dt = spec::dt;                                          // s, the fixed step
+    float target_depth = spec::target_depth;                      // m, pull-up trigger
+    float surface_depth = spec::surface_depth;                    // m, the climb ends here
+    int dives = spec::dives;
+    Guidance guidance = spec::guidance;
+    bool surface_between_dives = spec::surface_between_dives;     // false: yo-yo with push-overs
+    float gps_sigma = spec::gps_sigma;                            // m, 1-sigma of a surface fix
+    float surface_wait_max = spec::surface_wait_max;              // s without a fix before diving anyway
+    float climb_check_period = spec::climb_check_period;          // s: a climb rises climb_check_rise
+    float climb_check_rise = spec::climb_check_rise;              // m  in each period, or aborts
 };
 
 struct Transition {

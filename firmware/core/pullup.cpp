@@ -1,7 +1,9 @@
 #include "pullup.hpp"
 
 #include "../generated/pullup_schedule.hpp"
+#include "moving_mass.hpp"
 #include "params.hpp"
+#include "stall_guard.hpp"
 
 namespace gg {
 
@@ -47,6 +49,13 @@ bool PullupPlayer::step(float t, float dt, PullupSetpoint& sp) {
     sp.V = interp(ps::V, tau);
     if (tau >= duration()) active_ = false;
     return true;
+}
+
+PullupCommand track(const PullupSetpoint& sp, float theta, float q, std::uint16_t& flags) {
+    const float U_fb = params::k_theta * (sp.theta - theta) - params::k_q * (q - sp.q);
+    const float alpha_est = theta - sp.gamma;
+    const float U = U_fb + stall_guard(alpha_est, params::alpha_limit, flags);
+    return {sp.r1x + (mass_from_uq(U, theta) - mass_from_uq(0.0f, theta)), U, alpha_est};
 }
 
 }  // namespace gg

@@ -15,17 +15,15 @@ static_assert(sl::hash32 == vp::hash32, "singular_law.hpp was generated for anot
 
 namespace {
 float clampf(float x, float lo, float hi) { return x < lo ? lo : (x > hi ? hi : x); }
-// Largest departure of U_q,sing from the trim we accept: the law is exact on the singular
-// surface only; far off it (transients, sensor noise) it is not a sensible feed-forward.
-constexpr float max_singular_departure = 0.01f;  // rad/s^2
 }  // namespace
 
 float PitchController::feedforward(const PitchState& s, float alpha_target, float W_m, float u_c, float w_c,
                                    std::uint16_t& flags) {
-    // Trim at the target: U_q* = -C_M R_I V^2 (5.37).
-    const float trim = -(vp::C_m0 + vp::C_m_alpha * alpha_target) * vp::R_I * s.V_r * s.V_r;
+    // Trim at the target (5.37). The singular law is exact on the singular surface only; far off
+    // it (transients, sensor noise) it is not a sensible feed-forward, and the trim is used.
+    const float trim = sl::trim_U_q(alpha_target, s.V_r);
     const sl::Result r = sl::evaluate(s.V_r, s.gamma_r, s.theta, s.q, W_m, u_c, w_c);
-    if (r.valid && std::fabs(r.U_q - trim) < max_singular_departure) return r.U_q;
+    if (r.valid && std::fabs(r.U_q - trim) < params::max_singular_departure) return r.U_q;
     flags = static_cast<std::uint16_t>(flags | FLAG_SINGULAR_INVALID);
     return trim;
 }

@@ -27,7 +27,7 @@ public:
     // evaluated (the reference glide); sets flags.
     float step(const PitchState& s, const PitchState& law_state, float theta_target, float alpha_target, float W_m,
                float u_c, float w_c, float dt, std::uint16_t& flags);
-    // Feed-forward only (used by the pull-up, which brings its own mass schedule).
+    // The feed-forward alone: U_q,sing at s, or the trim (5.37) where the law does not apply.
     static float feedforward(const PitchState& s, float alpha_target, float W_m, float u_c, float w_c,
                              std::uint16_t& flags);
     void reset() { integral_ = 0.0f; }

@@ -3,6 +3,8 @@
 
 #include <cstdint>
 
+#include "../generated/mission_spec.hpp"
+
 namespace gg {
 
 // A measurement with the sim time it was taken and whether the sender marked it valid.
@@ -12,30 +14,7 @@ struct Sample {
     bool valid = false;
 };
 
-enum class Mode : std::uint8_t { INIT = 0, DIVE, GLIDE_DOWN, PULLUP, GLIDE_UP, PUSHOVER, SURFACE, ABORT, COMPLETE };
-enum class Guidance : std::uint8_t { OPTIMAL = 0, LDMAX = 1 };
-
-// Why a mode changed; logged with every transition.
-enum class Reason : std::uint8_t {
-    NONE = 0, START, SPEED_SETTLED, TARGET_DEPTH, SCHEDULE_DONE, NEAR_SURFACE, AT_SURFACE_FIX,
-    SURFACE_TIMEOUT, MISSION_DONE, STALE_DEPTH, STALE_ATTITUDE, STALE_ACTUATOR, INVALID_TABLE, STALL_GUARD,
-    NO_CLIMB
-};
-
-// Status flags (bit set), reported in GUIDANCE_STATUS.
-enum Flag : std::uint16_t {
-    FLAG_TABLE_CLAMPED = 1u << 0,     // current estimate outside the polar table: clamped
-    FLAG_LDMAX_FALLBACK = 1u << 1,    // non-finite or stale estimate: flying (L/D)max
-    FLAG_DEPTH_STALE = 1u << 2,
-    FLAG_ATTITUDE_STALE = 1u << 3,
-    FLAG_ACTUATOR_STALE = 1u << 4,
-    FLAG_MASS_SATURATED = 1u << 5,    // pitch command at a moving-mass limit (anti-windup active)
-    FLAG_SINGULAR_INVALID = 1u << 6,  // singular law degenerate here: trim feed-forward used
-    FLAG_STALL_GUARD = 1u << 7,       // |alpha| estimate near stall: command limited
-    FLAG_HOLDING = 1u << 8,           // degraded: holding the last actuator commands
-    FLAG_FLOW_USED = 1u << 9,         // water-relative velocity sensor used this step
-    FLAG_C_L_CAPPED = 1u << 10,       // the optimum's C_L is beyond what pitch control holds: capped
-};
+// Mode, Reason, Guidance and Flag come from the mission spec (interfaces/mission.toml).
 
 struct Inputs {
     float t = 0.0f;                 // s, sim time of this step

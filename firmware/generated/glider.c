@@ -465,14 +465,12 @@ float glider_nav_attitude_pitch_decode(int16_t value)
 
 bool glider_nav_attitude_pitch_is_in_range(int16_t value)
 {
-    (void)value;
-
-    return (true);
+    return ((value >= -15708) && (value <= 15708));
 }
 
 bool glider_nav_attitude_pitch_is_in_phys_range(float value)
 {
-    return ((value >= -3.2768f) && (value <= 3.2767f));
+    return ((value >= -1.5708f) && (value <= 1.5708f));
 }
 
 int16_t glider_nav_attitude_pitch_rate_encode(float value)

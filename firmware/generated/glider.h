@@ -244,7 +244,7 @@ struct glider_nav_depth_t {
  */
 struct glider_nav_attitude_t {
     /**
-     * Range: -32768..32767 (-3.2768..3.2767 rad)
+     * Range: -15708..15708 (-1.5708..1.5708 rad)
      * Scale: 0.0001
      * Offset: 0
      */

@@ -17,6 +17,9 @@ namespace gg::generated::singular_law {
 inline constexpr unsigned int hash32 = 0x3600f399u;
 inline constexpr int arc_order = 2;
 
+// The trim U_q* = -C_M R_I V_r^2 at q = 0 (5.37), from glider_tools.rigidbody.trim_uq.
+inline float trim_U_q(float alpha, float V_r) { return 0.0569080959F*alpha*(V_r*V_r); }
+
 struct Result {
     float U_q;  // rad/s^2
     float lambda_z, lambda_V, lambda_gamma;
@@ -51,8 +54,6 @@ inline Result evaluate(float V, float gamma, float theta, float q, float W_m, fl
     const float t23 = 135.605252F*t7;
     const float t24 = alpha*alpha*alpha;
     const float t25 = 477.214772F*t24;
-    const float t26 = gamma*gamma;
-    const float t27 = 2.27373675e-13F*gamma*t7;
     const float t28 = 43.690492F*q;
     const float t29 = t2*t5;
     const float t30 = V*V*V*V;
@@ -63,7 +64,6 @@ inline Result evaluate(float V, float gamma, float theta, float q, float W_m, fl
     const float t35 = t17*t34;
     const float t36 = t19*t34;
     const float t37 = W_m*t3;
-    const float t38 = 9.09494702e-13F*t13;
     const float H_x = t1 + u_c;
     const float H_z = -t3 + w_c;
     const float H_V = -t4 - 0.0724213076F*t5 - 10.922623F*t7;
@@ -76,10 +76,10 @@ inline Result evaluate(float V, float gamma, float theta, float q, float W_m, fl
     const float S3_z = t5*(4.13836043F*t0 - t12*t2);
     const float S3_V = V*(-21.845246F*V*q + 43.690492F*W_m*alpha*t2 - 17.7068855F*t10 - t15);
     const float S3_g = t10*t12 + t16 - 8.27672086F*t4 + 16.8263216F*t5 + 45.2017508F*t7;
-    const float S4a_x = V*(43.690492F*V*q*t0 + 35.4137711F*W_m*t19 + 0.374911169F*alpha*t0*t13 - 2.27373675e-13F*alpha*t20*t26 - t0*t22*t4 - t0*t27 + 0.0710231209F*t13*t2 - 16.5534417F*t18 - t2*t23 + 16.2269106F*t2*t5 - t20*t21 - t20*t25);
-    const float S4a_z = V*(W_m*t19*t22 + 87.3809839F*alpha*t18 + t0*t16 - t0*t23 - 51.9672128F*t0*t4 + 16.2269106F*t0*t5 - t15*t2 + t2*t27 + t21*t29 + t25*t29 - t28*t3);
-    const float S4a_V = -0.00643427794F*powf(V, 6)*alpha + 87.3809839F*V*W_m*q*t2 + 2.99928935F*W_m*alpha*t13*t2 + 76.4415971F*W_m*alpha*t2*t5 + 2.27373675e-13F*W_m*gamma*t2*t5*t6 + 15.5439658F*W_m*t0*t5 + 477.214772F*W_m*t2*t24*t5 + 0.162909342F*alpha*t32 - 1.42108547e-14F*gamma*t32*t6 - 4.54747351e-13F*gamma*t33 + 35.4137711F*t0*t2*t34 - 0.303888048F*t10*t13 - 444.611653F*t10*t7 - t12*t36 - t22*t35 - 987.443365F*t24*t30 + 24.5700801F*t24*t32 - 4.54747351e-13F*t26*t31 - 365.088791F*t31;
-    const float S4a_g = 129.428922F*W_m*alpha*t1 + 180.807003F*alpha*q*t5 + 0.374911169F*alpha*t10*t5 - t0*t2*t22*t34*t9 + t10*t28 - 561.183411F*t13*t6 + 66.9607089F*t13 - 987.443365F*t13*alpha*alpha*alpha*alpha + 1.8189894e-12F*t14*(gamma*gamma*gamma) + t26*t38*t6 + 0.257914162F*t30 + 0.00121890874F*t32 - 3.87879386F*t33 + 8.27672086F*t35*t9 + 47.8288524F*t36*t9 - 406.815757F*t37*t6 - 84.7310189F*t37 + t38*(gamma*gamma*gamma*gamma) - 0.568184967F*t4*t5;
+    const float S4a_x = V*(43.690492F*V*q*t0 + 35.4137711F*W_m*t19 + 0.374911169F*alpha*t0*t13 - t0*t22*t4 + 0.0710231209F*t13*t2 - 16.5534417F*t18 - t2*t23 + 16.2269106F*t2*t5 - t20*t21 - t20*t25);
+    const float S4a_z = V*(W_m*t19*t22 + 87.3809839F*alpha*t18 + t0*t16 - t0*t23 - 51.9672128F*t0*t4 + 16.2269106F*t0*t5 - t15*t2 + t21*t29 + t25*t29 - t28*t3);
+    const float S4a_V = -0.00643427794F*powf(V, 6)*alpha + 87.3809839F*V*W_m*q*t2 + 2.99928935F*W_m*alpha*t13*t2 + 76.4415971F*W_m*alpha*t2*t5 + 15.5439658F*W_m*t0*t5 + 477.214772F*W_m*t2*t24*t5 + 0.162909342F*alpha*t32 + 35.4137711F*t0*t2*t34 - 0.303888048F*t10*t13 - 444.611653F*t10*t7 - t12*t36 - t22*t35 - 987.443365F*t24*t30 + 24.5700801F*t24*t32 - 365.088791F*t31;
+    const float S4a_g = 129.428922F*W_m*alpha*t1 + 180.807003F*alpha*q*t5 + 0.374911169F*alpha*t10*t5 - t0*t2*t22*t34*t9 + t10*t28 - 561.183411F*t13*t6 + 66.9607089F*t13 - 987.443365F*t13*alpha*alpha*alpha*alpha + 0.257914162F*t30 + 0.00121890874F*t32 - 3.87879386F*t33 + 8.27672086F*t35*t9 + 47.8288524F*t36*t9 - 406.815757F*t37*t6 - 84.7310189F*t37 - 0.568184967F*t4*t5;
     const float S4b_x = 0;
     const float S4b_z = 0;
     const float S4b_V = -t11;

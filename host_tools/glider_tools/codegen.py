@@ -7,6 +7,7 @@ constant so the firmware can refuse a table made for another vehicle.
 """
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -117,6 +118,9 @@ def singular_law_hpp(v: Vehicle) -> str:
     exprs = [sp.expand(sp.sympify(c).subs(consts).subs(theta, alpha + gamma)) for row in rows for c in row]
     expand_pow = create_expand_pow_optimization(4)
     repl, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("t"), optimizations="basic")
+    # Chopped after the common subexpressions are found, so what remains is evaluated exactly as
+    # before in single precision (the dropped terms lie below half an ulp of their sums).
+    repl, reduced = _chop_cse(repl, reduced, _envelope(d, alpha))
 
     def c(e):
         return sp.ccode(optimize(e, [expand_pow]), type_aliases={real: float32})
@@ -124,12 +128,89 @@ def singular_law_hpp(v: Vehicle) -> str:
     for i, name in enumerate(("H", "S2", "S3", "S4a", "S4b")):
         for j, lam in enumerate(("x", "z", "V", "g")):
             lines.append(f"    const float {name}_{lam} = {c(reduced[4 * i + j])};")
+    from . import rigidbody
+    Vs, al = sp.symbols("V_r alpha", real=True)
+    trim = c(rigidbody.trim_uq(al, Vs, v))
     return (_stamp(v) + "#pragma once\n\n" + _SINGULAR_DOC
             + "#include <cmath>\n\nnamespace gg::generated::singular_law {\n\n"
             + f"inline constexpr unsigned int hash32 = 0x{v.sha256[:8]}u;\n"
-            + f"inline constexpr int arc_order = {d.order};\n\n" + _SINGULAR_RESULT
+            + f"inline constexpr int arc_order = {d.order};\n\n"
+            + "// The trim U_q* = -C_M R_I V_r^2 at q = 0 (5.37), from glider_tools.rigidbody.trim_uq.\n"
+            + f"inline float trim_U_q(float alpha, float V_r) {{ return {trim}; }}\n\n" + _SINGULAR_RESULT
             + "inline Result evaluate(float V, float gamma, float theta, float q, float W_m, float u_c, float w_c) {\n"
             + "\n".join(lines) + "\n" + _SINGULAR_SOLVE + "\n}  // namespace gg::generated::singular_law\n")
+
+
+# Where the singular law is flown: flow-relative speed, glide angle, angle of attack, pitch rate,
+# net weight and currents (with margin). Terms of the generated sums are bounded over it.
+SINGULAR_ENVELOPE = {"V": (0.05, 1.5), "gamma": (0.0, 1.6), "alpha": (0.0, 0.5), "q": (0.0, 0.5),
+                     "W_m": (0.0, 0.5), "u_c": (0.0, 1.0), "w_c": (0.0, 1.0)}
+# float32 resolves 2^-24 of a sum's largest term; a term 1000 times below that cannot change a
+# single-precision evaluation of the sum (sympy's float arithmetic leaves such terms behind
+# where exact terms cancel, e.g. 2.27e-13 * gamma * V^2 alpha^2).
+CHOP_RELATIVE = 2.0**-24 / 1000
+
+
+def _envelope(d, alpha):
+    V, gamma, _, q = d.states
+    W_m = d.params[-1]
+    u_c, w_c = d.currents
+    syms = {"V": V, "gamma": gamma, "alpha": alpha, "q": q, "W_m": W_m, "u_c": u_c, "w_c": w_c}
+    return {syms[k]: b for k, b in SINGULAR_ENVELOPE.items()}
+
+
+def _term_bound(term, envelope) -> float:
+    """Largest |term| over the envelope: sin and cos bounded by 1, every symbol at the end of its
+    range that makes the monomial largest (the exponents decide which); a symbol whose range
+    reaches 0 in a denominator makes the bound infinite (never chopped)."""
+    import sympy as sp
+    t = term.replace(sp.sin, lambda a: sp.Integer(1)).replace(sp.cos, lambda a: sp.Integer(1))
+    syms = {s: r for s, r in envelope.items() if t.has(s)}
+    for base, exp in t.as_powers_dict().items():
+        if base in syms and syms[base][0] <= 0 and exp.is_negative:
+            return math.inf
+    corners = [{}]
+    for sym, (lo, hi) in syms.items():
+        corners = [c | {sym: x} for c in corners for x in ((lo, hi) if lo > 0 else (hi,))]
+    return max(abs(float(t.subs(c))) for c in corners)
+
+
+def _bound(expr, envelope) -> float:
+    return sum(_term_bound(t, envelope) for t in expr.args) if expr.is_Add else _term_bound(expr, envelope)
+
+
+def _chop(expr, envelope):
+    """expr without the terms that lie below single precision's resolution of the largest term of
+    their sum (sums inside products and functions too)."""
+    import sympy as sp
+    if expr.is_Atom:
+        return expr
+    args = [_chop(a, envelope) for a in expr.args]
+    if any(a is not b for a, b in zip(args, expr.args)):
+        expr = expr.func(*args)
+    if not expr.is_Add:
+        return expr
+    bounds = [_term_bound(t, envelope) for t in expr.args]
+    big = max(bounds)
+    return sp.Add(*[t for t, b in zip(expr.args, bounds) if b >= CHOP_RELATIVE * big])
+
+
+def _chop_cse(repl, reduced, envelope):
+    """_chop over a CSE result: each subexpression is bounded in order (its bound then stands for
+    its symbol), and definitions no longer used are dropped."""
+    env, out = dict(envelope), []
+    for sym, e in repl:
+        e = _chop(e, env)
+        env[sym] = (0.0, _bound(e, env))
+        out.append((sym, e))
+    reduced = [_chop(e, env) for e in reduced]
+    used = set().union(*(e.free_symbols for e in reduced))
+    kept = []
+    for sym, e in reversed(out):  # a definition is used by the expressions after it
+        if sym in used:
+            kept.append((sym, e))
+            used |= e.free_symbols
+    return kept[::-1], reduced
 
 
 _SINGULAR_DOC = """\
@@ -266,6 +347,35 @@ def can_vectors_hpp(v: Vehicle) -> str:
 
 
 GENERATORS["can_vectors.hpp"] = can_vectors_hpp
+
+
+def dbc_ranges_hpp(v: Vehicle) -> str:
+    """Every signal's physical range from interfaces/glider.dbc, as constants: the firmware
+    validates its inputs against these (the DBC is the one place that says what a frame may carry)."""
+    from .can_codec import DBC_PATH, load_db
+    db = load_db()
+    lines = []
+    for m in sorted(db.messages, key=lambda m: m.frame_id):
+        for s in m.signals:
+            if s.name in ("counter", "crc") or s.length == 1 or s.minimum is None or s.maximum is None:
+                continue
+            unit = f" {s.unit}" if s.unit else ""
+            name = f"{m.name.lower()}_{s.name.lower()}"
+            lines.append(f"inline constexpr float {name}_min = {f32(s.minimum)};  // {m.name}.{s.name}{unit}")
+            lines.append(f"inline constexpr float {name}_max = {f32(s.maximum)};")
+            lines.append(f"inline constexpr float {name}_lsb = {f32(s.scale)};")
+    return (f"// Generated by {GENERATOR} from {DBC_PATH.name}.\n// Do not edit: run `make generate`.\n"
+            "#pragma once\n\n// Physical ranges of the CAN signals ([min|max] in the DBC) and their resolution (scale).\n\n"
+            "namespace gg::generated::dbc {\n\n" + "\n".join(lines) + "\n\n}  // namespace gg::generated::dbc\n")
+
+
+def mission_spec_hpp(v: Vehicle) -> str:
+    from .mission_spec import cpp_header, spec
+    return cpp_header(spec())
+
+
+GENERATORS["dbc_ranges.hpp"] = dbc_ranges_hpp
+GENERATORS["mission_spec.hpp"] = mission_spec_hpp
 
 
 def write_generated(v: Vehicle, out: str | Path | None = None) -> list[Path]:

@@ -49,8 +49,7 @@ def initial_rigid_state(v: Vehicle, u_c: float, w_c: float, V0: float, gamma0: f
     vx, vz = V0 * math.cos(gamma0) - u_c, -V0 * math.sin(gamma0) - w_c  # relative to the water, z down
     V_r, gamma_r = math.hypot(vx, vz), math.atan2(-vz, vx)
     theta = gamma_r + alpha
-    trim = -(v.C_m0 + v.C_m_alpha * alpha) * v.R_I * V_r * V_r
-    return V_r, gamma_r, theta, moving_mass.mass_from_uq(v, trim, theta)
+    return V_r, gamma_r, theta, moving_mass.mass_from_uq(v, rigidbody.trim_uq(alpha, V_r, v), theta)
 
 
 @dataclass
@@ -89,7 +88,7 @@ def solve_optimal_rigid(v: Vehicle, current: Current, depth: float, V0: float = 
     T = min(horizon, 0.5 * depth / end.sink_rate)  # the end glide must start above the target
     Vr0, gr0, th0, r0 = initial_rigid_state(v, u_c, w_c, V0, gamma0)
     thf = end.gamma_r + end.alpha
-    rf = moving_mass.mass_from_uq(v, -(v.C_m0 + v.C_m_alpha * end.alpha) * v.R_I * end.V_r**2, thf)
+    rf = moving_mass.mass_from_uq(v, rigidbody.trim_uq(end.alpha, end.V_r, v), thf)
     speed = speed_fraction * v.mm_speed_max
 
     N = max(int(round(T / step)), 8)

@@ -19,12 +19,14 @@ import functools
 import math
 import time
 from dataclasses import dataclass, field
+from types import SimpleNamespace
 
 import casadi as ca
 import numpy as np
 import sympy as sp
 from scipy.integrate import solve_bvp
 
+from . import rigidbody
 from .nlp import solve_nlp
 from .polar import polar_optimum
 from .vehicle import Vehicle
@@ -87,6 +89,12 @@ class PullupProblem:
         return (o.V, o.gamma, W0), (o.V, -o.gamma, -W0)
 
 
+def rates(V, gamma, W_m, alpha, U, p, m):
+    """(V', gamma', W_m') of model (4.1): the point-mass rows of the rigid body (rigidbody.flight_rates)
+    with alpha as a control and the pump rate U; sympy (`m` = sympy) or CasADi (`m` = casadi)."""
+    return (*rigidbody.flight_rates(V, gamma, alpha, W_m, p, m), U)
+
+
 # --- necessary conditions, derived once --------------------------------------------------
 
 @functools.lru_cache(maxsize=1)
@@ -95,9 +103,7 @@ def necessary_conditions():
     of (V, gamma, W, lambda_V, lambda_gamma, lambda_W, C_L_alpha, C_D0, K, R_m, R_alpha, R_U)."""
     V, g, W, lV, lg, lW, a, U = sp.symbols("V gamma W_m lambda_V lambda_gamma lambda_W alpha U", real=True)
     CLa, CD0, K, Rm, Ra, Ru = sp.symbols("C_L_alpha C_D0 K R_m R_alpha R_U", positive=True)
-    C_L = CLa * a
-    C_D = CD0 + K * C_L**2
-    f = [-C_D * Rm * V**2 - W * sp.sin(g), C_L * Rm * V - W / V * sp.cos(g), U]          # (4.1)
+    f = list(rates(V, g, W, a, U, SimpleNamespace(C_L_alpha=CLa, C_D0=CD0, K=K, R_m=Rm), sp))  # (4.1)
     H = lV * f[0] + lg * f[1] + lW * U + sp.Rational(1, 2) * (Ra * (a / ALPHA_REF)**2 + Ru * (U / U_REF)**2)
     lam_dot = [-sp.diff(H, s) for s in (V, g, W)]                                         # (4.3)
     a_star = sp.solve(sp.diff(H, a), a)[0]       # corrected (4.4): lambda_gamma in the numerator
@@ -128,10 +134,7 @@ def solve_direct(p: PullupProblem, intervals: int = 150) -> PullupSolution:
     U = opti.variable(1, N + 1)
 
     def f(x, a, u):
-        C_L = v.C_L_alpha * a
-        C_D = v.C_D0 + v.K * C_L**2
-        return ca.vertcat(-C_D * v.R_m * x[0]**2 - x[2] * ca.sin(x[1]),
-                          C_L * v.R_m * x[0] - x[2] / x[0] * ca.cos(x[1]), u)
+        return ca.vertcat(*rates(x[0], x[1], x[2], a, u, v, ca))
 
     def L(a, u):
         return 0.5 * (p.R_alpha * (a / ALPHA_REF)**2 + p.R_U * (u / U_REF)**2)

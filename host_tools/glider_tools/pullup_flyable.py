@@ -63,7 +63,7 @@ def equilibrium_state(v: Vehicle, climb: bool) -> np.ndarray:
     s = -1.0 if climb else 1.0
     gamma, alpha = s * o.gamma, s * o.alpha
     theta = gamma + alpha
-    U_trim = -(v.C_m0 + v.C_m_alpha * alpha) * v.R_I * o.V**2   # (5.37)
+    U_trim = rigidbody.trim_uq(alpha, o.V, v)   # (5.37)
     return np.array([o.V, gamma, theta, 0.0, s * v.W_m, moving_mass.mass_from_uq(v, U_trim, theta)])
 
 

@@ -126,8 +126,7 @@ def equilibrium(v: Vehicle, u_c: float = 0.0, w_c: float = 0.0) -> SingularEquil
     d = derive()
     M = np.array(_rows_fn()(*state, *param_values(v), u_c, w_c), dtype=float)
     lc = (-1) ** d.order * float(M[4] @ lam)
-    trim = -(v.C_m0 + v.C_m_alpha * o.alpha) * v.R_I * o.V_r**2
-    return SingularEquilibrium(state, lam, U, trim, lc)
+    return SingularEquilibrium(state, lam, U, rigidbody.trim_uq(o.alpha, o.V_r, v), lc)
 
 
 def closed_loop_rhs(v: Vehicle, state, u_c=0.0, w_c=0.0, W_m=None) -> np.ndarray:

@@ -54,7 +54,7 @@ def main(argv=None) -> int:
     w.add_argument("--lcm-url")
     args = p.parse_args(argv)
     from .plant.currents import ScenarioError
-    from .runner import SilError
+    from .result import SilError
     from .report import table
     try:
         if args.command == "run":

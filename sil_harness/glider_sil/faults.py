@@ -36,7 +36,6 @@ class FaultInjector:
     seed: int = 0
     injected: dict = field(default_factory=dict)
     _stuck: dict = field(default_factory=dict)
-    _delayed: list = field(default_factory=list)
 
     def __post_init__(self):
         self.rng = random.Random(self.seed + 7919)
@@ -57,12 +56,23 @@ class FaultInjector:
                 return f.kind
         return "send"
 
-    def corrupt_rx(self, name: str, step: int) -> bool:
+    def outgoing(self, name: str, data: bytes, step: int) -> tuple[str, bytes]:
+        """A plant frame on its way out: ('send' | 'drop' | 'delay', the bytes to send); a
+        corrupted frame is sent with one bit flipped after its CRC was computed."""
+        action = self.frame_action(name, step)
+        if action == "corrupt":
+            return "send", bytes((data[0] ^ 0x04,)) + data[1:]
+        return action, data
+
+    def incoming(self, name: str, data: bytearray, step: int) -> bytearray:
+        """A firmware frame on its way to the plant: one bit flipped by a corrupt_rx fault."""
         for f in self.faults:
             if f.frame == name and f.kind == "corrupt_rx" and self._hits(f, step):
                 self._count(f"corrupt_rx:{name}")
-                return True
-        return False
+                data = bytearray(data)
+                data[1] ^= 0x10
+                break
+        return data
 
     def sensor(self, name: str, value: float, step: int) -> float:
         for f in self.faults:

@@ -7,6 +7,7 @@ import tomllib
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 
+from glider_tools.mission_spec import spec
 from glider_tools.vehicle import DEFAULT_VEHICLE, REPO_ROOT
 
 from .faults import KINDS, SENSORS, Fault
@@ -14,6 +15,7 @@ from .plant.currents import CurrentField, ScenarioError
 from .sensors import SensorConfig
 
 SCENARIO_DIR = REPO_ROOT / "sil_harness" / "scenarios"
+_DEFAULT = spec().default_mission()  # interfaces/mission.toml: what a key left out means
 
 
 @dataclass
@@ -21,9 +23,9 @@ class Scenario:
     name: str
     path: str
     vehicle: str = str(DEFAULT_VEHICLE)
-    target_depth: float = 100.0
-    dives: int = 1
-    guidance: str = "optimal"            # or "ldmax": holds the still-water best glide
+    target_depth: float = _DEFAULT["target_depth"]
+    dives: int = _DEFAULT["dives"]
+    guidance: str = _DEFAULT["guidance"]  # or "ldmax": holds the still-water best glide
     initial: str = "seed_glide"          # inertial V0, gamma0 (as the seed's tables); "seed_glide_relative":
                                          # V0, gamma0 relative to the water (a steady glide in the current);
                                          # "surface_rest"
@@ -37,7 +39,7 @@ class Scenario:
     seed: int = 1
     munk_moment: bool = False           # see plant/dynamics.py: the seed's C_m already holds it
     max_sim_time: float = 6000.0         # s
-    dt: float = 0.1                      # s, firmware step
+    dt: float = spec().dt.value          # s, the firmware's step (interfaces/mission.toml)
     plant_substeps: int = 2              # plant RK4 steps per firmware step (20 Hz)
 
 

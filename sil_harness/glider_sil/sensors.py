@@ -3,7 +3,6 @@ an ADCP), GPS at the surface, actuator feedback. Noise, bias and rate from the s
 seeded generator (same seed, same run)."""
 from __future__ import annotations
 
-import math
 import random
 from dataclasses import dataclass
 
@@ -52,7 +51,3 @@ class Sensors:
                         flow=flow, gps_x=gps,
                         mass_position=s.r1x + g(0.0, c.actuator_sigma),
                         pump_volume=s.pump_volume + g(0.0, c.actuator_sigma * 1e-2))
-
-
-def is_finite(x) -> bool:
-    return x is not None and math.isfinite(x)

@@ -9,11 +9,16 @@ from glider_tools.can_codec import (Checker, Encoder, FastMessage, codec_by_name
 
 
 def _random_values(msg, rng):
+    import math
     vals = {}
     for sg in msg.signals:
-        k = rng.randrange(0, 1 << sg.length)  # any raw value the field can hold
-        if sg.is_signed and k >= 1 << (sg.length - 1):
-            k -= 1 << sg.length
+        lo, hi = (-(1 << (sg.length - 1)), (1 << (sg.length - 1)) - 1) if sg.is_signed else (0, (1 << sg.length) - 1)
+        c = sg.conversion  # any raw value the field holds inside the signal's [min|max] (the DBC may narrow it)
+        if sg.minimum is not None:
+            lo = max(lo, math.ceil((sg.minimum - c.offset) / c.scale - 1e-9))
+        if sg.maximum is not None:
+            hi = min(hi, math.floor((sg.maximum - c.offset) / c.scale + 1e-9))
+        k = rng.randint(lo, hi)
         vals[sg.name] = sg.conversion.raw_to_scaled(k, False)
         if rng.random() < 0.5 and not isinstance(vals[sg.name], int):  # and off the LSB grid
             vals[sg.name] = min(max(vals[sg.name] + rng.uniform(-0.49, 0.49) * sg.conversion.scale, sg.minimum),

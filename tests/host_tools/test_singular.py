@@ -117,13 +117,18 @@ def test_current_extension_equilibrium_is_polar_optimum(slocum, u_c, w_c):
     assert eq.U_q == pytest.approx(eq.U_q_trim, rel=1e-6)
 
 
-def test_zero_current_extension_is_still_water_law(slocum):
-    rng = np.random.default_rng(5)
-    for _ in range(20):
-        s = [rng.uniform(0.25, 0.5), rng.uniform(-0.6, -0.2), rng.uniform(-0.5, -0.1), rng.uniform(-0.02, 0.02)]
-        a, _ = singular.singular_feedback(slocum, s, 0.0, 0.0)
-        b, _ = singular.singular_feedback(slocum, s)
-        assert a == b
+def test_the_current_enters_the_law_only_through_H():
+    """In a uniform current the flow-relative dynamics and the adjoints are those of still water;
+    only H = 0 gains lambda_x u_c + lambda_z w_c (module docstring). Checked on the symbolic rows."""
+    import sympy as sp
+    d = singular.derive()
+    rows = singular.surface_rows(d)
+    u_c, w_c = d.currents
+    for row in rows[1:]:  # S2, S3, S4 (a and b)
+        assert all(sp.diff(c, u_c) == 0 and sp.diff(c, w_c) == 0 for c in row)
+    H = rows[0]
+    still = [sp.expand(c.subs({u_c: 0, w_c: 0})) for c in H]
+    assert [sp.expand(c - s) for c, s in zip(H, still)] == [u_c, w_c, 0, 0]  # coefficients of lambda_x, lambda_z
 
 
 CPP_DRIVER = r"""
@@ -139,8 +144,8 @@ int main() {
 """
 
 
-@pytest.mark.skipif(shutil.which("g++") is None, reason="needs g++")
 def test_generated_cpp_matches_sympy_law(slocum, tmp_path):
+    assert shutil.which("g++"), "g++ is missing: `make setup` installs it"
     src = tmp_path / "drv.cpp"
     src.write_text(CPP_DRIVER)
     exe = tmp_path / "drv"
@@ -168,3 +173,13 @@ def test_generated_cpp_matches_sympy_law(slocum, tmp_path):
     # single precision through a 3x3 solve and a ratio: 1e-3 relative (or 1e-8 absolute)
     assert max(errs) < 1e-3, max(errs)
     assert np.median(errs) < 1e-4
+
+
+def test_generated_law_carries_no_float_noise_terms():
+    """sympy's float arithmetic leaves terms like 2.27e-13 * gamma * V^2 alpha^2 where exact terms
+    cancel; the generator drops every term below single precision's resolution of its sum (codegen
+    CHOP_RELATIVE), and the accuracy test above holds without them."""
+    import re
+    text = (GENERATED_DIR / "singular_law.hpp").read_text()
+    tiny = [float(x) for x in re.findall(r"(\d+\.?\d*e-\d+)F", text) if float(x) < 1e-9]
+    assert tiny == []

@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pytest
 
-from glider_sil.runner import FIRMWARE
+from glider_sil.runner import FIRMWARE, FLIGHT_IMAGE
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -15,3 +15,10 @@ def firmware(netns):
     subprocess.run(["make", "-s", "firmware"], cwd=REPO, check=True, capture_output=True)
     assert FIRMWARE.exists()
     return FIRMWARE
+
+
+@pytest.fixture(scope="session")
+def flight_image():
+    subprocess.run(["make", "-s", "firmware-arm"], cwd=REPO, check=True, capture_output=True)
+    assert FLIGHT_IMAGE.exists()
+    return FLIGHT_IMAGE

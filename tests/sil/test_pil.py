@@ -5,31 +5,10 @@ Measured here: the whole default mission in PIL gives 106.88076 m / 538.179 s ag
 SIL's 106.88088 m / 538.179 s (0.12 mm apart: the same source in single precision on two
 compilers), at about 25-40x real time.
 """
-import re
-import subprocess
-from pathlib import Path
-
 import pytest
 
-from glider_sil.runner import FLIGHT_IMAGE, FLIGHT_IMAGE_MISSION, SilError, run
+from glider_sil.runner import SilError, run
 from glider_sil.scenario import load_scenario
-
-REPO = Path(__file__).resolve().parents[2]
-
-
-@pytest.fixture(scope="module")
-def flight_image():
-    subprocess.run(["make", "-s", "firmware-arm"], cwd=REPO, check=True, capture_output=True)
-    assert FLIGHT_IMAGE.exists()
-    return FLIGHT_IMAGE
-
-
-def test_the_flight_image_mission_is_the_firmware_default():
-    text = (REPO / "firmware" / "core" / "mission.hpp").read_text()
-    default = lambda key: re.search(rf"\b{key} = ([^;]+);", text)[1]  # noqa: E731
-    assert float(default("target_depth").rstrip("f")) == FLIGHT_IMAGE_MISSION["target_depth"]
-    assert int(default("dives")) == FLIGHT_IMAGE_MISSION["dives"]
-    assert default("guidance") == "Guidance::" + FLIGHT_IMAGE_MISSION["guidance"].upper()
 
 
 def test_pil_flies_the_same_glide_as_the_host_build(firmware, flight_image, tmp_path):
@@ -39,6 +18,7 @@ def test_pil_flies_the_same_glide_as_the_host_build(firmware, flight_image, tmp_
     assert [m["mode"] for m in pil.mode_changes] == [m["mode"] for m in host.mode_changes]
     assert pil.plant_rx["ok"] == host.plant_rx["ok"] and pil.plant_rx["bad_crc"] == 0
     # 150 s of closed loop: float32 on two compilers, through a stable loop
+    assert len(pil.trace.z) == len(host.trace.z) == 1500
     assert max(abs(a - b) for a, b in zip(pil.trace.z, host.trace.z)) < 1e-3          # m
     assert max(abs(a - b) for a, b in zip(pil.trace.theta, host.trace.theta)) < 1e-4  # rad
     assert (tmp_path / "pil" / "run.lcmlog").stat().st_size > 0 and (tmp_path / "pil" / "can.log").exists()

@@ -2,6 +2,7 @@
 // (lockstep, all timeouts in sim time) or every dt of wall time (--realtime), and publishes its
 // guidance state on LCM.
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -26,6 +27,28 @@ std::uint32_t cost(bool start) {
     if (start) { t_start = std::chrono::steady_clock::now(); return 0; }
     return static_cast<std::uint32_t>(
         std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t_start).count());
+}
+
+// Test hook of the host build only (never in the flight image): GLIDER_FW_TEST_FAULT=abort:N makes
+// the process abort() when step N arrives, hang:N makes it stop answering from step N on, so the
+// SIL's crash and hang handling is tested against the real binary.
+struct TestFault {
+    enum Kind { NONE, ABORT, HANG } kind = NONE;
+    std::uint32_t step = 0;
+};
+TestFault test_fault_from_env() {
+    TestFault f;
+    const char* s = std::getenv("GLIDER_FW_TEST_FAULT");
+    if (s == nullptr) return f;
+    const std::string v = s;
+    const auto colon = v.find(':');
+    if (colon == std::string::npos) return f;
+    const std::string kind = v.substr(0, colon);
+    f.step = static_cast<std::uint32_t>(std::strtoul(v.c_str() + colon + 1, nullptr, 10));
+    f.kind = kind == "abort" ? TestFault::ABORT : kind == "hang" ? TestFault::HANG : TestFault::NONE;
+    if (f.kind != TestFault::NONE)
+        std::fprintf(stderr, "glider_fw: test fault %s at step %u\n", kind.c_str(), static_cast<unsigned>(f.step));
+    return f;
 }
 
 void usage() {
@@ -137,13 +160,15 @@ int main(int argc, char** argv) {
     std::uint32_t rt_step = 0;
     int transitions_printed = 0;
     gg::bus::Transmitter rt_tick;  // real time: the firmware clocks itself with local ticks
+    const TestFault test_fault = test_fault_from_env();
     std::fprintf(stderr, "glider_fw: on %s, %s, target %.1f m, %d dive(s), %s guidance\n", can.c_str(),
                  realtime ? "real time" : "lockstep", static_cast<double>(cfg.target_depth), cfg.dives,
                  cfg.guidance == gg::Guidance::OPTIMAL ? "optimal" : "ldmax");
     while (!stop) {
         if (realtime && std::chrono::steady_clock::now() >= next_rt) {
             next_rt += std::chrono::milliseconds(static_cast<int>(cfg.dt * 1000.0f));
-            const gg::bus::CanFrame tick = rt_tick.sim_tick(static_cast<std::uint32_t>(rt_step * 100u), static_cast<std::uint16_t>(rt_step));
+            const auto sim_ms = static_cast<std::uint32_t>(std::lround(static_cast<double>(rt_step) * cfg.dt * 1000.0));
+            const gg::bus::CanFrame tick = rt_tick.sim_tick(sim_ms, static_cast<std::uint16_t>(rt_step));
             ++rt_step;
             const int n = ls.on_frame(tick, out);
             port->send_batch(out, n);
@@ -162,6 +187,12 @@ int main(int argc, char** argv) {
         if (realtime && in.id == GLIDER_SIM_TICK_FRAME_ID) continue;  // we own the clock
         const int n = ls.on_frame(in, out);
         if (n == 0) continue;
+        if (test_fault.kind != TestFault::NONE && ls.steps() > test_fault.step) {
+            std::fflush(stderr);
+            if (test_fault.kind == TestFault::ABORT) std::abort();
+            while (!stop) std::this_thread::sleep_for(std::chrono::milliseconds(50));  // hang: never answer
+            break;
+        }
         publish_state(telemetry_lcm, telemetry, ls, static_cast<std::int32_t>(ls.steps()));
         port->set_time_us(static_cast<std::int64_t>(static_cast<double>(ls.inputs().t) * 1e6));
         port->send_batch(out, n);  // one batch, STEP_DONE last

@@ -17,9 +17,11 @@ import lcm
 
 from gg_lcm import can_batch_t, guidance_state_t, plant_truth_t
 
+from ..mission_spec import spec
+
 TYPES = {"TRUTH": plant_truth_t, "GUIDANCE": guidance_state_t}
 CAN_CHANNELS = ("CAN0",)
-MODES = ["INIT", "DIVE", "GLIDE_DOWN", "PULLUP", "GLIDE_UP", "PUSHOVER", "SURFACE", "ABORT", "COMPLETE"]
+MODES = spec().modes  # mode names by number, from interfaces/mission.toml
 
 
 class LogError(ValueError):

@@ -1,0 +1,189 @@
+"""The plant's side of the lockstep protocol (the firmware's side is gg::Lockstep): each step the
+plant sends its sensor frames and SIM_TICK as one batch, waits for the firmware's STEP_DONE (a
+wall-clock guard fails loudly instead of hanging), and keeps the commands and status the
+firmware sent on the way. Every frame crosses a real python-can bus in DBC frames; faults act
+on the frames as they cross."""
+from __future__ import annotations
+
+import signal
+import time
+
+import can
+import lcm
+
+from glider_tools.can_codec import Checker, Encoder, load_db
+from glider_tools.mission_spec import spec
+
+from .bus.lcm_can import encode_batch
+from .faults import FaultInjector
+from .recording import Recorder
+from .result import SilError
+from .sensors import Sensors
+from .targets import FIRMWARE_NODE, PLANT_NODE, start_host, start_qemu, stop
+
+
+class PlantLockstep:
+    """Per step k: send_sensors(k) (the firmware's turn starts), then await_step_done(k)."""
+
+    def __init__(self, sc, out, guidance: str, firmware, lcm_url: str | None, step_timeout_s: float,
+                 target: str, rec: Recorder, faults: FaultInjector, initial_commands: dict):
+        self.sc, self.step_timeout_s, self.rec, self.faults = sc, step_timeout_s, rec, faults
+        db = load_db()
+        self.enc, self.checker = Encoder(db), Checker(db)
+        self.msg_by_id = {m.frame_id: m.name for m in db.messages}
+        # A reading beyond its signal's range in the DBC saturates at the range's end, as a real
+        # sensor's output does (the DBC is the one place that says what a frame may carry).
+        self.ranges = {(m.name, s.name): (s.minimum, s.maximum) for m in db.messages for s in m.signals}
+        self.sensors = Sensors(sc.sensors, sc.seed)
+        self.status = {"mode": 0, "theta_target": 0.0, "u_c_est": 0.0, "w_c_est": 0.0}
+        self.commands = dict(initial_commands)
+        self.tx: list = []       # the frames of the step being sent, SIM_TICK last
+        self.delayed: list = []  # held back one step by a "delay" fault
+        self.rx: list = []       # the firmware's frames of this step (logged as one batch, PIL)
+        self.split = {"plant": 0.0, "codec": 0.0, "bus": 0.0, "firmware": 0.0, "record": 0.0}
+        if target == "host":
+            # One LCM socket for the CAN channel and the telemetry: messages are dispatched in the
+            # order they were sent, and a step costs one datagram per direction on CAN0 (a batch).
+            self.lc = lcm.LCM(lcm_url) if lcm_url else lcm.LCM()
+            self.bus = can.Bus(interface="lcm", channel="CAN0", lcm_instance=self.lc, node_id=PLANT_NODE)
+            self.lc.subscribe("GUIDANCE", rec.guidance)
+            self.lc.subscribe("CAN0", rec.event)  # the bus as it is, both directions (our own batches loop back)
+            self.fw = start_host(sc, guidance, firmware, lcm_url, out / "firmware.log")
+        else:  # processor in the loop: the flight image under QEMU, SLCAN on its UART, no LCM
+            self.lc = None
+            self.fw, self.bus = start_qemu(firmware, out / "firmware.log")
+
+    @property
+    def mode(self) -> str:
+        return spec().mode_name(self.status["mode"])
+
+    def clamp(self, message: str, signal: str, value: float) -> float:
+        lo, hi = self.ranges[(message, signal)]
+        return min(max(value, lo), hi)
+
+    # --- 1. sensors -> frames, then the tick, as one batch -------------------------------------
+    def _frame(self, name, values, step, t):
+        tc = time.perf_counter()
+        fid, data = self.enc.encode(name, values)
+        action, data = self.faults.outgoing(name, data, step)
+        self.split["codec"] += time.perf_counter() - tc
+        if action == "drop":
+            return
+        msg = can.Message(timestamp=t, arbitration_id=fid, data=data, is_extended_id=False)
+        (self.delayed if action == "delay" else self.tx).append(msg)
+
+    def send_sensors(self, step: int, s) -> None:
+        sc, faults, send, clamp = self.sc, self.faults, self._frame, self.clamp
+        t = step * sc.dt
+        self.rec.sim_us = int(round(t * 1e6))
+        r = self.sensors.read(s)
+        depth = faults.sensor("depth", r.depth, step)
+        pitch = faults.sensor("pitch", r.pitch, step)
+        prate = faults.sensor("pitch_rate", r.pitch_rate, step)
+        for msg in self.delayed:  # held back one step: they go out first
+            msg.timestamp = t
+            self.tx.append(msg)
+        self.delayed.clear()
+        ok = lambda x: x == x  # noqa: E731  (NaN is sent as invalid)
+        send("NAV_DEPTH", {"depth": clamp("NAV_DEPTH", "depth", depth if ok(depth) else 0.0), "valid": int(ok(depth))},
+             step, t)
+        send("NAV_ATTITUDE", {"pitch": clamp("NAV_ATTITUDE", "pitch", pitch if ok(pitch) else 0.0),
+                              "pitch_rate": clamp("NAV_ATTITUDE", "pitch_rate", prate if ok(prate) else 0.0),
+                              "valid": int(ok(pitch) and ok(prate))}, step, t)
+        if r.flow is not None:
+            send("NAV_FLOW", {"speed": clamp("NAV_FLOW", "speed", r.flow[0]), "aoa": r.flow[1], "valid": 1}, step, t)
+        if r.gps_x is not None:
+            send("NAV_GPS", {"x": r.gps_x, "valid": 1}, step, t)
+        send("ACT_FEEDBACK", {"mass_position": r.mass_position, "pump_volume": r.pump_volume, "valid": 1}, step, t)
+        if sc.current_hint and step % 100 == 0:
+            u_c, w_c = sc.current.at(s.z)
+            send("CURRENT_HINT", {"u_c": u_c, "w_c": w_c, "sigma": sc.hint_sigma, "valid_u": 1, "valid_w": 1}, step, t)
+        send("SIM_TICK", {"sim_time_ms": int(round(t * 1000)), "step": step & 0xFFFF}, step, t)
+        tb = time.perf_counter()
+        if self.lc is not None:
+            self.bus.send_batch(self.tx)
+        else:  # SLCAN: frame by frame; the log gets the batch as it would be on CAN0
+            for msg in self.tx:
+                self.bus.send(msg)
+            self.rec.event("CAN0", encode_batch(self.tx, PLANT_NODE))
+        for msg in self.tx:
+            self.rec.frame(msg)
+        self.tx.clear()
+        self.split["bus"] += time.perf_counter() - tb
+
+    # --- 2. wait for STEP_DONE of this step (wall-clock guard) -------------------------------
+    def _exited(self) -> str:
+        code = self.fw.returncode
+        if code < 0:
+            try:
+                return f"was killed by signal {signal.Signals(-code).name}"
+            except ValueError:
+                return f"was killed by signal {-code}"
+        return f"exited with code {code}"
+
+    def _receive(self, step: int, t: float, deadline: float) -> can.Message:
+        while True:
+            left = deadline - time.perf_counter()
+            if left <= 0:
+                raise SilError(f"firmware did not answer step {step} (t = {t:.1f} s) within {self.step_timeout_s} s"
+                               + ("" if self.fw.poll() is None else f"; it {self._exited()}"))
+            msg = self.bus.recv(timeout=min(left, 0.2))
+            if msg is None:
+                if self.fw.poll() is not None:
+                    raise SilError(f"firmware {self._exited()} at step {step} (t = {t:.1f} s)")
+                continue
+            if self.lc is None:
+                if msg.arbitration_id == 0 and msg.dlc == 0:
+                    continue  # python-can's slcan returns the firmware's acknowledgements as empty frames
+                self.rx.append(msg)
+            return msg
+
+    def _apply(self, d) -> bool:
+        """Keeps what a checked firmware frame says; True at STEP_DONE."""
+        status, commands = self.status, self.commands
+        if d.name == "CMD_MASS":
+            commands["mass"] = d.values["mass_position"]
+        elif d.name == "CMD_PUMP":
+            commands["pump"] = d.values["pump_volume"]
+        elif d.name == "GUIDANCE_STATUS":
+            status["mode"], status["theta_target"] = int(d.values["mode"]), d.values["theta_target"]
+        elif d.name == "GUIDANCE_EST":
+            status["u_c_est"], status["w_c_est"] = d.values["u_c_est"], d.values["w_c_est"]
+        return d.name == "STEP_DONE"
+
+    def await_step_done(self, step: int) -> None:
+        t = step * self.sc.dt
+        tw = time.perf_counter()
+        deadline = tw + self.step_timeout_s
+        n_guidance = self.rec.guidance_count
+        codec0 = self.split["codec"]
+        while True:
+            msg = self._receive(step, t, deadline)
+            msg.timestamp = t
+            name = self.msg_by_id.get(msg.arbitration_id)
+            if name is not None:
+                msg.data = self.faults.incoming(name, msg.data, step)
+            self.rec.frame(msg)
+            tc = time.perf_counter()
+            d = self.checker.check(msg.arbitration_id, bytes(msg.data))
+            self.split["codec"] += time.perf_counter() - tc
+            if d.status == "ok" and self._apply(d) and int(d.values["step"]) == (step & 0xFFFF):
+                self.split["firmware"] += d.values["cost"] * 1e-9
+                break
+        if self.lc is None:
+            self.rec.event("CAN0", encode_batch(self.rx, FIRMWARE_NODE))
+            self.rx.clear()
+        # The firmware publishes one GUIDANCE message per step before STEP_DONE, from another
+        # socket: make sure it is in, so the event log's order does not depend on timing.
+        t_g = time.perf_counter()
+        while self.lc is not None and self.rec.guidance_count == n_guidance and time.perf_counter() - t_g < 1.0:
+            self.lc.handle_timeout(50)
+        self.split["bus"] += time.perf_counter() - tw - (self.split["codec"] - codec0)  # codec counted apart
+
+    def publish_truth(self, data: bytes) -> None:
+        if self.lc is not None:
+            self.lc.publish("TRUTH", data)
+
+    def close(self) -> None:
+        stop(self.fw)
+        self.bus.shutdown()

@@ -1,0 +1,51 @@
+"""What a run is judged by, updated step by step from the plant's truth: the modes as the plant
+saw them, each dive leg's range to the target depth, the largest angle of attack under way,
+stall, abort and surfacing, and when the mission is over."""
+from __future__ import annotations
+
+STALL_MIN_SPEED = 0.15  # m/s: below it the flow angle says nothing about the wing
+ABORT_WATCH_S = 120.0   # s of sim time the run goes on after an abort that does not surface
+
+
+class Metrics:
+    def __init__(self, target_depth: float, alpha_stall: float):
+        self.target_depth, self.alpha_stall = target_depth, alpha_stall
+        self.mode_changes: list[dict] = []
+        self.dives: list[dict] = []
+        self.range_m = self.time_s = None
+        self.abort_t = None
+        self.max_alpha, self.stalled, self.aborted, self.surfaced = 0.0, False, False, False
+
+    def on_mode(self, t: float, mode: str, x: float) -> None:
+        """The mode the firmware reports at the start of a step (a DIVE starts a dive leg)."""
+        if not self.mode_changes or self.mode_changes[-1]["mode"] != mode:
+            self.mode_changes.append({"t": round(t, 3), "mode": mode})
+            if mode == "DIVE":
+                self.dives.append({"start_t": t, "start_x": x, "range_m": None, "time_s": None})
+
+    def on_step(self, t: float, dt: float, before: tuple[float, float], s, mode: str) -> None:
+        """After the plant moved from `before` (x, z) to state s over [t, t + dt]."""
+        x_before, z_before = before
+        target = self.target_depth
+        if s.z >= target and z_before < target:  # a dive leg reaches the target depth
+            f = (target - z_before) / (s.z - z_before)
+            x_hit, t_hit = x_before + f * (s.x - x_before), t + f * dt
+            if self.range_m is None:
+                self.range_m, self.time_s = x_hit, t_hit
+            if self.dives and self.dives[-1]["range_m"] is None:
+                self.dives[-1]["range_m"] = x_hit - self.dives[-1]["start_x"]
+                self.dives[-1]["time_s"] = t_hit - self.dives[-1]["start_t"]
+        self.max_alpha = max(self.max_alpha, abs(s.alpha))
+        # A stall is |alpha| beyond C_L_max / C_L_alpha in flight; leaving the surface from rest
+        # the flow angle is undefined (speed ~0) and is not counted.
+        self.stalled = self.stalled or (not s.floating and s.V_r > STALL_MIN_SPEED and abs(s.alpha) > self.alpha_stall)
+        self.aborted = self.aborted or mode == "ABORT"
+        self.surfaced = self.surfaced or (self.range_m is not None and s.floating)
+
+    def finished(self, mode: str, s) -> bool:
+        """The mission is over: complete, or aborted, and floating; an abort that cannot reach
+        the surface (a downdraft beyond the climb rate) ends the run ABORT_WATCH_S later."""
+        if mode == "ABORT" and self.abort_t is None:
+            self.abort_t = s.t
+        return (mode in ("COMPLETE", "ABORT") and s.floating) or (
+            self.abort_t is not None and s.t - self.abort_t >= ABORT_WATCH_S)

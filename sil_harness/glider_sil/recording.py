@@ -1,0 +1,94 @@
+"""A run's records: the LCM event log (truth, guidance telemetry and the CAN channel, stamped in
+sim time), the candump log, the trace for plots and summary, and the firmware's own view from
+its GUIDANCE messages (mode transitions with their reasons, its frame counters)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import can
+import lcm
+
+from glider_tools.mission_spec import spec
+from gg_lcm import guidance_state_t, plant_truth_t
+
+from .result import Trace
+
+
+class Recorder:
+    def __init__(self, out: Path):
+        self.event_log = lcm.EventLog(str(out / "run.lcmlog"), "w", overwrite=True)
+        self.candump = can.Logger(str(out / "can.log"))
+        self.trace = Trace()
+        self.sim_us = 0  # stamp of the events logged as they arrive
+        self.guidance_count = 0
+        self.transitions: list[dict] = []
+        self._last_guidance: guidance_state_t | None = None
+
+    # --- events as they arrive --------------------------------------------------------------
+    def event(self, channel: str, data: bytes) -> None:
+        self.event_log.write_event(self.sim_us, channel, data)
+
+    def frame(self, msg: can.Message) -> None:
+        self.candump.on_message_received(msg)
+
+    def guidance(self, channel: str, data: bytes) -> None:
+        """A GUIDANCE message: logged, and read for the firmware's transitions (mode, last_reason
+        and the transition count tell each one) and its counters."""
+        self.event(channel, data)
+        self.guidance_count += 1
+        try:
+            m = guidance_state_t.decode(data)
+        except ValueError:
+            return
+        prev = self._last_guidance
+        count_before = prev.transitions if prev else 0
+        if m.transitions > count_before:
+            s = spec()
+            entry = {"t": round(m.sim_time, 3), "from": s.mode_name(prev.mode if prev else 0),
+                     "to": s.mode_name(m.mode), "reason": s.reason_text(m.last_reason)}
+            if m.transitions - count_before > 1:  # several in one step: only the last is seen
+                entry["unseen_before"] = m.transitions - count_before - 1
+            self.transitions.append(entry)
+        self._last_guidance = m
+
+    def firmware_rx(self) -> dict:
+        m = self._last_guidance
+        if m is None:
+            return {}
+        return {"ok": m.rx_ok, "bad_crc": m.rx_bad_crc, "repeat": m.rx_repeat, "gap": m.rx_gap,
+                "unknown_id": m.rx_unknown, "bad_length": m.rx_bad_length}
+
+    # --- the step's record -------------------------------------------------------------------
+    def truth(self, step: int, t: float, plant, u_c: float, w_c: float, stall_alpha: float) -> bytes:
+        s = plant.s
+        V, gamma = plant.inertial_velocity()
+        m = plant_truth_t()
+        m.utime, m.sim_time, m.step = int(round(t * 1e6)), s.t, step
+        m.s_x, m.s_depth, m.s_theta, m.s_q = s.x, s.z, s.theta, s.q
+        m.s_u, m.s_w, m.s_V_r, m.s_gamma_r, m.s_alpha = s.u, s.w, s.V_r, s.gamma_r, s.alpha
+        m.s_V, m.s_gamma, m.s_u_c, m.s_w_c = V, gamma, u_c, w_c
+        m.s_mass_position, m.s_pump_volume = s.r1x, s.pump_volume
+        m.s_m_net, m.s_stalled = plant.m_net(s.pump_volume), abs(s.alpha) > stall_alpha
+        data = m.encode()
+        self.event_log.write_event(m.utime, "TRUTH", data)
+        return data
+
+    def trace_step(self, s, status: dict, u_c: float, w_c: float, mode: str) -> None:
+        tr = self.trace
+        tr.t.append(s.t)
+        tr.x.append(s.x)
+        tr.z.append(s.z)
+        tr.theta.append(s.theta)
+        tr.theta_target.append(status["theta_target"])
+        tr.alpha.append(s.alpha)
+        tr.r1x.append(s.r1x)
+        tr.pump.append(s.pump_volume)
+        tr.u_c.append(u_c)
+        tr.w_c.append(w_c)
+        tr.u_c_est.append(status["u_c_est"])
+        tr.w_c_est.append(status["w_c_est"])
+        tr.mode.append(mode)
+
+    def close(self) -> None:
+        self.candump.stop()
+        self.event_log.close()

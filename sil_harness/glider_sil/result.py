@@ -1,0 +1,55 @@
+"""What a SIL run returns: the per-step trace and a typed result (the summary is built from it)."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+
+class SilError(RuntimeError):
+    """The run could not finish: the message says why; the logs so far are kept."""
+
+
+@dataclass
+class Trace:
+    """Per-step records for the summary and the plots."""
+    t: list = field(default_factory=list)
+    x: list = field(default_factory=list)
+    z: list = field(default_factory=list)
+    theta: list = field(default_factory=list)
+    theta_target: list = field(default_factory=list)
+    alpha: list = field(default_factory=list)
+    r1x: list = field(default_factory=list)
+    pump: list = field(default_factory=list)
+    u_c: list = field(default_factory=list)
+    w_c: list = field(default_factory=list)
+    u_c_est: list = field(default_factory=list)
+    w_c_est: list = field(default_factory=list)
+    mode: list = field(default_factory=list)
+
+
+@dataclass(kw_only=True)
+class RunResult:
+    scenario: str
+    guidance: str
+    target: str                 # host: glider_fw on LCM; qemu: the flight image under QEMU (PIL)
+    out_dir: str
+    trace: Trace
+    mode_changes: list[dict]    # as the plant saw them: {"t", "mode"}
+    transitions: list[dict]     # the firmware's own: {"t", "from", "to", "reason"} (GUIDANCE messages)
+    dives: list[dict]           # per dive leg: {"start_t", "start_x", "range_m", "time_s"} (from the surface)
+    range_m: float | None       # first dive leg to the target depth
+    time_s: float | None
+    max_alpha: float            # rad, largest |alpha| under way
+    stalled: bool
+    aborted: bool
+    surfaced: bool
+    steps: int
+    sim_time: float
+    wall_time: float
+    plant_rx: dict              # the plant's checker counts of the firmware's frames
+    firmware_rx: dict           # the firmware's counts of the plant's frames (last GUIDANCE message)
+    faults: dict                # injected, by kind:name
+    wall_split: dict            # s of wall time per part of the loop
+
+    @property
+    def speed_factor(self) -> float:
+        return self.sim_time / self.wall_time if self.wall_time > 0 else float("inf")

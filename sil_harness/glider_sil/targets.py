@@ -1,0 +1,85 @@
+"""The two firmware targets the plant can fly: the host build `glider_fw` as a process on the
+LCM bus, or the Cortex-M4F flight image under QEMU (processor in the loop), its UART on a
+loopback TCP socket and python-can's `slcan` bus on it (shared/notes/qemu-cortex-m.md)."""
+from __future__ import annotations
+
+import shutil
+import socket
+import subprocess
+import time
+from pathlib import Path
+
+import can
+
+from glider_tools.mission_spec import spec
+from glider_tools.vehicle import REPO_ROOT
+
+from .result import SilError
+
+FIRMWARE = REPO_ROOT / "build" / "host" / "platform" / "host" / "glider_fw"
+FLIGHT_IMAGE = REPO_ROOT / "build" / "arm" / "platform" / "cortex_m" / "gg_fw.elf"
+TARGETS = ("host", "qemu")
+PLANT_NODE, FIRMWARE_NODE = 1, 2
+# The scenario keys the flight image cannot be told: it flies the spec's default mission.
+FLIGHT_IMAGE_KEYS = ("target_depth", "dives", "guidance")
+
+
+def flight_image_mission() -> dict:
+    """What the Cortex-M flight image flies: the default mission of interfaces/mission.toml."""
+    d = spec().default_mission()
+    return {k: d[k] for k in FLIGHT_IMAGE_KEYS}
+
+
+def check_flight_image_mission(sc, guidance: str) -> None:
+    asked = {"target_depth": sc.target_depth, "dives": sc.dives, "guidance": guidance}
+    if asked != flight_image_mission():
+        raise SilError(f"the flight image flies its built-in mission {flight_image_mission()}; "
+                       f"the scenario asks for {asked}")
+
+
+def start_host(sc, guidance: str, firmware: Path, lcm_url: str | None, log_path: Path) -> subprocess.Popen:
+    """glider_fw on the LCM bus CAN0, its stderr (mode transitions, counters) in log_path."""
+    args = [str(firmware), "--can", "lcm:CAN0", "--target-depth", str(sc.target_depth), "--dives", str(sc.dives),
+            "--guidance", guidance, "--node-id", str(FIRMWARE_NODE), "--idle-exit", "20"]
+    if lcm_url:
+        args += ["--lcm-url", lcm_url]
+    with log_path.open("w") as log:  # the child keeps its own copy of the descriptor
+        return subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=log)
+
+
+def start_qemu(image: Path, log_path: Path) -> tuple[subprocess.Popen, can.BusABC]:
+    """QEMU mps2-an386 running the flight image, and the python-can `slcan` bus on its UART."""
+    if shutil.which("qemu-system-arm") is None:
+        raise SilError("qemu-system-arm not found (run `make setup`)")
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    with log_path.open("w") as log:
+        qemu = subprocess.Popen(["qemu-system-arm", "-M", "mps2-an386", "-nographic", "-monitor", "none",
+                                 "-chardev", f"socket,id=c0,host=127.0.0.1,port={port},server=on,wait=off,nodelay=on",
+                                 "-serial", "chardev:c0", "-kernel", str(image)],
+                                stdout=subprocess.DEVNULL, stderr=log)
+    for _ in range(100):
+        try:
+            bus = can.Bus(interface="slcan", channel=f"socket://127.0.0.1:{port}", sleep_after_open=0)
+        except (can.CanError, OSError):
+            if qemu.poll() is not None:
+                break
+            time.sleep(0.05)
+            continue
+        # pyserial's socket:// leaves Nagle on: the second small write of a step then waits for
+        # QEMU's delayed ACK, 44 ms a step (measured). Its socket is private; set it if it is there.
+        sock = getattr(getattr(bus, "serialPortOrig", None), "_socket", None)
+        if sock is not None:
+            sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+        return qemu, bus
+    qemu.kill()
+    raise SilError(f"QEMU's serial socket on port {port} did not open (see {log_path})")
+
+
+def stop(proc: subprocess.Popen) -> None:
+    proc.terminate()
+    try:
+        proc.wait(timeout=5)
+    except subprocess.TimeoutExpired:
+        proc.kill()
