@@ -153,3 +153,52 @@ TEST(Mission, GlidesNeverTargetMoreLiftThanPitchControlHolds) {
     }
     EXPECT_TRUE(capped);
 }
+
+// Each missing input: the commands are held (depth, attitude) and the mission aborts with that
+// input's reason exactly hold_time after its last good sample (one 0.1 s step of resolution), as
+// README says, and nothing on the degraded path allocates.
+struct StaleCase {
+    const char* name;
+    gg::Reason reason;
+    bool holds;
+    void (*spoil)(gg::Inputs&);
+};
+
+class StaleInput : public ::testing::TestWithParam<StaleCase> {};
+
+TEST_P(StaleInput, HoldsThenAbortsAfterHoldTimeWithItsReasonAllocatingNothing) {
+    const StaleCase& c = GetParam();
+    gg::GuidanceLoop loop;
+    test::Kinematic k;
+    gg::Outputs out;
+    for (int i = 0; i < 300; ++i) { loop.step(k.inputs(), out); k.advance(out, 0.1f); }
+    ASSERT_EQ(out.mode, gg::Mode::GLIDE_DOWN);
+    const float last_good = k.t - 0.1f;
+    const float held = out.mass_cmd;
+    const long before = heap_guard::allocations();
+    float abort_t = -1.0f;
+    for (int i = 0; i < 400 && abort_t < 0.0f; ++i) {
+        gg::Inputs in = k.inputs();
+        c.spoil(in);
+        loop.step(in, out);
+        if (out.mode == gg::Mode::ABORT) abort_t = k.t;
+        else if (c.holds) { EXPECT_TRUE(out.flags & gg::FLAG_HOLDING); EXPECT_FLOAT_EQ(out.mass_cmd, held); }
+        k.t += 0.1f;
+    }
+    for (int i = 0; i < 100; ++i) { loop.step(k.inputs(), out); k.t += 0.1f; }  // the abort keeps flying
+    EXPECT_EQ(heap_guard::allocations() - before, 0);
+    ASSERT_GT(abort_t, 0.0f) << c.name;
+    EXPECT_GE(abort_t - last_good, gg::params::hold_time) << c.name;
+    EXPECT_LE(abort_t - last_good, gg::params::hold_time + 0.1f + 1e-3f) << c.name;
+    EXPECT_EQ(loop.log().at(loop.log().count() - 1).reason, c.reason) << c.name;
+    EXPECT_EQ(out.mode, gg::Mode::ABORT);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Inputs, StaleInput,
+    ::testing::Values(StaleCase{"depth", gg::Reason::STALE_DEPTH, true, [](gg::Inputs& in) { in.depth.valid = false; }},
+                      StaleCase{"attitude", gg::Reason::STALE_ATTITUDE, true,
+                                [](gg::Inputs& in) { in.pitch.stamp = in.t - 5.0f; }},
+                      StaleCase{"actuators", gg::Reason::STALE_ACTUATOR, false,
+                                [](gg::Inputs& in) { in.mass_position.value = std::nanf(""); }}),
+    [](const ::testing::TestParamInfo<StaleCase>& i) { return std::string(i.param.name); });

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "guidance_loop.hpp"
+#include "heap_guard.hpp"
 #include "sim_helpers.hpp"
 #include "vehicle_params.hpp"
 
@@ -36,6 +37,7 @@ struct Rng {
 }  // namespace
 
 TEST(Robustness, HostileInputsNeverGiveNaNOrOutOfLimitCommands) {
+    const long before = heap_guard::allocations();  // the fault paths allocate nothing either
     for (std::uint64_t seed = 1; seed <= 20; ++seed) {
         Rng r{seed};
         gg::Config cfg;
@@ -73,6 +75,7 @@ TEST(Robustness, HostileInputsNeverGiveNaNOrOutOfLimitCommands) {
             last_pump = out.pump_volume_cmd;
         }
     }
+    EXPECT_EQ(heap_guard::allocations() - before, 0);
 }
 
 TEST(Robustness, NeverCommandsAlphaPastStallInTheGlide) {

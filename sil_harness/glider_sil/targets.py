@@ -47,18 +47,34 @@ def start_host(sc, guidance: str, firmware: Path, lcm_url: str | None, log_path:
         return subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=log)
 
 
+def reserve_port() -> socket.socket:
+    """A loopback port from the OS, kept bound (SO_REUSEADDR, not listening) while QEMU binds it
+    too: nobody else gets the port between our choice and QEMU's bind (measured: a third bind is
+    refused). Close it once QEMU listens."""
+    s = socket.socket()
+    s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+    s.bind(("127.0.0.1", 0))
+    return s
+
+
+def qemu_command(image: Path, port: int) -> list[str]:
+    """QEMU mps2-an386 with the image, its UART0 on a loopback TCP server (shared/notes: nodelay=on)."""
+    return ["qemu-system-arm", "-M", "mps2-an386", "-nographic", "-monitor", "none",
+            "-chardev", f"socket,id=c0,host=127.0.0.1,port={port},server=on,wait=off,nodelay=on",
+            "-serial", "chardev:c0", "-kernel", str(image)]
+
+
 def start_qemu(image: Path, log_path: Path) -> tuple[subprocess.Popen, can.BusABC]:
     """QEMU mps2-an386 running the flight image, and the python-can `slcan` bus on its UART."""
     if shutil.which("qemu-system-arm") is None:
         raise SilError("qemu-system-arm not found (run `make setup`)")
-    with socket.socket() as probe:
-        probe.bind(("127.0.0.1", 0))
-        port = probe.getsockname()[1]
-    with log_path.open("w") as log:
-        qemu = subprocess.Popen(["qemu-system-arm", "-M", "mps2-an386", "-nographic", "-monitor", "none",
-                                 "-chardev", f"socket,id=c0,host=127.0.0.1,port={port},server=on,wait=off,nodelay=on",
-                                 "-serial", "chardev:c0", "-kernel", str(image)],
-                                stdout=subprocess.DEVNULL, stderr=log)
+    with reserve_port() as held, log_path.open("w") as log:
+        port = held.getsockname()[1]
+        qemu = subprocess.Popen(qemu_command(image, port), stdout=subprocess.DEVNULL, stderr=log)
+        return qemu, _open_slcan(qemu, port, log_path)
+
+
+def _open_slcan(qemu: subprocess.Popen, port: int, log_path: Path) -> can.BusABC:
     for _ in range(100):
         try:
             bus = can.Bus(interface="slcan", channel=f"socket://127.0.0.1:{port}", sleep_after_open=0)
@@ -72,7 +88,7 @@ def start_qemu(image: Path, log_path: Path) -> tuple[subprocess.Popen, can.BusAB
         sock = getattr(getattr(bus, "serialPortOrig", None), "_socket", None)
         if sock is not None:
             sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
-        return qemu, bus
+        return bus
     qemu.kill()
     raise SilError(f"QEMU's serial socket on port {port} did not open (see {log_path})")
 

@@ -7,7 +7,17 @@ import pytest
 
 from conftest import run_qemu
 
-FORBIDDEN = re.compile(r"\b(malloc|free|calloc|realloc|_sbrk|_malloc_r|_free_r|_Znwj|_Znaj|_ZdlPv|_ZdaPv|printf)\b")
+# The C allocator and stdio by name; every C++ operator new/delete by its mangled prefix, so the
+# sized (_ZdlPvj), aligned (_ZnwjSt11align_val_t) and nothrow (_ZnwjRKSt9nothrow_t) forms count too.
+FORBIDDEN = re.compile(r"\b(malloc|free|calloc|realloc|memalign|aligned_alloc|posix_memalign|_sbrk|_sbrk_r|"
+                       r"_malloc_r|_free_r|_calloc_r|_realloc_r|_memalign_r|printf|_Zn[wa]\w*|_Zd[la]\w*)\b")
+
+
+def test_the_forbidden_list_catches_every_form_of_new_and_delete():
+    syms = ["_Znwj", "_Znaj", "_ZnwjSt11align_val_t", "_ZnwjRKSt9nothrow_t", "_ZdlPv", "_ZdlPvj", "_ZdaPvj",
+            "_ZdlPvSt11align_val_t", "_ZdaPvjSt11align_val_t", "malloc", "_malloc_r", "aligned_alloc", "_sbrk"]
+    assert all(FORBIDDEN.fullmatch(s) for s in syms)
+    assert not any(FORBIDDEN.search(s) for s in ["sinf", "gg_free_run", "_ZN2gg12GuidanceLoop4stepERKNS_6InputsERNS_7OutputsE"])
 
 
 @pytest.mark.parametrize("image", ["selftest", "fw"])

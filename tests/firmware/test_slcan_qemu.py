@@ -1,29 +1,18 @@
 """The flight image under QEMU talks SLCAN on its UART: python-can's `slcan` bus (over a TCP
 socket to QEMU's serial port, loopback only) runs lockstep steps against it."""
-import socket
 import subprocess
 import time
 
 import can
-import pytest
 
+from glider_sil.targets import qemu_command, reserve_port
 from glider_tools.can_codec import Checker, Encoder
 
 
-def free_port():
-    s = socket.socket()
-    s.bind(("127.0.0.1", 0))
-    p = s.getsockname()[1]
-    s.close()
-    return p
-
-
 def test_flight_image_runs_lockstep_over_slcan(arm_elves):
-    port = free_port()
-    qemu = subprocess.Popen(["qemu-system-arm", "-M", "mps2-an386", "-nographic", "-monitor", "none",
-                             "-chardev", f"socket,id=c0,host=127.0.0.1,port={port},server=on,wait=off,nodelay=on",
-                             "-serial", "chardev:c0", "-kernel", str(arm_elves["fw"])],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    held = reserve_port()  # the port stays ours until QEMU has bound it too (no bind/close race)
+    port = held.getsockname()[1]
+    qemu = subprocess.Popen(qemu_command(arm_elves["fw"], port), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     bus = None
     try:
         for _ in range(50):  # wait for QEMU's socket
@@ -32,6 +21,7 @@ def test_flight_image_runs_lockstep_over_slcan(arm_elves):
                 break
             except (can.CanError, OSError):
                 time.sleep(0.1)
+        held.close()
         assert bus is not None, "QEMU serial socket did not open"
         enc, chk = Encoder(), Checker()
         done_steps = []

@@ -3,13 +3,11 @@ side (-Wall -Wextra -Wconversion -Wshadow -Werror) is enforced by the build itse
 import shutil
 import subprocess
 
-import pytest
-
 from conftest import REPO
 
 
-@pytest.mark.skipif(shutil.which("cppcheck") is None, reason="cppcheck not installed (make setup installs it)")
 def test_cppcheck_clean():
+    assert shutil.which("cppcheck"), "cppcheck is missing: `make setup` installs it"
     fw = REPO / "firmware"
     p = subprocess.run(["cppcheck", "--enable=warning,performance,portability", "--std=c++17", "--error-exitcode=1",
                         "--quiet", "--suppress=missingIncludeSystem", "--inline-suppr",

@@ -60,14 +60,49 @@ def test_a_faster_servo_approaches_the_point_mass(slocum, solved, downdraft):
     assert fast30.range_m == pytest.approx(point.range_m, rel=3e-3)  # measured 101.27 vs 101.47 (pitch inertia)
 
 
+def forward_range(v, sol, current, depth=100.0):
+    """The collocation's servo-rate history flown forward by an independent integrator (scipy
+    DOP853 on the same model 5.9, the rate interpolated linearly as Hermite-Simpson does), then
+    the steady end glide: (range to depth, state at the horizon)."""
+    import math
+
+    import numpy as np
+    from scipy.integrate import solve_ivp
+
+    from glider_tools import rigidbody
+    from glider_tools.polar import polar_optimum
+    u_c, w_c = current.u_surface, current.w_c
+
+    def rhs(t, y):
+        x, z, V, g, th, q, r = y
+        rate = np.interp(t, sol.t, sol.r1x_rate)
+        dV, dg, dth, dq = rigidbody.rates(V, g, th, q, v.W_m, rigidbody.moving_mass_uq(r, th, v, math), v, math)
+        return [V * math.cos(g) + u_c, -V * math.sin(g) + w_c, dV, dg, dth, dq, rate]
+    ivp = solve_ivp(rhs, (0.0, sol.t[-1]), sol.states[0], method="DOP853", rtol=1e-11, atol=1e-12,
+                    max_step=0.05)
+    end = ivp.y[:, -1]
+    return end[0] + (depth - end[1]) * polar_optimum(v, u_c, w_c).range_per_depth, end
+
+
+def test_the_achievable_optimum_flies_forward_to_the_same_range(slocum, downdraft):
+    """An independent check of the transcription: its control history, integrated forward, ends on
+    the collocation's final state and reaches the same range (mm)."""
+    R, end = forward_range(slocum, downdraft, DOWN)
+    assert abs(end[0] - downdraft.states[-1, 0]) < 2e-3 and abs(end[1] - downdraft.states[-1, 1]) < 2e-3  # m
+    assert abs(end[4] - downdraft.states[-1, 4]) < 1e-4                                                   # rad
+    assert R == pytest.approx(downdraft.range_m, abs=5e-3)
+
+
 def test_no_pitch_controller_captures_80_percent_of_the_point_mass_gain_in_the_downdraft(slocum, solved, downdraft):
     """The issue's downdraft target, judged against the physics: the best any controller can fly
-    captures 67 % of the point-mass optimum's gain over the (L/D)max transient."""
+    (flown forward from the collocation's controls, not the solver's own objective) captures about
+    two thirds of the point-mass optimum's gain over the (L/D)max transient."""
     point = solved["down+0.2"][1].range_m
     ldmax = glide_transient(slocum, "ldmax", DOWN, 100.0).range_m  # 95.63
-    captured = (downdraft.range_m - ldmax) / (point - ldmax)
-    assert captured == pytest.approx(0.666, abs=0.01)
+    flown, _ = forward_range(slocum, downdraft, DOWN)
+    captured = (flown - ldmax) / (point - ldmax)
     assert captured < 0.80
+    assert captured == pytest.approx(0.666, abs=0.01)  # regression pin: measured 0.666
 
 
 @pytest.mark.slow

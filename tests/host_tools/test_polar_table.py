@@ -24,21 +24,28 @@ def header_table():
     return parse_header((GENERATED_DIR / "polar_table_data.hpp").read_text())
 
 
-def test_committed_table_within_budget_on_random_off_grid_currents(slocum, header_table):
-    shape = PolarShape.of(slocum)
-    rng = np.random.default_rng(20261214)
-    u = rng.uniform(*slocum.table_u_c, 3000)
-    w = rng.uniform(*slocum.table_w_c, 3000)
-    s = slocum.speed_scale
+def worst_loss(v, table: PolarTable, n: int, seed: int = 20261214) -> float:
+    """Worst relative range-per-depth loss of the table's C_L (single precision lookup) against
+    the exact optimum, at n random off-grid currents of the vehicle's m/s domain."""
+    shape = PolarShape.of(v)
+    rng = np.random.default_rng(seed)
+    u = rng.uniform(*v.table_u_c, n)
+    w = rng.uniform(*v.table_w_c, n)
+    s = v.speed_scale
     worst = 0.0
     for uc, wc in zip(u, w):
         un, wn = uc / s, wc / s
-        C_L, clamped = header_table.lookup_normalised(np.float32(un), np.float32(wn))
+        C_L, clamped = table.lookup_normalised(np.float32(un), np.float32(wn))
         assert not clamped  # the m/s domain lies inside the normalised grid
         best = optimum_C_L_normalised(shape, un, wn)
         r_best = range_per_depth_normalised(shape, best, un, wn)
         r_got = range_per_depth_normalised(shape, C_L, un, wn)
         worst = max(worst, (r_best - r_got) / abs(r_best))
+    return worst
+
+
+def test_committed_table_within_budget_on_random_off_grid_currents(slocum, header_table):
+    worst = worst_loss(slocum, header_table, 3000)
     assert worst < RANGE_BUDGET  # 0.2 %; the generator aims at 0.1 %
     print(f"worst relative range loss {worst:.2e}")
 
@@ -65,8 +72,9 @@ def test_table_domain_where_the_glider_floats_is_refused(tmp_path, vehicle_text)
 
 
 def test_table_for_another_vehicle_meets_budget_and_differs(tmp_path, vehicle_text, slocum):
+    """The header written for another vehicle, read back and checked against that vehicle's exact
+    optimum at fresh random currents (not the generator's own check set)."""
     other = _other(tmp_path, vehicle_text, 0.5)
-    t = build_table(other)
-    assert t.max_loss <= RANGE_BUDGET / 2
     text = polar_table_hpp(other)
     assert other.sha256[:8] in text and slocum.sha256[:8] not in text
+    assert worst_loss(other, parse_header(text), 500, seed=7) < RANGE_BUDGET

@@ -7,6 +7,7 @@ optimum's gain over the (L/D)max baseline flown in the same SIL. Beside the poin
 glider_tools.optimal_rigid): what any pitch controller can do at best from the same start."""
 import dataclasses
 import json
+import os
 import subprocess
 import sys
 
@@ -140,15 +141,30 @@ def _masked_log(path):
     return out
 
 
-def test_same_seed_same_logs_at_any_speed(firmware, tmp_path):
+def _masked_can_log(path):
+    """can.log with STEP_DONE's wall-clock cost (bytes 2..5) and its CRC zeroed."""
+    lines = []
+    for line in path.read_text().splitlines():
+        stamp, channel, frame, *direction = line.split()
+        fid, data = frame.split("#")
+        if fid == "7F0":
+            data = data[:4] + "0" * 8 + data[12:14] + "00"
+        lines.append((stamp, channel, fid, data, *direction))
+    return lines
+
+
+def test_same_seed_same_logs_at_any_speed_and_another_seed_differs(firmware, tmp_path):
     sc = load_scenario("default.toml")
     a = run(sc, tmp_path / "a", max_steps=1200)
-    b = run(sc, tmp_path / "b", max_steps=1200, pace_s=0.003)  # 3x slower
-    assert b.speed_factor < 0.7 * a.speed_factor
-    assert a.trace == b.trace
-    la, lb = _masked_log(tmp_path / "a" / "run.lcmlog"), _masked_log(tmp_path / "b" / "run.lcmlog")
-    assert len(la) > 3000 and la == lb
-    assert (tmp_path / "a" / "can.log").read_text().replace("a/", "") != ""
+    b = run(sc, tmp_path / "b", max_steps=1200, pace_s=0.003)  # paced: at least 3.6 s of wall time, slower than a
+    run(dataclasses.replace(sc, seed=sc.seed + 1), tmp_path / "c", max_steps=1200)
+    assert b.wall_time >= 1199 * 0.003 and a.trace == b.trace  # every step but the last is paced
+    la, lb, lc = (_masked_log(tmp_path / r / "run.lcmlog") for r in "abc")
+    assert len(la) > 3000 and la == lb and la != lc
+    ca, cb, cc = (_masked_can_log(tmp_path / r / "can.log") for r in "abc")
+    assert len(ca) > 8000 and ca == cb and ca != cc
+    fa, fb = ((tmp_path / r / "firmware.log").read_text() for r in "ab")
+    assert "GLIDE_DOWN" in fa and "1200 steps" in fa and fa == fb
 
 
 def test_lost_and_corrupted_frames_are_counted_on_both_sides(firmware, tmp_path):
@@ -171,7 +187,7 @@ def test_lost_and_corrupted_frames_are_counted_on_both_sides(firmware, tmp_path)
     ("import time\ntime.sleep(60)\n", "did not answer step 0"),
     ("import sys\nsys.exit(7)\n", "exited with code 7"),
 ])
-def test_firmware_crash_or_hang_ends_the_run_clearly_and_keeps_logs(netns, tmp_path, script, words):
+def test_a_firmware_that_never_starts_ends_the_run_clearly(netns, tmp_path, script, words):
     fake = tmp_path / "fake_fw"
     fake.write_text(f"#!{sys.executable}\n{script}")
     fake.chmod(0o755)
@@ -179,6 +195,26 @@ def test_firmware_crash_or_hang_ends_the_run_clearly_and_keeps_logs(netns, tmp_p
     with pytest.raises(SilError, match=words):
         run(sc, tmp_path / "run", firmware=fake, step_timeout_s=1.0)
     assert (tmp_path / "run" / "run.lcmlog").exists() and (tmp_path / "run" / "can.log").exists()
+
+
+@pytest.mark.parametrize("fault, words", [("abort:500", "was killed by signal SIGABRT at step 500"),
+                                          ("hang:500", "did not answer step 500")])
+def test_the_real_firmware_crashing_or_hanging_mid_mission_exits_3_and_keeps_readable_logs(firmware, tmp_path,
+                                                                                          fault, words):
+    """glider_fw's host-only test hook (GLIDER_FW_TEST_FAULT) aborts or stops answering at step 500."""
+    from glider_tools.telemetry.logs import read_log
+    env = dict(os.environ, GLIDER_FW_TEST_FAULT=fault)
+    p = subprocess.run([sys.executable, "-m", "glider_sil.cli", "run", "default.toml", "--no-compare",
+                        "--out", str(tmp_path)], capture_output=True, text=True, timeout=120, env=env)
+    assert p.returncode == 3 and words in p.stderr, p.stderr
+    t = read_log(tmp_path / "run.lcmlog")
+    assert t.error is None
+    assert [r["step"] for r in t.rows["TRUTH"]] == list(range(500))          # every step up to the fault
+    assert len(t.rows["GUIDANCE"]) == 500                                   # the firmware's answers to steps 0..499
+    last = (tmp_path / "can.log").read_text().splitlines()[-1]
+    assert last.startswith("(50.000000)")                                    # the plant's frames of step 500
+    fw_log = (tmp_path / "firmware.log").read_text()
+    assert f"test fault {fault.replace(':', ' at step ')}" in fw_log and "DIVE -> GLIDE_DOWN" in fw_log
 
 
 def test_cli_json(firmware, tmp_path):

@@ -52,9 +52,12 @@ def test_record_real_lcm_traffic_loses_nothing(netns, tmp_path):
     out = tmp_path / "rec.lcmlog"
     stop = threading.Event()
     result = {}
-    th = threading.Thread(target=lambda: result.update(n=logs.record(out, stop=stop)))
+    progress = {}
+    th = threading.Thread(target=lambda: result.update(n=logs.record(out, stop=stop, progress=progress)))
     th.start()
-    time.sleep(0.3)
+    deadline = time.monotonic() + 30.0  # generous: readiness and delivery by handshake, not by sleeping
+    while not progress.get("ready") and time.monotonic() < deadline:
+        time.sleep(0.01)
     lc = lcm.LCM()
     for k in range(200):  # paced like telemetry (a same-process burst overflows UDP buffers)
         g = guidance_state_t()
@@ -62,7 +65,8 @@ def test_record_real_lcm_traffic_loses_nothing(netns, tmp_path):
         lc.publish("GUIDANCE", g.encode())
         lc.publish("OTHER", b"x" * 10)
         time.sleep(0.002)
-    time.sleep(0.3)
+    while progress.get("events", 0) < 400 and time.monotonic() < deadline:
+        time.sleep(0.01)
     stop.set()
     th.join(timeout=5)
     assert result["n"] == 400
@@ -95,9 +99,9 @@ def test_watch_shows_live_state(netns):
             time.sleep(0.01)
     th = threading.Thread(target=publish)
     th.start()
-    n = watch(duration_s=1.0, out=out)
+    n = watch(duration_s=60.0, out=out, max_updates=30)  # the deadline only guards a broken bus
     stop.set()
     th.join()
     screen = out.getvalue()
-    assert n > 20
+    assert n == 30
     assert "\x1b[H" in screen and "mode GLIDE_DOWN" in screen and "depth   12.50 m" in screen and "u -0.190" in screen

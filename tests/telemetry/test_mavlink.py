@@ -13,27 +13,33 @@ from pymavlink.dialects.v20 import common as mav  # noqa: E402
 
 
 def test_stream_has_submarine_heartbeat_depth_sign_and_mode_changes(netns, dive_log):
-    port = 14561
-    listener = mavutil.mavlink_connection(f"udpin:127.0.0.1:{port}", dialect="common")
+    # The listener's port comes from the OS (bound to 0 and kept); the stream ends when the sender
+    # has exited and the socket is drained (a datagram sent is in the buffer when sendto returns).
+    listener = mavutil.mavlink_connection("udpin:127.0.0.1:0", dialect="common")
     listener.port.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 8 << 20)
+    port = listener.port.getsockname()[1]
     got, texts = {}, []
+    sender = subprocess.Popen([sys.executable, "-m", "glider_tools.cli", "telemetry", "mavlink", "--log", str(dive_log),
+                               "--to", f"udpout:127.0.0.1:{port}", "--speed", "50", "--json"],
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # 120 s of log in 2.4 s
 
     def listen():  # a ground station drains its socket while the stream runs
         while True:
-            m = listener.recv_match(blocking=True, timeout=3.0)
+            done = sender.poll() is not None
+            m = listener.recv_match(blocking=True, timeout=0.2)
             if m is None:
-                return
+                if done:
+                    return
+                continue
             got.setdefault(m.get_type(), []).append(m)
             if m.get_type() == "STATUSTEXT":
                 texts.append(m.text)
     th = threading.Thread(target=listen)
     th.start()
-    p = subprocess.run([sys.executable, "-m", "glider_tools.cli", "telemetry", "mavlink", "--log", str(dive_log),
-                        "--to", f"udpout:127.0.0.1:{port}", "--speed", "50", "--json"],
-                       capture_output=True, text=True, timeout=120)  # 120 s of log in 2.4 s
-    th.join(timeout=15)
+    out, err = sender.communicate(timeout=120)
+    th.join(timeout=30)
     listener.close()
-    assert p.returncode == 0, p.stderr
+    assert sender.returncode == 0, err
     hb = got["HEARTBEAT"]
     # 1 Hz over 120 s of log. UDP may drop a datagram under load and a ground station tolerates
     # it: at least 115 of 120 (none is lost on an idle loopback).

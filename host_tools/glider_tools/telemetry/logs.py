@@ -127,18 +127,22 @@ def summary(tables: LogTables, target_depth: float | None = None) -> dict:
 
 
 def record(path: str | Path, lcm_url: str | None = None, duration_s: float | None = None,
-           stop: threading.Event | None = None) -> int:
+           stop: threading.Event | None = None, progress: dict | None = None) -> int:
     """Record every channel into an LCM event log until Ctrl-C (or `duration_s`, or `stop`).
-    Every event received before the stop is written and the log is closed cleanly."""
+    Every event received before the stop is written and the log is closed cleanly. `progress`,
+    if given, gets "ready" once the recorder listens and "events", the count so far."""
     import time
     lc = lcm.LCM(lcm_url) if lcm_url else lcm.LCM()
     log = lcm.EventLog(str(path), "w", overwrite=True)
     count = [0]
+    progress = {} if progress is None else progress
 
     def on_event(channel, data):
         log.write_event(int(time.time() * 1e6), channel, data)
         count[0] += 1
+        progress["events"] = count[0]
     sub = lc.subscribe(".*", on_event)
+    progress["ready"] = True
     stop = stop or threading.Event()
     old = signal.getsignal(signal.SIGINT) if threading.current_thread() is threading.main_thread() else None
     if old is not None:

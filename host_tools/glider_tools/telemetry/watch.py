@@ -22,7 +22,9 @@ def render(g: dict, truth: dict | None) -> str:
     return "\n".join(lines)
 
 
-def watch(lcm_url: str | None = None, duration_s: float | None = None, out=sys.stdout) -> int:
+def watch(lcm_url: str | None = None, duration_s: float | None = None, out=sys.stdout,
+          max_updates: int | None = None) -> int:
+    """Shows the state until Ctrl-C, `duration_s` or `max_updates` GUIDANCE messages; returns their count."""
     import lcm
     from gg_lcm import guidance_state_t, plant_truth_t
     lc = lcm.LCM(lcm_url) if lcm_url else lcm.LCM()
@@ -32,7 +34,7 @@ def watch(lcm_url: str | None = None, duration_s: float | None = None, out=sys.s
     t_end = None if duration_s is None else time.monotonic() + duration_s
     last = 0.0
     try:
-        while t_end is None or time.monotonic() < t_end:
+        while (t_end is None or time.monotonic() < t_end) and (max_updates is None or st["n"] < max_updates):
             lc.handle_timeout(100)
             if st["g"] and time.monotonic() - last > 0.2:
                 out.write("\x1b[H\x1b[2J" + render(st["g"], st["t"]) + "\n")

@@ -1,0 +1,27 @@
+"""`glider-sil sweep` as a user runs it: several scenarios, one run folder each, one table."""
+import json
+import subprocess
+import sys
+
+
+def test_sweep_prints_one_row_per_scenario_matching_its_summary(firmware, tmp_path):
+    names = ["table33_up000", "table35_down010"]
+    p = subprocess.run([sys.executable, "-m", "glider_sil.cli", "sweep", *(f"{n}.toml" for n in names),
+                        "--out", str(tmp_path)], capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr
+    rows = {line.split()[0]: line.split() for line in p.stdout.splitlines() if line.split()[:1] and line.split()[0] in names}
+    assert sorted(rows) == sorted(names)
+    for n in names:
+        s = json.loads((tmp_path / n / "summary.json").read_text())
+        cols = rows[n]
+        assert float(cols[1]) == round(s["range_m"], 1)                 # firmware range, m
+        assert float(cols[2]) == round(s["baseline"]["range_m"], 1)     # (L/D)max baseline
+        assert float(cols[4]) == round(s["achievable"]["range_m"], 1)
+        assert cols[-1] == ("yes" if s["stalled"] else "no")
+        assert (tmp_path / n / "trajectory.png").stat().st_size > 10000
+
+
+def test_sweep_of_a_missing_scenario_exits_2(tmp_path):
+    p = subprocess.run([sys.executable, "-m", "glider_sil.cli", "sweep", "nope.toml", "--out", str(tmp_path)],
+                       capture_output=True, text=True, timeout=60)
+    assert p.returncode == 2 and "not found" in p.stderr
