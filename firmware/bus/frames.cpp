@@ -64,9 +64,13 @@ bool Receiver::sequence_ok(int slot, std::uint8_t counter) {
     const std::int8_t prev = last_[slot];
     last_[slot] = static_cast<std::int8_t>(counter);
     if (prev < 0) return true;
-    if (counter == static_cast<std::uint8_t>(prev)) { ++stats_.repeat; return false; }
-    if (counter != ((prev + 1) & 0xF)) { ++stats_.gap; return false; }  // resynchronised, still rejected
-    return true;
+    const int jump = (counter - prev) & 0xF;
+    if (jump == 0) { ++stats_.repeat; return false; }
+    if (jump == 1) return true;
+    ++stats_.gap;  // frames were lost: this one is accepted, and the sequence goes on from it
+    if (jump <= max_counter_jump) return true;
+    ++stats_.out_of_sequence;  // too far ahead (or an old frame): rejected, resynchronised
+    return false;
 }
 
 bool Receiver::accept(const CanFrame& f, float t, Inputs& in, Tick& tick) {

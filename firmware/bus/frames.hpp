@@ -5,6 +5,7 @@
 
 #include <cstdint>
 
+#include "../generated/dbc_ranges.hpp"
 #include "types.hpp"
 
 namespace gg::bus {
@@ -15,10 +16,14 @@ struct CanFrame {
     std::uint8_t data[8] = {};
 };
 
+// ok counts accepted frames. gap counts counter jumps: a jump of 2..max_counter_jump is frames lost
+// on the way, and the frame after them is accepted (AUTOSAR E2E's "OK, some lost"); a longer jump
+// may be an old frame and is rejected, and the receiver resynchronises on it.
 struct RxStats {
-    std::uint32_t ok = 0, bad_crc = 0, repeat = 0, gap = 0, unknown_id = 0, bad_length = 0;
-    std::uint32_t rejected() const { return bad_crc + repeat + gap + unknown_id + bad_length; }
+    std::uint32_t ok = 0, bad_crc = 0, repeat = 0, gap = 0, out_of_sequence = 0, unknown_id = 0, bad_length = 0;
+    std::uint32_t rejected() const { return bad_crc + repeat + out_of_sequence + unknown_id + bad_length; }
 };
+inline constexpr int max_counter_jump = gg::generated::dbc::max_counter_jump;  // GGMaxCounterJump in the DBC
 
 struct Tick {
     bool received = false;

@@ -47,6 +47,7 @@ int SlcanParser::feed(char c, CanFrame& out) {
         if (v < 0) { ++malformed_; return -1; }
         id = id * 16 + v;
     }
+    if (id > 0x7FF) { ++malformed_; return -1; }  // 't' frames have 11-bit IDs (issue 11: 0x800.. lost their top bit)
     const int dlc = hexval(line_[4]);
     if (dlc < 0 || dlc > 8 || n != 5 + 2 * dlc) { ++malformed_; return -1; }
     out.id = static_cast<std::uint32_t>(id);

@@ -26,6 +26,9 @@ public:
     // Depth-rate filter (alpha-beta) fed every step; returns the filtered z'.
     float filter_depth(float depth, float dt);
     float depth_rate() const { return zdot_; }
+    float depth() const { return z_; }                                   // m, filtered
+    bool depth_started() const { return depth_init_; }
+    float predicted_depth(float dt) const { return z_ + zdot_ * dt; }    // for the next sample
     void reset_depth(float depth) { z_ = depth; zdot_ = 0.0f; depth_init_ = true; }
 
     // Dead reckoning of the flow-relative horizontal distance under water.

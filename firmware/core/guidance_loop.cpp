@@ -48,7 +48,7 @@ GuidanceLoop::GuidanceLoop(const Config& cfg)
 // --- the loop's outline ---------------------------------------------------------------------
 
 void GuidanceLoop::step(const Inputs& in, Outputs& out) {
-    Step s{in, in.t, false, false, false, false, 0.0f, 0.0f, 0, mass_.value()};
+    Step s{in, in.t, false, false, false, false, false, false, 0.0f, 0.0f, 0, mass_.value()};
     validate(s);     // 1. finite, in range, fresh: invalid inputs are never used
     estimate(s);     // 2. the current, from the depth rate, hints and surface fixes
     degrade(s);      // 3. inputs missing too long: abort
@@ -81,13 +81,37 @@ void GuidanceLoop::validate(Step& s) {
             s.mass_target = mass_.value();
         }
     }
-    if (s.depth_ok) { last_depth_ = in.depth.value; last_depth_ok_ = t; } else s.flags = set(s.flags, FLAG_DEPTH_STALE);
+    watch_actuators(s);
+    if (s.depth_ok) s.depth_ok = plausible_depth(in.depth.value, s);
+    if (s.depth_ok) last_depth_ok_ = t; else s.flags = set(s.flags, FLAG_DEPTH_STALE);
     if (s.att_ok) { last_theta_ = in.pitch.value; last_q_ = in.pitch_rate.value; last_att_ok_ = t; }
     else s.flags = set(s.flags, FLAG_ATTITUDE_STALE);
     if (s.act_ok) last_act_ok_ = t; else s.flags = set(s.flags, FLAG_ACTUATOR_STALE);
     s.holding = !s.depth_ok || !s.att_ok;
     s.volume = s.act_ok ? in.pump_volume.value : pump_cmd_;
     s.W_m = net_weight(s.volume);
+}
+
+// A spike against the depth filter's prediction, or a depth frozen while the glide moves, is not
+// used (a +50 m spike fired the pull-up at 55.8 m, issue 11); a sustained jump is taken up again
+// after depth_reacquire_samples consistent samples.
+bool GuidanceLoop::plausible_depth(float depth, Step& s) {
+    const DepthMonitor::Verdict v =
+        depth_mon_.check(depth, s.t, est_.predicted_depth(cfg_.dt), est_.depth_started(), depth_moving_);
+    if (v == DepthMonitor::Verdict::REACQUIRED) est_.reset_depth(depth);
+    if (v != DepthMonitor::Verdict::SPIKE && v != DepthMonitor::Verdict::FROZEN) return true;
+    s.flags = set(s.flags, FLAG_DEPTH_REJECTED);
+    depth_rejected_at_ = s.t;
+    return false;
+}
+
+// An actuator that stays away from the command it was sent the step before, without moving, is
+// jammed (a jammed mass flew the vehicle stalled and tail-first for 420 s, issue 11).
+void GuidanceLoop::watch_actuators(Step& s) {
+    if (!s.act_ok) return;
+    s.mass_jam = mass_jam_.check(s.in.mass_position.value, mass_.value(), s.t, params::mass_jam_error, params::mass_jam_time);
+    s.pump_jam = pump_jam_.check(s.in.pump_volume.value, pump_cmd_, s.t, params::pump_jam_error, params::pump_jam_time);
+    if (s.mass_jam || s.pump_jam) s.flags = set(s.flags, FLAG_ACTUATOR_JAM);
 }
 
 void GuidanceLoop::estimate(Step& s) {
@@ -103,13 +127,17 @@ void GuidanceLoop::estimate(Step& s) {
         hint_w_stamp_ = in.hint_w_c.stamp;
     }
     est_.predict(dt);
+    if (s.depth_ok) {  // the mission decides on the filtered depth (1 m of noise fired the pull-up at 98 m)
+        est_.filter_depth(in.depth.value, dt);
+        last_depth_ = est_.depth();
+    }
     const bool underwater = last_depth_ > params::underwater_depth;
-    if (s.depth_ok) est_.filter_depth(in.depth.value, dt);
     const SteadyState ss = steady_from_pitch(last_theta_, s.W_m, std::fabs(alpha_target_) > alpha_peak());
     const bool gliding = mode_ == Mode::GLIDE_DOWN || mode_ == Mode::GLIDE_UP;
     // Dead reckoning of the water track: the steady model in glides; the pull-up and push-over
     // reckon with their schedule's expected flight (the steady model has no solution there).
     const bool manoeuvre = mode_ == Mode::PULLUP || mode_ == Mode::PUSHOVER;
+    depth_moving_ = gliding && std::fabs(s.W_m) > params::depth_moving_weight * vp::W_m_nominal;
     if (s.att_ok && ss.ok && underwater && !manoeuvre) est_.dead_reckon(ss.V_r, ss.gamma_r, dt);
     if (gliding && s.depth_ok && s.att_ok && ss.ok && t - mode_since_ > params::settle_time && t >= next_w_update_ &&
         std::fabs(last_q_) < params::level_pitch_rate) {
@@ -120,9 +148,13 @@ void GuidanceLoop::estimate(Step& s) {
 
 void GuidanceLoop::degrade(Step& s) {
     if (mode_ == Mode::ABORT || mode_ == Mode::COMPLETE) return;
-    if (s.t - last_depth_ok_ > params::hold_time) set_mode(Mode::ABORT, Reason::STALE_DEPTH, s);
+    const bool rejected = depth_rejected_at_ >= last_depth_ok_;  // missing because implausible, not silent
+    if (s.t - last_depth_ok_ > params::hold_time)
+        set_mode(Mode::ABORT, rejected ? Reason::DEPTH_IMPLAUSIBLE : Reason::STALE_DEPTH, s);
     else if (s.t - last_att_ok_ > params::hold_time) set_mode(Mode::ABORT, Reason::STALE_ATTITUDE, s);
     else if (s.t - last_act_ok_ > params::hold_time) set_mode(Mode::ABORT, Reason::STALE_ACTUATOR, s);
+    else if (s.mass_jam) set_mode(Mode::ABORT, Reason::MASS_JAM, s);
+    else if (s.pump_jam) set_mode(Mode::ABORT, Reason::PUMP_JAM, s);
 }
 
 void GuidanceLoop::run_mode(Step& s, Outputs& out) {

@@ -7,6 +7,7 @@
 #pragma once
 
 #include "current_estimator.hpp"
+#include "fault_monitor.hpp"
 #include "mission.hpp"
 #include "moving_mass.hpp"
 #include "pitch_reference.hpp"
@@ -31,6 +32,7 @@ private:
         const Inputs& in;
         float t;
         bool depth_ok, att_ok, act_ok;
+        bool mass_jam, pump_jam;  // an actuator stays away from its command, not moving
         bool holding;         // depth or attitude missing: the commands are held
         float volume;         // m^3, measured pump volume (or the last command)
         float W_m;            // m/s^2, net weight at that volume (> 0 heavy)
@@ -39,6 +41,8 @@ private:
     };
 
     void validate(Step& s);
+    bool plausible_depth(float depth, Step& s);
+    void watch_actuators(Step& s);
     void estimate(Step& s);
     void degrade(Step& s);
     void run_mode(Step& s, Outputs& out);
@@ -80,6 +84,10 @@ private:
     int dives_done_ = 0;
     bool started_ = false;
     bool steep_start_ = false;  // this dive left the surface light: steeper pitch at first
+    DepthMonitor depth_mon_;
+    JamMonitor mass_jam_, pump_jam_;
+    float depth_rejected_at_ = -1e9f;  // s, last implausible depth sample
+    bool depth_moving_ = false;        // the steady glide says the depth changes
 };
 
 }  // namespace gg

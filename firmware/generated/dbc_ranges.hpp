@@ -97,4 +97,7 @@ inline constexpr float step_done_cost_min = 0.0f;  // STEP_DONE.cost ns
 inline constexpr float step_done_cost_max = 4.2949673e+09f;
 inline constexpr float step_done_cost_lsb = 1.0f;
 
+// A receiver accepts a rolling counter that jumps by up to this (frames lost; GGMaxCounterJump).
+inline constexpr int max_counter_jump = 7;
+
 }  // namespace gg::generated::dbc

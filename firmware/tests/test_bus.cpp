@@ -90,9 +90,14 @@ TEST(Bus, RejectsAndCountsBadCrcRepeatGapUnknown) {
     EXPECT_EQ(rx.stats().bad_crc, 1u);
     EXPECT_NEAR(in.depth.value, 10.0f, 0.01f);             // the corrupt value was not used
     tx.nav_depth(12.0f, true);                             // lost on the bus
-    EXPECT_FALSE(rx.accept(tx.nav_depth(13.0f, true), 0.3f, in, tick));  // counter jumped: a gap
+    EXPECT_TRUE(rx.accept(tx.nav_depth(13.0f, true), 0.3f, in, tick));   // counter jumped: a gap, but a good frame
     EXPECT_EQ(rx.stats().gap, 1u);
-    EXPECT_TRUE(rx.accept(tx.nav_depth(14.0f, true), 0.4f, in, tick));   // resynchronised
+    EXPECT_NEAR(in.depth.value, 13.0f, 0.01f);             // one lost frame costs one frame, not two
+    EXPECT_TRUE(rx.accept(tx.nav_depth(14.0f, true), 0.4f, in, tick));
+    for (int k = 0; k < 8; ++k) tx.nav_depth(15.0f, true);  // 8 lost: a jump of 9 may be an old frame
+    EXPECT_FALSE(rx.accept(tx.nav_depth(16.0f, true), 0.5f, in, tick));
+    EXPECT_EQ(rx.stats().out_of_sequence, 1u);
+    EXPECT_TRUE(rx.accept(tx.nav_depth(17.0f, true), 0.6f, in, tick));   // resynchronised on it
     CanFrame u;
     u.id = 0x555;
     u.dlc = 8;
@@ -134,4 +139,10 @@ TEST(Bus, SlcanRoundTripAndMalformedLines) {
     EXPECT_EQ(p.malformed(), 1u);
     for (const char* c = "O\r"; *c; ++c) r = p.feed(*c, g);
     EXPECT_EQ(r, 2);
+    for (const char* c = "t8800\r"; *c; ++c) r = p.feed(*c, g);  // id 0x880 is not an 11-bit id
+    EXPECT_EQ(r, -1);
+    EXPECT_EQ(p.malformed(), 2u);
+    for (const char* c = "t7FF0\r"; *c; ++c) r = p.feed(*c, g);  // 0x7FF is
+    EXPECT_EQ(r, 1);
+    EXPECT_EQ(g.id, 0x7FFu);
 }

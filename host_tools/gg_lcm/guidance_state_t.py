@@ -13,11 +13,11 @@ class guidance_state_t(object):
     firmware), c_ commanded, x_ computed.
     """
 
-    __slots__ = ["utime", "sim_time", "step", "mode", "last_reason", "transitions", "dive_index", "flags", "m_depth", "m_pitch", "m_pitch_rate", "m_mass_position", "m_pump_volume", "c_mass_position", "c_pump_volume", "x_C_L_target", "x_alpha_target", "x_theta_target", "x_gamma_target", "x_V_target", "x_U_q", "x_alpha", "x_u_c", "x_w_c", "x_u_c_sigma", "x_w_c_sigma", "x_step_cost_ns", "rx_ok", "rx_bad_crc", "rx_repeat", "rx_gap", "rx_unknown", "rx_bad_length"]
+    __slots__ = ["utime", "sim_time", "step", "mode", "last_reason", "transitions", "dive_index", "flags", "m_depth", "m_pitch", "m_pitch_rate", "m_mass_position", "m_pump_volume", "c_mass_position", "c_pump_volume", "x_C_L_target", "x_alpha_target", "x_theta_target", "x_gamma_target", "x_V_target", "x_U_q", "x_alpha", "x_u_c", "x_w_c", "x_u_c_sigma", "x_w_c_sigma", "x_step_cost_ns", "rx_ok", "rx_bad_crc", "rx_repeat", "rx_gap", "rx_unknown", "rx_bad_length", "rx_out_of_sequence"]
 
-    __typenames__ = ["int64_t", "double", "int32_t", "int8_t", "int8_t", "int16_t", "int8_t", "int32_t", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "int32_t", "int32_t", "int32_t", "int32_t", "int32_t", "int32_t", "int32_t"]
+    __typenames__ = ["int64_t", "double", "int32_t", "int8_t", "int8_t", "int16_t", "int8_t", "int32_t", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "int32_t", "int32_t", "int32_t", "int32_t", "int32_t", "int32_t", "int32_t", "int32_t"]
 
-    __dimensions__ = [None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None]
+    __dimensions__ = [None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None]
 
     def __init__(self):
         self.utime = 0
@@ -158,6 +158,8 @@ class guidance_state_t(object):
         """ LCM Type: int32_t """
         self.rx_bad_length = 0
         """ LCM Type: int32_t """
+        self.rx_out_of_sequence = 0
+        """ LCM Type: int32_t """
 
     def encode(self):
         buf = BytesIO()
@@ -166,7 +168,7 @@ class guidance_state_t(object):
         return buf.getvalue()
 
     def _encode_one(self, buf):
-        buf.write(struct.pack(">qdibbhbiffffffffffffffffffiiiiiii", self.utime, self.sim_time, self.step, self.mode, self.last_reason, self.transitions, self.dive_index, self.flags, self.m_depth, self.m_pitch, self.m_pitch_rate, self.m_mass_position, self.m_pump_volume, self.c_mass_position, self.c_pump_volume, self.x_C_L_target, self.x_alpha_target, self.x_theta_target, self.x_gamma_target, self.x_V_target, self.x_U_q, self.x_alpha, self.x_u_c, self.x_w_c, self.x_u_c_sigma, self.x_w_c_sigma, self.x_step_cost_ns, self.rx_ok, self.rx_bad_crc, self.rx_repeat, self.rx_gap, self.rx_unknown, self.rx_bad_length))
+        buf.write(struct.pack(">qdibbhbiffffffffffffffffffiiiiiiii", self.utime, self.sim_time, self.step, self.mode, self.last_reason, self.transitions, self.dive_index, self.flags, self.m_depth, self.m_pitch, self.m_pitch_rate, self.m_mass_position, self.m_pump_volume, self.c_mass_position, self.c_pump_volume, self.x_C_L_target, self.x_alpha_target, self.x_theta_target, self.x_gamma_target, self.x_V_target, self.x_U_q, self.x_alpha, self.x_u_c, self.x_w_c, self.x_u_c_sigma, self.x_w_c_sigma, self.x_step_cost_ns, self.rx_ok, self.rx_bad_crc, self.rx_repeat, self.rx_gap, self.rx_unknown, self.rx_bad_length, self.rx_out_of_sequence))
 
     @staticmethod
     def decode(data: bytes):
@@ -181,13 +183,13 @@ class guidance_state_t(object):
     @staticmethod
     def _decode_one(buf):
         self = guidance_state_t()
-        self.utime, self.sim_time, self.step, self.mode, self.last_reason, self.transitions, self.dive_index, self.flags, self.m_depth, self.m_pitch, self.m_pitch_rate, self.m_mass_position, self.m_pump_volume, self.c_mass_position, self.c_pump_volume, self.x_C_L_target, self.x_alpha_target, self.x_theta_target, self.x_gamma_target, self.x_V_target, self.x_U_q, self.x_alpha, self.x_u_c, self.x_w_c, self.x_u_c_sigma, self.x_w_c_sigma, self.x_step_cost_ns, self.rx_ok, self.rx_bad_crc, self.rx_repeat, self.rx_gap, self.rx_unknown, self.rx_bad_length = struct.unpack(">qdibbhbiffffffffffffffffffiiiiiii", buf.read(129))
+        self.utime, self.sim_time, self.step, self.mode, self.last_reason, self.transitions, self.dive_index, self.flags, self.m_depth, self.m_pitch, self.m_pitch_rate, self.m_mass_position, self.m_pump_volume, self.c_mass_position, self.c_pump_volume, self.x_C_L_target, self.x_alpha_target, self.x_theta_target, self.x_gamma_target, self.x_V_target, self.x_U_q, self.x_alpha, self.x_u_c, self.x_w_c, self.x_u_c_sigma, self.x_w_c_sigma, self.x_step_cost_ns, self.rx_ok, self.rx_bad_crc, self.rx_repeat, self.rx_gap, self.rx_unknown, self.rx_bad_length, self.rx_out_of_sequence = struct.unpack(">qdibbhbiffffffffffffffffffiiiiiiii", buf.read(133))
         return self
 
     @staticmethod
     def _get_hash_recursive(parents):
         if guidance_state_t in parents: return 0
-        tmphash = (0x2b61af590c71432a) & 0xffffffffffffffff
+        tmphash = (0xc0ed48d5056974bd) & 0xffffffffffffffff
         tmphash  = (((tmphash<<1)&0xffffffffffffffff) + (tmphash>>63)) & 0xffffffffffffffff
         return tmphash
     _packed_fingerprint = None

@@ -63,6 +63,11 @@ def load_db(path: str = str(DBC_PATH)) -> cantools.database.can.Database:
         raise FileNotFoundError(f"DBC file not found: {path}") from None
 
 
+def max_counter_jump(db) -> int:
+    """The DBC's GGMaxCounterJump: the largest counter jump a receiver accepts (frames lost)."""
+    return int(db.dbc.attributes["GGMaxCounterJump"].value)
+
+
 def is_safety(msg) -> bool:
     names = {s.name for s in msg.signals}
     return "counter" in names and "crc" in names
@@ -173,6 +178,7 @@ class RxStats:
     bad_crc: int = 0
     repeat: int = 0
     gap: int = 0
+    out_of_sequence: int = 0
     unknown_id: int = 0
     bad_length: int = 0
 
@@ -184,15 +190,19 @@ class RxStats:
 class Decoded:
     name: str | None
     values: dict
-    status: str  # "ok", "bad_crc", "repeat", "gap", "unknown_id", "bad_length"
+    status: str  # "ok", "bad_crc", "repeat", "out_of_sequence", "unknown_id", "bad_length"
 
 
 @dataclass
 class Checker:
-    """Decodes received frames, rejecting bad CRCs, repeated and out-of-sequence counters."""
+    """Decodes received frames, rejecting bad CRCs, repeated and out-of-sequence counters. A counter
+    that jumps by 2..MAX_COUNTER_JUMP (frames lost) is counted as a gap and the frame accepted."""
     db: cantools.database.can.Database = field(default_factory=load_db)
     stats: RxStats = field(default_factory=RxStats)
     last: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        self.max_jump = max_counter_jump(self.db)
 
     def check(self, frame_id: int, data: bytes) -> Decoded:
         msg = _codecs(self.db)[1].get(frame_id)
@@ -209,11 +219,14 @@ class Checker:
                 return Decoded(msg.name, values, "bad_crc")
             c, prev = int(values["counter"]), self.last.get(frame_id)
             self.last[frame_id] = c
-            if prev is not None and c == prev:
+            jump = None if prev is None else (c - prev) & 0xF
+            if jump == 0:
                 self.stats.repeat += 1
                 return Decoded(msg.name, values, "repeat")
-            if prev is not None and c != (prev + 1) & 0xF:
-                self.stats.gap += 1  # resynchronised on this frame, which is still rejected
-                return Decoded(msg.name, values, "gap")
+            if jump is not None and jump > 1:  # frames lost: this one is good (AUTOSAR E2E "some lost")
+                self.stats.gap += 1
+                if jump > self.max_jump:  # too far: maybe an old frame; rejected, resynchronised
+                    self.stats.out_of_sequence += 1
+                    return Decoded(msg.name, values, "out_of_sequence")
         self.stats.ok += 1
         return Decoded(msg.name, values, "ok")

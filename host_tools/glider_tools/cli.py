@@ -198,6 +198,9 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+MAX_DEPTH_M = 6000.0  # the deepest-rated gliders (Deepglider); beyond it a range solve runs for minutes
+
+
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     if not hasattr(args, "vehicle"):
@@ -207,6 +210,10 @@ def main(argv=None) -> int:
         if val is not None and not math.isfinite(val):
             print(f"glider-tools: --{name.replace('_', '-')} must be finite, got {val}", file=sys.stderr)
             return 2
+    depth = getattr(args, "depth", None)
+    if depth is not None and not 0 < depth <= MAX_DEPTH_M:
+        print(f"glider-tools: --depth must be positive and at most {MAX_DEPTH_M:g} m, got {depth:g}", file=sys.stderr)
+        return 2
     try:
         v = load_vehicle(args.vehicle)
         result = args.run(args, v)

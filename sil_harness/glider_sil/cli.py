@@ -2,7 +2,8 @@
 namespace (scripts/netns.sh, as `make sil` does) so nothing leaves the machine.
 
 Exit codes: 0 ok, 2 bad input (scenario, firmware binary), 3 the run failed (firmware crash or
-hang: the message says which, the logs so far are kept)."""
+hang: the message says which, the logs so far are kept), 130 stopped by SIGINT or SIGTERM (the
+firmware is stopped too and the logs so far are kept)."""
 from __future__ import annotations
 
 import argparse
@@ -53,9 +54,11 @@ def main(argv=None) -> int:
     w.add_argument("--out", help="parent folder of the run folders")
     w.add_argument("--lcm-url")
     args = p.parse_args(argv)
+    from . import stopping
     from .plant.currents import ScenarioError
-    from .result import SilError
     from .report import table
+    from .result import SilError
+    stopping.install()  # SIGINT, SIGTERM: stop at the next step, stop the firmware, keep the logs
     try:
         if args.command == "run":
             s, out = _run_one(args.scenario, args.out, args.guidance, not args.no_compare, args.lcm_url, args.target)
@@ -87,6 +90,10 @@ def main(argv=None) -> int:
     except SilError as e:
         print(f"glider-sil: run failed: {e}", file=sys.stderr)
         return 3
+    except KeyboardInterrupt as e:
+        print(f"glider-sil: stopped by {str(e) or 'SIGINT'}; the firmware was stopped, the logs so far are kept",
+              file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

@@ -1,12 +1,15 @@
 """Fault injection, from the scenario's [[faults]] list:
-  kind = "drop"    frame = NAME, at_step = K (or probability = P): the frame is not sent
+  kind = "drop"    frame = NAME (a plant frame), at_step = K or probability = P: the frame is not sent
   kind = "corrupt" frame = NAME, at_step / probability: one bit flipped after the CRC
-  kind = "delay"   frame = NAME, at_step: sent one step late
-  kind = "corrupt_rx" frame = NAME (a firmware frame), at_step: corrupted on its way to the plant
+  kind = "delay"   frame = NAME, at_step / probability: sent one step late
+  kind = "corrupt_rx" frame = NAME (a firmware frame), at_step / probability: corrupted on its way to the plant
   kind = "nan"     sensor = depth|pitch|pitch_rate, from_step, to_step: the reading is NaN
   kind = "stuck"   sensor = ..., from_step, to_step: the reading freezes
   kind = "spike"   sensor = ..., at_step, value: a one-step offset
-  kind = "jam"     actuator = mass|pump, from_step: the actuator freezes
+  kind = "jam"     actuator = mass|pump, from_step, to_step: the actuator freezes
+Frame faults with a probability act inside [from_step, to_step]. Every field is checked
+(Fault.from_toml): a fault that names no real frame, sensor or actuator, or could never fire, is
+refused with its key.
 """
 from __future__ import annotations
 
@@ -15,6 +18,13 @@ from dataclasses import dataclass, field
 
 KINDS = {"drop", "corrupt", "delay", "corrupt_rx", "nan", "stuck", "spike", "jam"}
 SENSORS = {"depth", "pitch", "pitch_rate"}
+ACTUATORS = {"mass", "pump"}
+TX_KINDS, RX_KINDS, SENSOR_KINDS = {"drop", "corrupt", "delay"}, {"corrupt_rx"}, {"nan", "stuck", "spike"}
+_FIELDS = {"kind", "frame", "sensor", "actuator", "at_step", "from_step", "to_step", "probability", "value"}
+
+
+class FaultError(ValueError):
+    """A [[faults]] entry that cannot be injected; the message names the key."""
 
 
 @dataclass
@@ -29,6 +39,47 @@ class Fault:
     probability: float = 0.0
     value: float = 0.0
 
+    @classmethod
+    def from_toml(cls, d, where: str) -> "Fault":
+        """A checked fault from one TOML table; FaultError names `where`.key on any problem."""
+        import math
+
+        from glider_tools.can_codec import load_db
+        if not isinstance(d, dict):
+            raise FaultError(f"{where}: must be a table ([[faults]]), got {d!r}")
+        for k in d:
+            if k not in _FIELDS:
+                raise FaultError(f"{where}.{k}: unknown key")
+        kind = d.get("kind")
+        if kind not in KINDS:
+            raise FaultError(f"{where}.kind: must be one of {sorted(KINDS)}, got {kind!r}")
+        for k in ("at_step", "from_step", "to_step"):
+            if k in d and (isinstance(d[k], bool) or not isinstance(d[k], int) or d[k] < 0):
+                raise FaultError(f"{where}.{k}: must be a step number >= 0, got {d[k]!r}")
+        for k in ("probability", "value"):
+            if k in d and (isinstance(d[k], bool) or not isinstance(d[k], (int, float)) or not math.isfinite(d[k])):
+                raise FaultError(f"{where}.{k}: must be a finite number, got {d[k]!r}")
+        f = cls(**{k: (float(v) if k in ("probability", "value") else v) for k, v in d.items()})
+        if not 0.0 <= f.probability <= 1.0:
+            raise FaultError(f"{where}.probability: must be in [0, 1], got {f.probability}")
+        if f.from_step > f.to_step:
+            raise FaultError(f"{where}: from_step {f.from_step} is after to_step {f.to_step}")
+        if kind in TX_KINDS | RX_KINDS:
+            sender = "PLANT" if kind in TX_KINDS else "FIRMWARE"
+            names = sorted(m.name for m in load_db().messages if m.senders == [sender])
+            if f.frame not in names:
+                raise FaultError(f"{where}.frame: a {kind} fault needs a frame the {sender.lower()} sends, "
+                                 f"one of {names}; got {f.frame!r}")
+            if f.at_step is None and f.probability == 0.0:
+                raise FaultError(f"{where}: a {kind} fault needs at_step or a probability > 0 (it would never fire)")
+        if kind in SENSOR_KINDS and f.sensor not in SENSORS:
+            raise FaultError(f"{where}.sensor: must be one of {sorted(SENSORS)}, got {f.sensor!r}")
+        if kind == "spike" and f.at_step is None:
+            raise FaultError(f"{where}.at_step: a spike needs the step it happens at")
+        if kind == "jam" and f.actuator not in ACTUATORS:
+            raise FaultError(f"{where}.actuator: must be one of {sorted(ACTUATORS)}, got {f.actuator!r}")
+        return f
+
 
 @dataclass
 class FaultInjector:
@@ -36,6 +87,7 @@ class FaultInjector:
     seed: int = 0
     injected: dict = field(default_factory=dict)
     _stuck: dict = field(default_factory=dict)
+    _fired: set = field(default_factory=set)
 
     def __post_init__(self):
         self.rng = random.Random(self.seed + 7919)
@@ -44,9 +96,12 @@ class FaultInjector:
         self.injected[what] = self.injected.get(what, 0) + 1
 
     def _hits(self, f: Fault, step: int) -> bool:
-        if f.at_step is not None:
-            return step == f.at_step
-        return f.probability > 0 and self.rng.random() < f.probability
+        if f.at_step is not None:  # one frame at that step (a retransmission of it is not hit again)
+            if step != f.at_step or id(f) in self._fired:
+                return False
+            self._fired.add(id(f))
+            return True
+        return f.from_step <= step <= f.to_step and f.probability > 0 and self.rng.random() < f.probability
 
     def frame_action(self, name: str, step: int) -> str:
         """'send', 'drop', 'corrupt' or 'delay' for this frame at this step."""
@@ -90,4 +145,7 @@ class FaultInjector:
         return value
 
     def jammed(self, actuator: str, step: int) -> bool:
-        return any(f.kind == "jam" and f.actuator == actuator and step >= f.from_step for f in self.faults)
+        jam = any(f.kind == "jam" and f.actuator == actuator and f.from_step <= step <= f.to_step for f in self.faults)
+        if jam:
+            self._count(f"jam:{actuator}")  # steps jammed
+        return jam

@@ -22,8 +22,14 @@ from .sensors import Sensors
 from .targets import FIRMWARE_NODE, PLANT_NODE, start_host, start_qemu, stop
 
 
+RETRANSMIT_S = 0.5  # s of wall time without the step's STEP_DONE before its frames are sent again
+
+
 class PlantLockstep:
-    """Per step k: send_sensors(k) (the firmware's turn starts), then await_step_done(k)."""
+    """Per step k: send_sensors(k) (the firmware's turn starts), then await_step_done(k). A step
+    whose answer does not come within RETRANSMIT_S is sent again, the same frames (the firmware
+    answers a repeated tick with its last answer, gg::Lockstep), until step_timeout_s: a lost
+    tick, a lost or corrupted STEP_DONE and a firmware that starts late cost a retransmission."""
 
     def __init__(self, sc, out, guidance: str, firmware, lcm_url: str | None, step_timeout_s: float,
                  target: str, rec: Recorder, faults: FaultInjector, initial_commands: dict):
@@ -38,6 +44,9 @@ class PlantLockstep:
         self.status = {"mode": 0, "theta_target": 0.0, "u_c_est": 0.0, "w_c_est": 0.0}
         self.commands = dict(initial_commands)
         self.tx: list = []       # the frames of the step being sent, SIM_TICK last
+        self.intended: list = []  # the frames of the step being sent, as meant (before faults)
+        self.sent: list = []      # the frames of the step sent last, as meant (sent again if unanswered)
+        self.retransmits = 0
         self.delayed: list = []  # held back one step by a "delay" fault
         self.rx: list = []       # the firmware's frames of this step (logged as one batch, PIL)
         self.split = {"plant": 0.0, "codec": 0.0, "bus": 0.0, "firmware": 0.0, "record": 0.0}
@@ -64,9 +73,11 @@ class PlantLockstep:
     # --- 1. sensors -> frames, then the tick, as one batch -------------------------------------
     def _frame(self, name, values, step, t):
         tc = time.perf_counter()
-        fid, data = self.enc.encode(name, values)
-        action, data = self.faults.outgoing(name, data, step)
+        fid, clean = self.enc.encode(name, values)
+        action, data = self.faults.outgoing(name, clean, step)
         self.split["codec"] += time.perf_counter() - tc
+        # a retransmission sends the frames as they were meant (the fault hit one transmission)
+        self.intended.append(can.Message(timestamp=t, arbitration_id=fid, data=clean, is_extended_id=False))
         if action == "drop":
             return
         msg = can.Message(timestamp=t, arbitration_id=fid, data=data, is_extended_id=False)
@@ -100,16 +111,19 @@ class PlantLockstep:
             send("CURRENT_HINT", {"u_c": u_c, "w_c": w_c, "sigma": sc.hint_sigma, "valid_u": 1, "valid_w": 1}, step, t)
         send("SIM_TICK", {"sim_time_ms": int(round(t * 1000)), "step": step & 0xFFFF}, step, t)
         tb = time.perf_counter()
-        if self.lc is not None:
-            self.bus.send_batch(self.tx)
-        else:  # SLCAN: frame by frame; the log gets the batch as it would be on CAN0
-            for msg in self.tx:
-                self.bus.send(msg)
-            self.rec.event("CAN0", encode_batch(self.tx, PLANT_NODE))
-        for msg in self.tx:
-            self.rec.frame(msg)
-        self.tx.clear()
+        self._put_on_bus(self.tx)
+        self.tx, self.sent, self.intended = [], self.intended, []
         self.split["bus"] += time.perf_counter() - tb
+
+    def _put_on_bus(self, frames: list) -> None:
+        if self.lc is not None:
+            self.bus.send_batch(frames)
+        else:  # SLCAN: frame by frame; the log gets the batch as it would be on CAN0
+            for msg in frames:
+                self.bus.send(msg)
+            self.rec.event("CAN0", encode_batch(frames, PLANT_NODE))
+        for msg in frames:
+            self.rec.frame(msg)
 
     # --- 2. wait for STEP_DONE of this step (wall-clock guard) -------------------------------
     def _exited(self) -> str:
@@ -122,12 +136,19 @@ class PlantLockstep:
         return f"exited with code {code}"
 
     def _receive(self, step: int, t: float, deadline: float) -> can.Message:
+        resend_at = time.perf_counter() + RETRANSMIT_S
         while True:
-            left = deadline - time.perf_counter()
+            now = time.perf_counter()
+            left = deadline - now
             if left <= 0:
                 raise SilError(f"firmware did not answer step {step} (t = {t:.1f} s) within {self.step_timeout_s} s"
+                               + (f" and {self.retransmits} retransmissions" if self.retransmits else "")
                                + ("" if self.fw.poll() is None else f"; it {self._exited()}"))
-            msg = self.bus.recv(timeout=min(left, 0.2))
+            if now >= resend_at:  # no STEP_DONE yet: the tick or the answer was lost, or the firmware is late
+                self._put_on_bus(self.sent)
+                self.retransmits += 1
+                resend_at = now + RETRANSMIT_S
+            msg = self.bus.recv(timeout=min(left, resend_at - now, 0.2))
             if msg is None:
                 if self.fw.poll() is not None:
                     raise SilError(f"firmware {self._exited()} at step {step} (t = {t:.1f} s)")
@@ -177,8 +198,17 @@ class PlantLockstep:
         # socket: make sure it is in, so the event log's order does not depend on timing.
         t_g = time.perf_counter()
         while self.lc is not None and self.rec.guidance_count == n_guidance and time.perf_counter() - t_g < 1.0:
-            self.lc.handle_timeout(50)
+            try:
+                self.lc.handle_timeout(50)
+            except OSError:  # interrupted by a signal (EINTR): try again
+                pass
         self.split["bus"] += time.perf_counter() - tw - (self.split["codec"] - codec0)  # codec counted apart
+
+    def rx_counts(self) -> dict:
+        """The plant's counts of what reached it: frames by checker status, and LCM datagrams on
+        CAN0 or GUIDANCE that were not their type (counted and dropped)."""
+        bad = getattr(self.bus, "undecodable", 0) + self.rec.undecodable
+        return self.checker.stats.as_dict() | {"malformed_datagrams": bad, "retransmits": self.retransmits}
 
     def publish_truth(self, data: bytes) -> None:
         if self.lc is not None:

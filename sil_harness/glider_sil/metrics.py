@@ -4,7 +4,9 @@ stall, abort and surfacing, and when the mission is over."""
 from __future__ import annotations
 
 STALL_MIN_SPEED = 0.15  # m/s: below it the flow angle says nothing about the wing
-ABORT_WATCH_S = 120.0   # s of sim time the run goes on after an abort that does not surface
+UNDER_WAY_DEPTH = 1.0   # m: deeper than this the vehicle has left the surface
+ABORT_WATCH_S = 120.0   # s of sim time an abort may go without rising ABORT_RISE_M before the run ends
+ABORT_RISE_M = 1.0
 
 
 class Metrics:
@@ -13,8 +15,10 @@ class Metrics:
         self.mode_changes: list[dict] = []
         self.dives: list[dict] = []
         self.range_m = self.time_s = None
-        self.abort_t = None
+        self.abort_t = None        # since when an abort has not risen ABORT_RISE_M
+        self.abort_best_z = None
         self.max_alpha, self.stalled, self.aborted, self.surfaced = 0.0, False, False, False
+        self.left_surface = False
 
     def on_mode(self, t: float, mode: str, x: float) -> None:
         """The mode the firmware reports at the start of a step (a DIVE starts a dive leg)."""
@@ -35,17 +39,22 @@ class Metrics:
             if self.dives and self.dives[-1]["range_m"] is None:
                 self.dives[-1]["range_m"] = x_hit - self.dives[-1]["start_x"]
                 self.dives[-1]["time_s"] = t_hit - self.dives[-1]["start_t"]
-        self.max_alpha = max(self.max_alpha, abs(s.alpha))
-        # A stall is |alpha| beyond C_L_max / C_L_alpha in flight; leaving the surface from rest
-        # the flow angle is undefined (speed ~0) and is not counted.
-        self.stalled = self.stalled or (not s.floating and s.V_r > STALL_MIN_SPEED and abs(s.alpha) > self.alpha_stall)
+        # alpha means something only under way: floating or nearly still, the flow angle is
+        # undefined (issue 11: 148.8 deg was reported on the surface). A stall is |alpha| beyond
+        # C_L_max / C_L_alpha in flight.
+        if not s.floating and s.V_r > STALL_MIN_SPEED:
+            self.max_alpha = max(self.max_alpha, abs(s.alpha))
+            self.stalled = self.stalled or abs(s.alpha) > self.alpha_stall
         self.aborted = self.aborted or mode == "ABORT"
-        self.surfaced = self.surfaced or (self.range_m is not None and s.floating)
+        # surfaced: floating again after leaving the surface (a dive that aborted surfaces too)
+        self.left_surface = self.left_surface or s.z > UNDER_WAY_DEPTH
+        self.surfaced = self.surfaced or (self.left_surface and s.floating)
 
     def finished(self, mode: str, s) -> bool:
-        """The mission is over: complete, or aborted, and floating; an abort that cannot reach
-        the surface (a downdraft beyond the climb rate) ends the run ABORT_WATCH_S later."""
-        if mode == "ABORT" and self.abort_t is None:
-            self.abort_t = s.t
+        """The mission is over: complete, or aborted, and floating. An abort goes on while it
+        rises (from 100 m at 0.2 m/s that is 500 s); one that has not risen ABORT_RISE_M in
+        ABORT_WATCH_S (a downdraft beyond the climb rate, a pump jammed heavy) ends the run."""
+        if mode == "ABORT" and (self.abort_best_z is None or s.z < self.abort_best_z - ABORT_RISE_M):
+            self.abort_t, self.abort_best_z = s.t, s.z
         return (mode in ("COMPLETE", "ABORT") and s.floating) or (
             self.abort_t is not None and s.t - self.abort_t >= ABORT_WATCH_S)

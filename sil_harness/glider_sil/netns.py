@@ -2,6 +2,19 @@
 from __future__ import annotations
 
 import shutil
+import socket
+
+LCM_GROUP = "239.255.76.67"  # LCM's default multicast group; a run differs by its port
+
+
+def private_lcm_url() -> tuple[socket.socket, str]:
+    """An LCM URL of this run's own: LCM's group on a UDP port from the OS, kept bound (with
+    SO_REUSEADDR, as LCM binds it) for the run, so no other run picks the same port and two runs in
+    one namespace never hear each other. Close the socket when the run ends."""
+    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+    s.bind(("", 0))
+    return s, f"udpm://{LCM_GROUP}:{s.getsockname()[1]}?ttl=0"
 
 
 def netns_ready() -> bool:

@@ -3,6 +3,7 @@ sim time), the candump log, the trace for plots and summary, and the firmware's 
 its GUIDANCE messages (mode transitions with their reasons, its frame counters)."""
 from __future__ import annotations
 
+import struct
 from pathlib import Path
 
 import can
@@ -22,6 +23,7 @@ class Recorder:
         self.sim_us = 0  # stamp of the events logged as they arrive
         self.guidance_count = 0
         self.transitions: list[dict] = []
+        self.undecodable = 0
         self._last_guidance: guidance_state_t | None = None
 
     # --- events as they arrive --------------------------------------------------------------
@@ -38,7 +40,8 @@ class Recorder:
         self.guidance_count += 1
         try:
             m = guidance_state_t.decode(data)
-        except ValueError:
+        except (ValueError, struct.error):  # not a guidance_state_t (logged, counted, not read)
+            self.undecodable += 1
             return
         prev = self._last_guidance
         count_before = prev.transitions if prev else 0
@@ -56,7 +59,7 @@ class Recorder:
         if m is None:
             return {}
         return {"ok": m.rx_ok, "bad_crc": m.rx_bad_crc, "repeat": m.rx_repeat, "gap": m.rx_gap,
-                "unknown_id": m.rx_unknown, "bad_length": m.rx_bad_length}
+                "out_of_sequence": m.rx_out_of_sequence, "unknown_id": m.rx_unknown, "bad_length": m.rx_bad_length}
 
     # --- the step's record -------------------------------------------------------------------
     def truth(self, step: int, t: float, plant, u_c: float, w_c: float, stall_alpha: float) -> bytes:

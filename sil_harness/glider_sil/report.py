@@ -40,10 +40,10 @@ def achievable_optimum(sc, v):
 
 
 def summary(run, baseline=None, optimum=None, achievable=None) -> dict:
-    s = {"range_m": run.range_m, "time_s": run.time_s, "max_alpha": run.max_alpha, "stalled": run.stalled,
+    s = {"range_m": run.range_m, "time_s": run.time_s, "dives": run.dives, "ended": run.ended, "max_alpha": run.max_alpha, "stalled": run.stalled,
          "aborted": run.aborted, "surfaced": run.surfaced, "mode_changes": run.mode_changes,
          "speed_factor": run.speed_factor, "steps": run.steps, "sim_time_s": run.sim_time, "wall_time_s": run.wall_time,
-         "guidance": run.guidance, "target": run.target, "plant_rx": run.plant_rx, "firmware_rx": run.firmware_rx, "faults": run.faults,
+         "guidance": run.guidance, "target": run.target, "lcm_url": run.lcm_url, "plant_rx": run.plant_rx, "firmware_rx": run.firmware_rx, "faults": run.faults,
          "wall_split_s": run.wall_split, "transitions": run.transitions,
          "baseline": {"range_m": baseline.range_m, "time_s": baseline.time_s} if baseline else None,
          "optimum": {"range_m": optimum.range_m, "time_s": optimum.time_s} if optimum else None}
@@ -155,6 +155,8 @@ def table(s: dict, out_dir: str) -> str:
                  + (f" ({stall_margin:.0f} % below stall)" if stall_margin is not None else "")
                  + f", {'STALLED' if s['stalled'] else 'no stall'}, {_abort(s)}, "
                  f"{'surfaced' if s['surfaced'] else 'did not surface'}")
+    if s.get("ended") not in (None, "mission over"):
+        lines.append(f"  RUN CUT OFF by the {s['ended']}: the mission was not over")
     lines.append(f"  speed factor {s['speed_factor']:.0f}x ({s['sim_time_s']:.0f} s simulated in {s['wall_time_s']:.1f} s)")
     lines.append(f"  files: {out_dir}/summary.json, trajectory.png, run.lcmlog, can.log")
     return "\n".join(lines) + "\n"

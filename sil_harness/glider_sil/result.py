@@ -32,6 +32,8 @@ class RunResult:
     guidance: str
     target: str                 # host: glider_fw on LCM; qemu: the flight image under QEMU (PIL)
     out_dir: str
+    lcm_url: str | None         # the run's own LCM URL (host target): attach telemetry tools with it
+    ended: str                  # "mission over" (complete, or aborted and floating), "max_steps", or the time limit
     trace: Trace
     mode_changes: list[dict]    # as the plant saw them: {"t", "mode"}
     transitions: list[dict]     # the firmware's own: {"t", "from", "to", "reason"} (GUIDANCE messages)

@@ -14,14 +14,15 @@ from pathlib import Path
 
 from glider_tools.vehicle import load_vehicle
 
-from . import actuators
+from . import actuators, stopping
 from .faults import FaultInjector
 from .lockstep import PlantLockstep
 from .metrics import Metrics
+from .netns import private_lcm_url
 from .plant import Plant
 from .recording import Recorder
 from .result import RunResult, SilError
-from .scenario import Scenario
+from .scenario import Scenario, time_limit
 from .targets import FIRMWARE, FLIGHT_IMAGE, TARGETS, check_flight_image_mission
 
 
@@ -102,6 +103,7 @@ class _Run:
         ls.send_sensors(0, s)
         step = 0
         for step in range(steps):
+            stopping.check()  # a signal's stop request, here where the cleanup is safe
             t_step = time.perf_counter()
             ls.await_step_done(step)
             before = self.integrate(step)
@@ -119,13 +121,15 @@ class _Run:
         self.ls.close()
         self.rec.close()
 
-    def result(self, guidance: str, target: str, out: Path, steps: int, wall: float) -> RunResult:
+    def result(self, guidance: str, target: str, out: Path, steps: int, wall: float, lcm_url: str | None,
+               ended: str) -> RunResult:
         m, ls = self.metrics, self.ls
-        return RunResult(scenario=self.sc.name, guidance=guidance, target=target, out_dir=str(out),
+        return RunResult(scenario=self.sc.name, guidance=guidance, target=target, out_dir=str(out), lcm_url=lcm_url,
+                         ended=ended,
                          trace=self.rec.trace, mode_changes=m.mode_changes, transitions=self.rec.transitions,
                          dives=m.dives, range_m=m.range_m, time_s=m.time_s, max_alpha=m.max_alpha,
                          stalled=m.stalled, aborted=m.aborted, surfaced=m.surfaced, steps=steps,
-                         sim_time=self.plant.s.t, wall_time=wall, plant_rx=ls.checker.stats.as_dict(),
+                         sim_time=self.plant.s.t, wall_time=wall, plant_rx=ls.rx_counts(),
                          firmware_rx=self.rec.firmware_rx(), faults=dict(self.faults.injected), wall_split=ls.split)
 
 
@@ -146,13 +150,23 @@ def run(sc: Scenario, out_dir: str | Path, guidance: str | None = None, firmware
     if not firmware.exists():
         raise SilError(f"firmware binary not found: {firmware} (run `make firmware`"
                        + (" firmware-arm`)" if target == "qemu" else "`)"))
-    r = _Run(sc, out, guidance, firmware, lcm_url, step_timeout_s, target)
-    steps, wall0 = 0, time.perf_counter()
+    held = None
+    if target == "host" and lcm_url is None:  # every run on its own LCM port: runs never cross-talk
+        held, lcm_url = private_lcm_url()
     try:
-        time.sleep(0.05 if target == "host" else 0.3)  # let the firmware subscribe / boot
-        wall0 = time.perf_counter()
-        steps = r.loop(max_steps or int(sc.max_sim_time / sc.dt), pace_s)
+        r = _Run(sc, out, guidance, firmware, lcm_url, step_timeout_s, target)
+        steps, wall0 = 0, time.perf_counter()
+        try:
+            time.sleep(0.05 if target == "host" else 0.3)  # let the firmware subscribe / boot
+            wall0 = time.perf_counter()
+            limit = max_steps or int(round(time_limit(sc) / sc.dt))
+            steps = r.loop(limit, pace_s)
+        finally:
+            wall = time.perf_counter() - wall0
+            r.close()
     finally:
-        wall = time.perf_counter() - wall0
-        r.close()
-    return r.result(guidance, target, out, steps, wall)
+        if held is not None:
+            held.close()
+    ended = "mission over" if r.metrics.finished(r.ls.mode, r.plant.s) else (
+        "max_steps" if max_steps else f"time limit ({time_limit(sc):.0f} s of sim time)")
+    return r.result(guidance, target, out, steps, wall, lcm_url, ended)

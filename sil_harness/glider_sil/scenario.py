@@ -3,6 +3,7 @@ faults, seed, initial state and guidance. Bad files give one clear message (file
 from __future__ import annotations
 
 import math
+import re
 import tomllib
 from dataclasses import dataclass, field, fields
 from pathlib import Path
@@ -10,7 +11,7 @@ from pathlib import Path
 from glider_tools.mission_spec import spec
 from glider_tools.vehicle import DEFAULT_VEHICLE, REPO_ROOT
 
-from .faults import KINDS, SENSORS, Fault
+from .faults import Fault, FaultError
 from .plant.currents import CurrentField, ScenarioError
 from .sensors import SensorConfig
 
@@ -38,91 +39,155 @@ class Scenario:
     faults: list[Fault] = field(default_factory=list)
     seed: int = 1
     munk_moment: bool = False           # see plant/dynamics.py: the seed's C_m already holds it
-    max_sim_time: float = 6000.0         # s
+    max_sim_time: float | None = None    # s; None: time_limit() derives it from the mission
     dt: float = spec().dt.value          # s, the firmware's step (interfaces/mission.toml)
     plant_substeps: int = 2              # plant RK4 steps per firmware step (20 Hz)
 
 
-_TOP = {"name", "vehicle", "target_depth", "dives", "guidance", "initial", "V0", "gamma0", "current_hint",
-        "hint_sigma", "seed", "munk_moment", "max_sim_time", "plant_substeps", "current", "sensors", "faults"}
+_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,63}")  # a run folder's name: no path, no dot first
+_INITIAL = ("seed_glide", "seed_glide_relative", "surface_rest")
+# Top-level numbers: (low, high, low included). Ranges say what the bench can fly, not physics.
+_NUMBERS = {"target_depth": (0.0, 600.0, False), "V0": (0.0, 2.0, False), "gamma0": (-1.5, 1.5, True),
+            "hint_sigma": (0.002, 0.51, True), "max_sim_time": (0.0, 1e7, False)}
+_INTS = {"dives": (1, 10000), "seed": (0, 2**31 - 1), "plant_substeps": (1, 100)}
+_BOOLS = ("current_hint", "munk_moment")
+_TOP = {"name", "vehicle", "guidance", "initial", "current", "sensors", "faults", *_NUMBERS, *_INTS, *_BOOLS}
 
 
-def load_scenario(path: str | Path) -> Scenario:
-    path = Path(path)
+class _Reader:
+    """Typed, ranged reads from a scenario document; every error names the file and the key."""
+
+    def __init__(self, path: Path):
+        self.path = path
+
+    def fail(self, key, what) -> ScenarioError:
+        return ScenarioError(f"{self.path}: {key}: {what}")
+
+    def number(self, key, val, lo=-math.inf, hi=math.inf, lo_in=True) -> float:
+        if isinstance(val, bool) or not isinstance(val, (int, float)) or not math.isfinite(val):
+            raise self.fail(key, f"must be a finite number, got {val!r}")
+        if not ((lo <= val if lo_in else lo < val) and val <= hi):
+            raise self.fail(key, f"must be in {'[' if lo_in else '('}{lo:g}, {hi:g}], got {val!r}")
+        return float(val)
+
+    def integer(self, key, val, lo, hi) -> int:
+        if isinstance(val, bool) or not isinstance(val, int) or not lo <= val <= hi:
+            raise self.fail(key, f"must be an integer in [{lo}, {hi}], got {val!r}")
+        return val
+
+    def table(self, key, val) -> dict:
+        if not isinstance(val, dict):
+            raise self.fail(key, f"must be a table ([{key}]), got {val!r}")
+        return val
+
+
+def _read(path: Path) -> dict:
     if not path.exists() and (SCENARIO_DIR / path).exists():
         path = SCENARIO_DIR / path
     try:
-        doc = tomllib.loads(path.read_text())
+        return tomllib.loads(path.read_bytes().decode("utf-8")), path
     except FileNotFoundError:
         raise ScenarioError(f"{path}: scenario file not found") from None
+    except IsADirectoryError:
+        raise ScenarioError(f"{path}: is a directory, not a scenario file") from None
+    except UnicodeDecodeError as e:
+        raise ScenarioError(f"{path}: not UTF-8 text ({e.reason} at byte {e.start})") from None
     except tomllib.TOMLDecodeError as e:
         raise ScenarioError(f"{path}: not valid TOML: {e}") from None
+    except OSError as e:
+        raise ScenarioError(f"{path}: cannot read: {e.strerror}") from None
 
-    def fail(key, what):
-        return ScenarioError(f"{path}: {key}: {what}")
 
+def load_scenario(path: str | Path) -> Scenario:
+    doc, path = _read(Path(path))
+    r = _Reader(path)
+    if not doc:
+        raise ScenarioError(f"{path}: empty scenario (give at least a name; see sil_harness/scenarios/default.toml)")
     for k in doc:
         if k not in _TOP:
-            raise fail(k, "unknown key")
-    sc = Scenario(name=str(doc.get("name", path.stem)), path=str(path))
-    for k in ("target_depth", "V0", "gamma0", "hint_sigma", "max_sim_time"):
+            raise r.fail(k, "unknown key")
+    name = doc.get("name", path.stem)
+    if not isinstance(name, str) or not _NAME.fullmatch(name):
+        raise r.fail("name", f"must be a plain name (letters, digits, _ . -; it names the run folder), got {name!r}")
+    sc = Scenario(name=name, path=str(path))
+    for k, (lo, hi, lo_in) in _NUMBERS.items():
         if k in doc:
-            val = doc[k]
-            if isinstance(val, bool) or not isinstance(val, (int, float)) or not math.isfinite(val):
-                raise fail(k, f"must be a finite number, got {val!r}")
-            setattr(sc, k, float(val))
-    for k in ("dives", "seed", "plant_substeps"):
+            setattr(sc, k, r.number(k, doc[k], lo, hi, lo_in))
+    for k, (lo, hi) in _INTS.items():
         if k in doc:
-            if not isinstance(doc[k], int) or isinstance(doc[k], bool) or doc[k] < (0 if k == "seed" else 1):
-                raise fail(k, f"must be a positive integer, got {doc[k]!r}")
-            setattr(sc, k, doc[k])
-    for k in ("current_hint", "munk_moment"):
+            setattr(sc, k, r.integer(k, doc[k], lo, hi))
+    for k in _BOOLS:
         if k in doc:
             if not isinstance(doc[k], bool):
-                raise fail(k, "must be true or false")
+                raise r.fail(k, f"must be true or false, got {doc[k]!r}")
             setattr(sc, k, doc[k])
     if "vehicle" in doc:
+        if not isinstance(doc["vehicle"], str):
+            raise r.fail("vehicle", f"must be a path, got {doc['vehicle']!r}")
         p = Path(doc["vehicle"])
         sc.vehicle = str(p if p.is_absolute() else REPO_ROOT / p)
-    if "guidance" in doc:
-        if doc["guidance"] not in ("optimal", "ldmax"):
-            raise fail("guidance", "must be 'optimal' or 'ldmax'")
-        sc.guidance = doc["guidance"]
-    if "initial" in doc:
-        if doc["initial"] not in ("seed_glide", "seed_glide_relative", "surface_rest"):
-            raise fail("initial", "must be 'seed_glide', 'seed_glide_relative' or 'surface_rest'")
-        sc.initial = doc["initial"]
-    if sc.target_depth <= 0 or sc.target_depth > 600:
-        raise fail("target_depth", f"must be in (0, 600] m, got {sc.target_depth}")
-    cur = doc.get("current", {})
+    for k, choices in (("guidance", ("optimal", "ldmax")), ("initial", _INITIAL)):
+        if k in doc:
+            if doc[k] not in choices:
+                raise r.fail(k, f"must be one of {', '.join(map(repr, choices))}, got {doc[k]!r}")
+            setattr(sc, k, doc[k])
+    sc.current = _current(r, r.table("current", doc.get("current", {})), sc.target_depth)
+    sc.sensors = _sensors(r, r.table("sensors", doc.get("sensors", {})))
+    faults = doc.get("faults", [])
+    if not isinstance(faults, list):
+        raise r.fail("faults", f"must be a list of tables ([[faults]]), got {faults!r}")
+    try:
+        sc.faults = [Fault.from_toml(f, f"faults[{i}]") for i, f in enumerate(faults)]
+    except FaultError as e:
+        raise ScenarioError(f"{path}: {e}") from None
+    return sc
+
+
+def _current(r: _Reader, cur: dict, target_depth: float) -> CurrentField:
     known = {"u_c", "u_surface", "u_bottom", "z_bottom", "w_c", "profile_csv"}
     for k in cur:
         if k not in known:
-            raise fail(f"current.{k}", "unknown key")
+            raise r.fail(f"current.{k}", "unknown key")
     if "profile_csv" in cur:
+        if not isinstance(cur["profile_csv"], str):
+            raise r.fail("current.profile_csv", f"must be a path, got {cur['profile_csv']!r}")
         p = Path(cur["profile_csv"])
-        sc.current = CurrentField.from_csv(p if p.is_absolute() else path.parent / p)
-    else:
-        u0 = float(cur.get("u_surface", cur.get("u_c", 0.0)))
-        u1 = float(cur.get("u_bottom", cur.get("u_c", u0)))
-        sc.current = CurrentField(u0, u1, float(cur.get("z_bottom", sc.target_depth)), float(cur.get("w_c", 0.0)))
-    sens = doc.get("sensors", {})
-    names = {f.name for f in fields(SensorConfig)}
+        return CurrentField.from_csv(p if p.is_absolute() else r.path.parent / p)
+    v = {k: r.number(f"current.{k}", cur[k], -3.0, 3.0) for k in ("u_c", "u_surface", "u_bottom", "w_c") if k in cur}
+    z_bottom = r.number("current.z_bottom", cur["z_bottom"], 0.0, 1e4, False) if "z_bottom" in cur else target_depth
+    u0 = v.get("u_surface", v.get("u_c", 0.0))
+    return CurrentField(u0, v.get("u_bottom", v.get("u_c", u0)), z_bottom, v.get("w_c", 0.0))
+
+
+def _sensors(r: _Reader, sens: dict) -> SensorConfig:
+    cfg = SensorConfig()
+    defaults = {f.name: getattr(cfg, f.name) for f in fields(SensorConfig)}
     for k, val in sens.items():
-        if k not in names:
-            raise fail(f"sensors.{k}", "unknown key")
-        setattr(sc.sensors, k, val)
-    for i, f in enumerate(doc.get("faults", [])):
-        kind = f.get("kind")
-        if kind not in KINDS:
-            raise fail(f"faults[{i}].kind", f"must be one of {sorted(KINDS)}")
-        if kind in ("nan", "stuck", "spike") and f.get("sensor") not in SENSORS:
-            raise fail(f"faults[{i}].sensor", f"must be one of {sorted(SENSORS)}")
-        try:
-            sc.faults.append(Fault(**f))
-        except TypeError as e:
-            raise fail(f"faults[{i}]", str(e)) from None
-    return sc
+        if k not in defaults:
+            raise r.fail(f"sensors.{k}", "unknown key")
+        if isinstance(defaults[k], bool):
+            if not isinstance(val, bool):
+                raise r.fail(f"sensors.{k}", f"must be true or false, got {val!r}")
+            setattr(cfg, k, val)
+        else:  # sigmas, periods and depths are >= 0; a bias may have either sign
+            lo = -math.inf if k.endswith("_bias") else 0.0
+            setattr(cfg, k, r.number(f"sensors.{k}", val, lo, 1e6))
+    return cfg
+
+
+SLOWEST_VERTICAL_SPEED = 0.02  # m/s: the slowest dive or climb the bench flies (Table 3.5's 0.1 m/s
+                               # updraft dives at 0.03 m/s); a mission longer than this allows is stuck
+
+
+def time_limit(sc: Scenario) -> float:
+    """The scenario's max_sim_time, or one derived from its mission: every dive down and up at
+    SLOWEST_VERTICAL_SPEED, the pull-ups and push-overs, and the surface waits (issue 11: a fixed
+    6000 s cut a 600 m mission off mid-climb, with no word)."""
+    if sc.max_sim_time is not None:
+        return sc.max_sim_time
+    d = spec().default_mission()
+    per_dive = 2.0 * sc.target_depth / SLOWEST_VERTICAL_SPEED + 2 * 60.0 + d["surface_wait_max"]
+    return sc.dives * per_dive + 300.0
 
 
 def inertial_start(sc: Scenario) -> tuple[float, float]:

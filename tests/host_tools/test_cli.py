@@ -38,6 +38,7 @@ def test_range_json(args, expect, tol):
 @pytest.mark.parametrize("args, words", [
     (["polar", "--uc", "nan"], "must be finite"),
     (["range", "--depth", "-10"], "positive"),
+    (["range", "--depth", "1e7"], "at most 6000 m"),      # issue 11: it ran for minutes
     (["polar", "--wc", "-0.3"], "updraft"),
     (["polar", "--vehicle", "/nonexistent.toml"], "not found"),
     (["range", "--uc-surface", "0.1"], "both --uc-surface and --uc-bottom"),
@@ -95,3 +96,11 @@ def test_tables_for_a_bad_vehicle_exit_2_and_write_nothing(tmp_path):
     out = tmp_path / "gen"
     p = run("tables", "--vehicle", str(bad), "--out", str(out), "--json")
     assert p.returncode == 2 and "bad.toml" in p.stderr and not out.exists()
+
+
+def test_telemetry_on_a_file_that_is_no_lcm_log_exits_2(tmp_path):
+    """Issue 11: `telemetry summary` on garbage returned 0 with an empty summary."""
+    junk = tmp_path / "junk.lcmlog"
+    junk.write_bytes(b"hello, not a log\n" * 10)
+    p = run("telemetry", "summary", str(junk), "--json")
+    assert p.returncode == 2 and "not an LCM event log" in p.stderr and p.stdout == ""

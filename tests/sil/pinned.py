@@ -55,6 +55,10 @@ def compare(recorded: dict, fresh: dict, where: str = "") -> list[str]:
         got = fresh.get(k)
         if isinstance(want, dict) and isinstance(got, dict) and k not in ("plant_rx", "firmware_rx"):
             diffs += compare(want, got, f"{where}{k}.")
+        elif k in ("plant_rx", "firmware_rx") and isinstance(got, dict):
+            # counters added since the record must be zero; the recorded ones must match
+            if {c: got.get(c) for c in want} != want or any(got[c] for c in got.keys() - want.keys()):
+                diffs.append(f"{where}{k}: {got!r} against {want!r}")
         elif k == "range_m" and want is not None and got is not None:
             if abs(got - want) > RANGE_TOL_M:
                 diffs.append(f"{where}{k}: {got!r} against {want!r} (tolerance {RANGE_TOL_M} m)")

@@ -6,6 +6,7 @@ optimum's gain over the (L/D)max baseline flown in the same SIL. Beside the poin
 (instant C_L) the summary carries the achievable optimum (pitch dynamics and the servo,
 glider_tools.optimal_rigid): what any pitch controller can do at best from the same start."""
 import dataclasses
+import math
 import json
 import os
 import subprocess
@@ -64,14 +65,16 @@ def test_downdraft_range_vs_optimum(downdraft):
 
 
 def test_downdraft_climb_that_cannot_rise_aborts_with_its_reason(downdraft):
-    """0.2 m/s of downdraft against 0.12 m/s of climb at full buoyancy: the vehicle sinks while
-    climbing; the firmware says so at its first 60 s checkpoint instead of sinking for hours."""
+    """0.2 m/s of downdraft against the glide up's 0.12 m/s: the vehicle sinks while climbing; the
+    firmware says so at its first 60 s checkpoint instead of sinking for hours. The abort (all
+    300 cc of buoyancy, nose up) rises through it and surfaces (measured: from 107 m in 340 s); the
+    run used to be cut off 120 s into the abort and called it not surfaced."""
     main = downdraft[2]
     last = main.transitions[-1]
     assert (last["from"], last["to"], last["reason"]) == ("GLIDE_UP", "ABORT", "climb makes no way")
     climb = next(e for e in main.transitions if e["to"] == "GLIDE_UP")
     assert last["t"] - climb["t"] == pytest.approx(60.0, abs=0.2)
-    assert main.aborted and not main.surfaced
+    assert main.aborted and main.surfaced and main.ended == "mission over"
 
 
 @pytest.mark.xfail(strict=True, reason="measured 74 %, and no controller can do 80 %: from the tables' inertial "
@@ -173,14 +176,39 @@ def test_lost_and_corrupted_frames_are_counted_on_both_sides(firmware, tmp_path)
     sc = dataclasses.replace(sc, faults=[Fault("corrupt", frame="NAV_DEPTH", at_step=100),
                                          Fault("drop", frame="NAV_ATTITUDE", at_step=150),
                                          Fault("corrupt_rx", frame="CMD_MASS", at_step=200)])
-    r = run(sc, tmp_path, max_steps=400)
+    r = run(sc, tmp_path / "faulty", max_steps=400)
+    clean = run(dataclasses.replace(sc, faults=[]), tmp_path / "clean", max_steps=400)
     assert r.faults == {"corrupt:NAV_DEPTH": 1, "drop:NAV_ATTITUDE": 1, "corrupt_rx:CMD_MASS": 1}
     assert r.firmware_rx["bad_crc"] == 1   # the corrupt depth frame, rejected
     # a gap after the dropped attitude frame, and one after the corrupt depth frame (a frame
-    # rejected for its CRC is missing from the counter sequence too)
-    assert r.firmware_rx["gap"] == 2
+    # rejected for its CRC is missing from the counter sequence too); the frames after the gaps
+    # are good and accepted: each fault costs exactly one frame
+    assert r.firmware_rx["gap"] == 2 and r.firmware_rx["out_of_sequence"] == 0
+    assert clean.firmware_rx["ok"] - r.firmware_rx["ok"] == 2
     assert r.plant_rx["bad_crc"] == 1      # the corrupted mass command, rejected by the plant
+    assert clean.plant_rx["ok"] - r.plant_rx["ok"] == 1
     assert not r.aborted
+
+
+def test_at_30_percent_frame_loss_each_lost_frame_costs_one(firmware, tmp_path):
+    """Issue 11: at 30 % loss the old receiver rejected the good frame after every gap (9978 drops
+    made 6984 more rejections). Now a frame is lost only when it is dropped (or after more than
+    GGMaxCounterJump - 1 losses in a row of one ID, about 0.3^7 of the time)."""
+    from glider_sil.faults import Fault
+    sc = load_scenario("default.toml")
+    frames = ("NAV_DEPTH", "NAV_ATTITUDE", "ACT_FEEDBACK")
+    sc = dataclasses.replace(sc, faults=[Fault("drop", frame=f, probability=0.3) for f in frames])
+    r = run(sc, tmp_path, max_steps=3000)
+    dropped = sum(r.faults.values())
+    assert 0.25 * 3 * 3000 < dropped < 0.35 * 3 * 3000
+    from glider_tools.can_codec import load_db
+    plant_ids = {m.frame_id for m in load_db().messages if m.senders == ["PLANT"]}
+    sent = sum(int(line.split()[2].split("#")[0], 16) in plant_ids for line in (tmp_path / "can.log").open())
+    fw = r.firmware_rx
+    assert fw["bad_crc"] == fw["repeat"] == 0
+    assert fw["ok"] == sent - fw["out_of_sequence"]   # every frame that arrived is used, but after 7+ losses in a row
+    assert fw["out_of_sequence"] <= 10                # expected about 9000 * 0.3^7 = 2
+    assert fw["gap"] > 0.5 * dropped and not r.aborted
 
 
 @pytest.mark.parametrize("script, words", [
@@ -239,3 +267,160 @@ def test_updraft_glide_is_capped_below_stall_and_still_gains(firmware, tmp_path)
     assert not main.stalled and main.surfaced and not main.aborted
     assert main.max_alpha < 0.75 * load_vehicle(sc.vehicle).alpha_stall   # measured 5.7 deg of 9.8
     assert main.range_m >= 1.15 * base.range_m                            # measured 972.8 m against 789.3 m
+
+
+def test_malformed_datagrams_are_counted_and_dropped_on_both_sides(firmware, tmp_path):
+    """Issue 11: 13 bytes with can_batch_t's fingerprint, or n_frames = 32767 with a short body,
+    killed the plant (struct.error) and made glider_fw print a line per datagram. Now both sides
+    count and drop them, the mission flies on, and the firmware says so once per 1000."""
+    import re
+    import struct
+    import threading
+
+    import lcm
+    from gg_lcm import can_batch_t
+    fp = can_batch_t._get_packed_fingerprint()
+    from gg_lcm import can_frame_t
+    bad_dlc = can_batch_t()
+    f = can_frame_t()
+    f.id, f.dlc, f.data, f.sender = 0x100, 9, b"\x00" * 8, 99
+    bad_dlc.frames, bad_dlc.n_frames, bad_dlc.sender = [f], 1, 99
+    junk = [fp + b"\x00" * 5, fp + struct.pack(">qqh", 0, 99, 32767) + b"\x01" * 10, b"\xff" * 40,
+            bad_dlc.encode()]
+    stop, sent = threading.Event(), [0]
+    from glider_sil.netns import private_lcm_url
+    held, url = private_lcm_url()  # the run's URL, so the hostile sender reaches it
+
+    def hostile():
+        lc = lcm.LCM(url)
+        while not stop.is_set():
+            for j in junk:
+                lc.publish("CAN0", j)
+                lc.publish("GUIDANCE", j)
+                sent[0] += 1
+            stop.wait(0.005)
+    th = threading.Thread(target=hostile)
+    th.start()
+    try:
+        r = run(load_scenario("default.toml"), tmp_path, max_steps=1500, lcm_url=url)
+    finally:
+        stop.set()
+        th.join()
+        held.close()
+    print("sent", 4 * sent[0], "per channel; plant counted", r.plant_rx["malformed_datagrams"])
+    assert r.steps == 1500 and r.plant_rx["bad_crc"] == 0 and not r.aborted
+    # junk sent before either side listened, or after the run, is not seen: hundreds reach both
+    assert 100 < r.plant_rx["malformed_datagrams"] <= 2 * 4 * sent[0]
+    log = (tmp_path / "firmware.log").read_text()
+    n_fw = int(re.search(r"malformed datagrams (\d+)", log)[1])
+    assert 100 < n_fw <= 4 * sent[0]
+    assert 1 <= log.count("dropped a malformed datagram") <= 1 + n_fw // 1000
+
+
+@pytest.mark.parametrize("fault, side", [
+    (("drop", "SIM_TICK", 500), "firmware never saw the tick"),
+    (("corrupt", "SIM_TICK", 500), "firmware rejected the tick (CRC)"),
+    (("corrupt_rx", "STEP_DONE", 700), "plant rejected the answer (CRC)"),
+])
+def test_a_lost_tick_or_answer_costs_one_retransmission_and_changes_nothing(firmware, tmp_path, fault, side):
+    """Issue 11: one lost or late SIM_TICK, or one corrupted STEP_DONE, ended the run (exit 3,
+    blaming the firmware). Now the plant sends the step again after RETRANSMIT_S, the firmware
+    answers a repeated tick with its last answer, and the flight is the same as without the fault."""
+    from glider_sil.faults import Fault
+    kind, frame, step = fault
+    sc = load_scenario("default.toml")
+    clean = run(sc, tmp_path / "clean", max_steps=1000)
+    r = run(dataclasses.replace(sc, faults=[Fault(kind, frame=frame, at_step=step)]), tmp_path / "faulty", max_steps=1000)
+    # one retransmission for the fault (a wall-clock stall of 0.5 s on a busy machine could add one)
+    assert r.steps == 1000 and r.plant_rx["retransmits"] >= 1, side
+    assert r.trace == clean.trace and r.mode_changes == clean.mode_changes
+    log = (tmp_path / "faulty" / "firmware.log").read_text()
+    answered_again = int(log.rsplit("ticks answered again ", 1)[1].split()[0])
+    if kind == "corrupt_rx":
+        assert answered_again >= 1      # the firmware answered the repeated tick without running the step again
+    assert int(log.rsplit(" steps, rx ok", 1)[0].rsplit(" ", 1)[1]) == 1000   # each step ran once
+
+
+def test_two_runs_in_one_namespace_do_not_cross_talk(firmware, tmp_path):
+    """Issue 11: two runs on the default LCM URL heard each other and both failed. Each run now has
+    its own LCM port: two at once fly exactly what each flies alone."""
+    import threading
+    sc = load_scenario("default.toml")
+    other = dataclasses.replace(sc, seed=sc.seed + 5)
+    results = {}
+    threads = [threading.Thread(target=lambda k=k, s=s: results.__setitem__(k, run(s, tmp_path / k, max_steps=800)))
+               for k, s in (("a", sc), ("b", other))]
+    for th in threads:
+        th.start()
+    for th in threads:
+        th.join()
+    alone = run(sc, tmp_path / "alone", max_steps=800)
+    assert results["a"].lcm_url != results["b"].lcm_url
+    assert results["a"].trace == alone.trace and results["b"].trace != alone.trace
+    assert results["a"].plant_rx["bad_crc"] == results["b"].plant_rx["bad_crc"] == 0
+
+
+def _glider_fw_pids():
+    from pathlib import Path
+    pids = []
+    for p in Path("/proc").glob("[0-9]*"):
+        try:
+            if b"glider_fw" in (p / "cmdline").read_bytes().split(b"\0")[0]:
+                pids.append(int(p.name))
+        except OSError:
+            continue
+    return pids
+
+
+@pytest.mark.parametrize("sig", ["SIGTERM", "SIGINT"])
+def test_a_signal_to_glider_sil_stops_the_firmware_and_keeps_the_logs(firmware, tmp_path, sig):
+    """Issue 11: SIGTERM to glider-sil orphaned glider_fw. Now it stops the firmware, closes the
+    logs (readable) and exits 130."""
+    import signal
+    import time
+
+    from glider_tools.telemetry.logs import read_log
+    before = set(_glider_fw_pids())
+    p = subprocess.Popen([sys.executable, "-m", "glider_sil.cli", "run", "default.toml", "--no-compare", "--out",
+                          str(tmp_path)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    log = tmp_path / "run.lcmlog"
+    deadline = time.monotonic() + 60
+    while (not log.exists() or log.stat().st_size < 200_000) and time.monotonic() < deadline:  # flying
+        time.sleep(0.05)
+    assert set(_glider_fw_pids()) - before, "glider_fw is running"
+    p.send_signal(getattr(signal, sig))
+    _, err = p.communicate(timeout=30)
+    assert p.returncode == 130 and f"stopped by {sig}" in err, err
+    time.sleep(0.2)
+    assert set(_glider_fw_pids()) - before == set()   # no orphan
+    t = read_log(log)
+    assert t.error is None and len(t.rows["TRUTH"]) > 100
+
+
+def test_an_abort_that_floats_is_surfaced_and_alpha_is_judged_under_way(firmware, tmp_path):
+    """Issue 11's summary honesty: after an abort that reaches the surface `surfaced` was false,
+    and max_alpha was taken at zero speed on the surface (148.8 deg)."""
+    from glider_sil.faults import Fault
+    sc = dataclasses.replace(load_scenario("default.toml"),
+                             faults=[Fault("nan", sensor="depth", from_step=600, to_step=1 << 30)])
+    r = run(sc, tmp_path)
+    assert r.aborted and r.surfaced and r.range_m is None   # aborted at 70 s, before the target depth
+    assert [e["reason"] for e in r.transitions if e["to"] == "ABORT"] == ["depth stale"]
+    abort_t = next(e["t"] for e in r.transitions if e["to"] == "ABORT")
+    assert abort_t == pytest.approx(60.0 + 10.0, abs=0.15)   # hold_time after the last good depth
+    assert r.max_alpha < math.radians(30)                   # under way only (it pitches nose up, floating)
+    s = report.summary(r)
+    assert s["dives"] == r.dives and s["surfaced"]
+
+
+def test_the_time_limit_comes_from_the_mission_and_a_cut_off_run_says_so(firmware, tmp_path):
+    """Issue 11: a fixed 6000 s limit cut a 600 m mission off mid-climb with no message."""
+    from glider_sil.scenario import time_limit
+    deep = dataclasses.replace(load_scenario("default.toml"), target_depth=600.0)
+    assert time_limit(deep) > 2 * 600 / 0.05 + 1000     # room for a slow 600 m dive and climb
+    short = dataclasses.replace(load_scenario("default.toml"), max_sim_time=30.0)
+    r = run(short, tmp_path)
+    assert r.steps == 300 and r.ended.startswith("time limit") and not r.surfaced
+    assert "RUN CUT OFF by the time limit" in report.table(report.summary(r) | {"alpha_stall": 0.17}, str(tmp_path))
+    full = run(load_scenario("default.toml"), tmp_path / "full", max_steps=20000)
+    assert full.ended == "mission over" and full.surfaced

@@ -38,3 +38,67 @@ def test_bad_scenarios(tmp_path, text, key):
 def test_missing_scenario():
     with pytest.raises(ScenarioError, match="not found"):
         load_scenario(Path("/nonexistent.toml"))
+
+
+# Issue 11's hostile scenario inputs: each one message naming the file and the key (the CLI: exit 2).
+@pytest.mark.parametrize("text, key", [
+    ("[current]\nu_c = nan\n", "current.u_c"),
+    ("[current]\nu_c = inf\n", "current.u_c"),
+    ("[current]\nu_c = 'fast'\n", "current.u_c"),
+    ("[current]\nz_bottom = 0\n", "current.z_bottom"),
+    ("[sensors]\ndepth_sigma = 'abc'\n", "sensors.depth_sigma"),
+    ("[sensors]\ndepth_sigma = nan\n", "sensors.depth_sigma"),
+    ("[sensors]\nflow = 1\n", "sensors.flow"),
+    ("hint_sigma = -1\n", "hint_sigma"),
+    ("V0 = -1\n", "V0"),
+    ("max_sim_time = -10\n", "max_sim_time"),
+    ("name = '../../../tmp/evil'\n", "name"),
+    ("name = '.hidden'\n", "name"),
+    ("faults = 3\n", "faults"),
+    ("current = 5\n", "current"),
+    ("[[faults]]\nkind = 'drop'\nframe = 'NAV_DEPTH'\nprobability = 'high'\n", "faults[0].probability"),
+    ("[[faults]]\nkind = 'drop'\nframe = 'NAV_DEPTH'\nprobability = 1.5\n", "faults[0].probability"),
+    ("[[faults]]\nkind = 'nan'\nsensor = 'depth'\nfrom_step = 'a'\n", "faults[0].from_step"),
+    ("[[faults]]\nkind = 'drop'\nframe = 'NAV_DEPTHH'\nat_step = 5\n", "faults[0].frame"),
+    ("[[faults]]\nkind = 'drop'\nframe = 'CMD_MASS'\nat_step = 5\n", "faults[0].frame"),  # a firmware frame
+    ("[[faults]]\nkind = 'corrupt_rx'\nframe = 'NAV_DEPTH'\nat_step = 5\n", "faults[0].frame"),
+    ("[[faults]]\nkind = 'jam'\nactuator = 'rudder'\n", "faults[0].actuator"),
+    ("[[faults]]\nkind = 'drop'\nframe = 'NAV_DEPTH'\n", "never fire"),
+    ("[[faults]]\nkind = 'spike'\nsensor = 'depth'\nvalue = 50.0\n", "faults[0].at_step"),
+    ("[[faults]]\nkind = 'nan'\nsensor = 'depth'\nfrom_step = 9\nto_step = 3\n", "faults[0]"),
+    ("[[faults]]\nkind = 'nan'\nsensor = 'depth'\nwhen = 3\n", "faults[0].when"),
+    ("", "empty scenario"),
+])
+def test_hostile_scenarios_are_refused_naming_the_key(tmp_path, text, key):
+    p = tmp_path / "s.toml"
+    p.write_text(text)
+    with pytest.raises(ScenarioError) as e:
+        load_scenario(p)
+    assert str(p) in str(e.value) and key in str(e.value)
+
+
+def test_non_utf8_and_directories_are_refused(tmp_path):
+    p = tmp_path / "s.toml"
+    p.write_bytes(b"name = '\xff\xfe'\n")
+    with pytest.raises(ScenarioError, match="not UTF-8"):
+        load_scenario(p)
+    with pytest.raises(ScenarioError, match="is a directory"):
+        load_scenario(tmp_path)
+
+
+def test_a_frame_fault_window_is_honoured():
+    from glider_sil.faults import Fault, FaultInjector
+    f = Fault.from_toml({"kind": "drop", "frame": "NAV_DEPTH", "probability": 1.0, "from_step": 10, "to_step": 12},
+                        "faults[0]")
+    inj = FaultInjector([f], seed=1)
+    assert [inj.frame_action("NAV_DEPTH", k) for k in range(8, 15)] == ["send"] * 2 + ["drop"] * 3 + ["send"] * 2
+
+
+def test_the_cli_says_it_once_with_exit_2(tmp_path):
+    import subprocess
+    import sys
+    p = tmp_path / "s.toml"
+    p.write_text("[current]\nu_c = nan\n")
+    r = subprocess.run([sys.executable, "-m", "glider_sil.cli", "run", str(p), "--no-compare"], capture_output=True,
+                       text=True, timeout=60)
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "current.u_c" in r.stderr and "Traceback" not in r.stderr

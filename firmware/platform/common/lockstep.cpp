@@ -4,10 +4,29 @@
 
 namespace gg {
 
+namespace {
+bool same_frame(const bus::CanFrame& a, const bus::CanFrame& b) {
+    if (a.id != b.id || a.dlc != b.dlc) return false;
+    for (int i = 0; i < 8; ++i)
+        if (a.data[i] != b.data[i]) return false;
+    return true;
+}
+}  // namespace
+
 int Lockstep::on_frame(const bus::CanFrame& f, bus::CanFrame* out) {
     if (f.id != GLIDER_SIM_TICK_FRAME_ID) {
         if (n_pending_ < max_pending) pending_[n_pending_++] = f; else ++overflows_;
         return 0;
+    }
+    if (n_answer_ > 0 && same_frame(f, last_tick_)) {
+        // The plant sent this step again (our answer was lost or late): the step already ran, so
+        // its frames are repeats (counted by the receiver) and the same answer goes out again.
+        bus::Tick ignored;
+        for (int i = 0; i < n_pending_; ++i) rx_.accept(pending_[i], inputs_.t, inputs_, ignored);
+        n_pending_ = 0;
+        ++retransmits_;
+        for (int i = 0; i < n_answer_; ++i) out[i] = answer_[i];
+        return n_answer_;
     }
     bus::Tick tick;
     if (!rx_.accept(f, 0.0f, inputs_, tick) || !tick.received) {  // a bad tick: no step (the plant times out)
@@ -23,7 +42,10 @@ int Lockstep::on_frame(const bus::CanFrame& f, bus::CanFrame* out) {
     ++steps_;
     const int n = tx_.encode_outputs(outputs_, tick.step, out, max_out - 1);
     out[n] = tx_.step_done(tick.step, last_cost_);
-    return n + 1;
+    last_tick_ = f;
+    n_answer_ = n + 1;
+    for (int i = 0; i < n_answer_; ++i) answer_[i] = out[i];
+    return n_answer_;
 }
 
 }  // namespace gg

@@ -1,6 +1,8 @@
 // Lockstep over a CAN port, shared by the host and Cortex-M platforms: frames are buffered until
 // SIM_TICK, applied with the tick's sim time as their stamp, then exactly one step runs and the
 // actuator, status and STEP_DONE frames are produced (STEP_DONE last). The plant owns the clock.
+// A lost tick or answer costs a retransmission: the plant sends the step's frames again, and a tick
+// identical to the last one (same step, same counter) gets the same answer without another step.
 #pragma once
 
 #include <cstdint>
@@ -25,6 +27,7 @@ public:
     const Inputs& inputs() const { return inputs_; }
     const GuidanceLoop& loop() const { return loop_; }
     std::uint32_t steps() const { return steps_; }
+    std::uint32_t retransmits() const { return retransmits_; }  // ticks the plant sent again, answered again
     std::uint32_t last_cost_ns() const { return last_cost_; }
 
 private:
@@ -36,7 +39,10 @@ private:
     int n_pending_ = 0;
     Inputs inputs_;
     Outputs outputs_;
-    std::uint32_t overflows_ = 0, steps_ = 0, last_cost_ = 0;
+    std::uint32_t overflows_ = 0, steps_ = 0, last_cost_ = 0, retransmits_ = 0;
+    bus::CanFrame last_tick_{};          // the tick of the step that ran last, as received
+    bus::CanFrame answer_[max_out];      // and its answer, sent again if the plant repeats the tick
+    int n_answer_ = 0;
 };
 
 }  // namespace gg

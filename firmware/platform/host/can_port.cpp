@@ -26,7 +26,7 @@ class LcmPort : public CanPort {
 public:
     LcmPort(const std::string& channel, const std::string& url, std::int64_t node_id)
         : lcm_(url), channel_(channel), sender_(node_id) {
-        if (lcm_.good()) lcm_.subscribe(channel_, &LcmPort::on_batch, this);
+        if (lcm_.good()) lcm_.subscribe(channel_, &LcmPort::on_datagram, this);
     }
     void set_time_us(std::int64_t t) override { time_us_ = t; }
     bool good() const override { return const_cast<lcm::LCM&>(lcm_).good(); }
@@ -58,11 +58,30 @@ public:
         queue_.pop_front();
         return true;
     }
+    std::uint64_t malformed() const override { return malformed_; }
     lcm::LCM& lcm() { return lcm_; }
 private:
-    void on_batch(const lcm::ReceiveBuffer*, const std::string&, const gg_lcm::can_batch_t* b) {
-        if (b->sender == sender_) return;  // our own batch, looped back
-        for (const gg_lcm::can_frame_t& m : b->frames) {
+    // Raw datagrams, decoded here: a datagram that is not a can_batch_t (wrong fingerprint, short
+    // body, a frame with a dlc beyond 8) is counted and dropped, with one line on stderr for the
+    // first and then one per 1000 (lcm-cpp's typed handler printed a line for every one).
+    void on_datagram(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+        if (rx_batch_.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size)) < 0) {
+            note_malformed("not a can_batch_t");
+            return;
+        }
+        on_batch(rx_batch_);
+    }
+    void note_malformed(const char* why) {
+        if (malformed_++ % 1000 == 0)
+            std::fprintf(stderr, "glider_fw: dropped a malformed datagram on %s (%s); %llu so far\n", channel_.c_str(),
+                         why, static_cast<unsigned long long>(malformed_));
+    }
+    void on_batch(const gg_lcm::can_batch_t& b) {
+        if (b.sender == sender_) return;  // our own batch, looped back
+        for (const gg_lcm::can_frame_t& m : b.frames) {
+            if (m.dlc < 0 || m.dlc > 8) { note_malformed("frame dlc beyond 8"); return; }
+        }
+        for (const gg_lcm::can_frame_t& m : b.frames) {
             if (m.is_error) continue;
             bus::CanFrame f;
             f.id = static_cast<std::uint32_t>(m.id);
@@ -77,6 +96,8 @@ private:
     std::int64_t time_us_ = 0;
     std::deque<bus::CanFrame> queue_;
     gg_lcm::can_batch_t batch_{};  // reused: no allocation per step once grown
+    gg_lcm::can_batch_t rx_batch_{};
+    std::uint64_t malformed_ = 0;
 };
 
 #ifdef __linux__

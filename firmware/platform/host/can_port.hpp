@@ -23,6 +23,8 @@ public:
     virtual bool receive(bus::CanFrame& f, int timeout_ms) = 0;
     // Timestamp for the frames sent next (lockstep: sim time, so logs are reproducible).
     virtual void set_time_us(std::int64_t) {}
+    // Datagrams (or frames) that could not be decoded, dropped and counted.
+    virtual std::uint64_t malformed() const { return 0; }
 };
 
 // spec "lcm:CHANNEL" or "socketcan:IFACE"; lcm_url empty = LCM's default (LCM_DEFAULT_URL).

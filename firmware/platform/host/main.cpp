@@ -102,6 +102,7 @@ void publish_state(lcm::LCM& lcm, const std::string& channel, const gg::Lockstep
     m.rx_gap = static_cast<std::int32_t>(rx.gap);
     m.rx_unknown = static_cast<std::int32_t>(rx.unknown_id);
     m.rx_bad_length = static_cast<std::int32_t>(rx.bad_length);
+    m.rx_out_of_sequence = static_cast<std::int32_t>(rx.out_of_sequence);
     lcm.publish(channel, &m);
 }
 
@@ -199,7 +200,8 @@ int main(int argc, char** argv) {
         print_transitions(ls, transitions_printed);
     }
     const gg::bus::RxStats& rx = ls.rx_stats();
-    std::fprintf(stderr, "glider_fw: %u steps, rx ok %u, bad crc %u, repeat %u, gap %u, unknown %u\n", ls.steps(), rx.ok,
-                 rx.bad_crc, rx.repeat, rx.gap, rx.unknown_id);
+    std::fprintf(stderr, "glider_fw: %u steps, rx ok %u, bad crc %u, repeat %u, gap %u, out of sequence %u, unknown %u, "
+                 "malformed datagrams %llu, ticks answered again %u\n", ls.steps(), rx.ok, rx.bad_crc, rx.repeat, rx.gap,
+                 rx.out_of_sequence, rx.unknown_id, static_cast<unsigned long long>(port->malformed()), ls.retransmits());
     return 0;
 }

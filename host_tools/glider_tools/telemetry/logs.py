@@ -8,6 +8,7 @@ every event read before the damage and says where it stopped.
 from __future__ import annotations
 
 import csv
+import struct
 import signal
 import threading
 from dataclasses import dataclass, field
@@ -78,12 +79,15 @@ def read_log(path: str | Path, channels: set | None = None) -> LogTables:
                 else:
                     out.unknown[ch] = out.unknown.get(ch, 0) + 1
                     continue
-            except ValueError as e:  # a message that does not decode as its channel's type
+            except (ValueError, struct.error):  # a message that does not decode as its channel's type
                 out.unknown[f"{ch} (undecodable)"] = out.unknown.get(f"{ch} (undecodable)", 0) + 1
                 continue
             out.rows.setdefault(ch, []).append(row)
     finally:
         log.close()
+    if out.events == 0 and out.error is None:  # LCM skips what is not an event: nothing at all means no log
+        size = path.stat().st_size
+        raise LogError(f"{path}: " + ("empty file" if size == 0 else f"no LCM event in {size} bytes: not an LCM event log"))
     return out
 
 

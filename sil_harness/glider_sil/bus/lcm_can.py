@@ -76,12 +76,15 @@ class LcmBus(can.BusABC):
     def _on_batch(self, _channel, data):
         if len(data) >= _SENDER_OFFSET + 8 and _SENDER.unpack_from(data, _SENDER_OFFSET)[0] == self.node_id:
             return  # our own batch, looped back: not worth decoding
-        try:
+        try:  # a wrong fingerprint raises ValueError, a short body struct.error
             b = can_batch_t.decode(data)
-        except ValueError:
+        except (ValueError, struct.error):
             self.undecodable += 1
             return
         if b.sender == self.node_id:
+            return
+        if any(not 0 <= m.dlc <= 8 for m in b.frames):
+            self.undecodable += 1
             return
         for m in b.frames:
             n = max(0, min(m.dlc, 8))
@@ -91,11 +94,14 @@ class LcmBus(can.BusABC):
 
     def _recv_internal(self, timeout):
         if not self._queue:
-            if timeout is None:
-                while not self._queue:
-                    self._lc.handle()
-            else:
-                self._lc.handle_timeout(max(0, int(timeout * 1000)))
+            try:
+                if timeout is None:
+                    while not self._queue:
+                        self._lc.handle()
+                else:
+                    self._lc.handle_timeout(max(0, int(timeout * 1000)))
+            except OSError:  # select() interrupted by a signal (EINTR): nothing received this time
+                pass
         return (self._queue.popleft() if self._queue else None), False
 
     def send_batch(self, msgs) -> bytes:

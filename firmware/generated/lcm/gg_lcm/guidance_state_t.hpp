@@ -140,6 +140,8 @@ class guidance_state_t
 
         int32_t    rx_bad_length;
 
+        int32_t    rx_out_of_sequence;
+
     public:
         /**
          * Encode a message into binary form.
@@ -335,6 +337,9 @@ int guidance_state_t::_encodeNoHash(void *buf, int offset, int maxlen) const
     tlen = __int32_t_encode_array(buf, offset + pos, maxlen - pos, &this->rx_bad_length, 1);
     if(tlen < 0) return tlen; else pos += tlen;
 
+    tlen = __int32_t_encode_array(buf, offset + pos, maxlen - pos, &this->rx_out_of_sequence, 1);
+    if(tlen < 0) return tlen; else pos += tlen;
+
     return pos;
 }
 
@@ -441,6 +446,9 @@ int guidance_state_t::_decodeNoHash(const void *buf, int offset, int maxlen)
     tlen = __int32_t_decode_array(buf, offset + pos, maxlen - pos, &this->rx_bad_length, 1);
     if(tlen < 0) return tlen; else pos += tlen;
 
+    tlen = __int32_t_decode_array(buf, offset + pos, maxlen - pos, &this->rx_out_of_sequence, 1);
+    if(tlen < 0) return tlen; else pos += tlen;
+
     return pos;
 }
 
@@ -480,12 +488,13 @@ int guidance_state_t::_getEncodedSizeNoHash() const
     enc_size += __int32_t_encoded_array_size(NULL, 1);
     enc_size += __int32_t_encoded_array_size(NULL, 1);
     enc_size += __int32_t_encoded_array_size(NULL, 1);
+    enc_size += __int32_t_encoded_array_size(NULL, 1);
     return enc_size;
 }
 
 uint64_t guidance_state_t::_computeHash(const __lcm_hash_ptr *)
 {
-    uint64_t hash = 0x2b61af590c71432aLL;
+    uint64_t hash = 0xc0ed48d5056974bdLL;
     return (hash<<1) + ((hash>>63)&1);
 }
 

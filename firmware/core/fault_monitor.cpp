@@ -1,0 +1,53 @@
+#include "fault_monitor.hpp"
+
+#include <cmath>
+
+#include "../generated/dbc_ranges.hpp"
+#include "params.hpp"
+
+namespace gg {
+
+namespace {
+constexpr float depth_lsb = gg::generated::dbc::nav_depth_depth_lsb;  // smaller changes are no change
+}  // namespace
+
+float DepthMonitor::gate() const {
+    const float g = params::depth_gate_sigmas * std::sqrt(innovation_ms_);
+    return g > params::depth_gate_min ? g : params::depth_gate_min;
+}
+
+DepthMonitor::Verdict DepthMonitor::check(float depth, float t, float predicted, bool have_prediction, bool moving) {
+    if (!have_ref_ || std::fabs(depth - ref_depth_) > depth_lsb) {
+        ref_depth_ = depth;
+        ref_t_ = t;
+        have_ref_ = true;
+    }
+    if (!moving) ref_t_ = t;  // holding still (surface, inflections) is no sign of a frozen sensor
+    if (t - ref_t_ > params::depth_frozen_time) return Verdict::FROZEN;
+    if (!have_prediction) return Verdict::OK;
+    const float innovation = depth - predicted;
+    if (std::fabs(innovation) > gate()) {
+        const bool consistent = rejected_in_row_ > 0 && std::fabs(depth - last_rejected_) <= gate();
+        rejected_in_row_ = consistent || rejected_in_row_ == 0 ? rejected_in_row_ + 1 : 1;
+        last_rejected_ = depth;
+        if (rejected_in_row_ < params::depth_reacquire_samples) return Verdict::SPIKE;
+        rejected_in_row_ = 0;
+        return Verdict::REACQUIRED;  // the caller restarts its depth filter on this sample
+    }
+    rejected_in_row_ = 0;
+    innovation_ms_ += params::depth_innovation_memory * (innovation * innovation - innovation_ms_);
+    return Verdict::OK;
+}
+
+bool JamMonitor::check(float measured, float commanded, float t, float error, float time) {
+    const bool off = std::isfinite(measured) && std::isfinite(commanded) && std::fabs(measured - commanded) > error;
+    // Away from the command and not moving toward it; a slower actuator still moves (not a jam).
+    if (off && (!off_ || std::fabs(measured - ref_) > 0.25f * error)) {
+        since_ = t;
+        ref_ = measured;
+    }
+    off_ = off;
+    return off && t - since_ >= time;
+}
+
+}  // namespace gg
