@@ -7,7 +7,8 @@ BUILD := build/host
 ARM_BUILD := build/arm
 JOBS  ?= 2
 
-.PHONY: setup test test-all bench generate check-generated firmware firmware-arm sil pil clean
+.PHONY: setup test test-all bench generate check-generated firmware firmware-arm sil pil fuzz sanitize clean
+FUZZ_SECONDS ?= 60
 
 ## setup: Debian packages (when root) and the pinned Python venv; fast when all is there
 setup: $(STAMP)
@@ -46,10 +47,19 @@ test: setup check-generated firmware firmware-arm
 	cd $(BUILD) && ctest --output-on-failure
 	@bash scripts/netns.sh $(PY) -m pytest -q
 
-## test-all: the fast tests plus the slow sweeps
+## test-all: the fast tests plus the slow sweeps and a one-minute fuzz run
 test-all: setup check-generated firmware firmware-arm
 	cd $(BUILD) && ctest --output-on-failure
 	@bash scripts/netns.sh $(PY) -m pytest -q -m ""
+	@bash scripts/fuzz.sh 20
+
+## sanitize: ASan+UBSan firmware: the unit tests and a whole SIL mission
+sanitize: setup
+	@bash scripts/sanitize.sh
+
+## fuzz: libFuzzer with ASan and UBSan on the frame path, SLCAN and can_batch_t (FUZZ_SECONDS per target)
+fuzz: setup
+	@bash scripts/fuzz.sh $(FUZZ_SECONDS)
 
 ## bench: performance figures (printed, never asserted)
 bench: setup firmware
