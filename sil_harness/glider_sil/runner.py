@@ -63,6 +63,7 @@ class _Run:
         self.faults = FaultInjector(sc.faults, sc.seed)
         self.rec = Recorder(out)
         self.metrics = Metrics(sc.target_depth, self.v.alpha_stall)
+        self.over = False  # the mission ended (complete, or an abort that floats or makes no way)
         self.ls = PlantLockstep(sc, out, guidance, firmware, lcm_url, step_timeout_s, target, self.rec, self.faults,
                                 {"mass": s.r1x, "pump": s.pump_volume})
 
@@ -107,7 +108,8 @@ class _Run:
             t_step = time.perf_counter()
             ls.await_step_done(step)
             before = self.integrate(step)
-            last = self.metrics.finished(ls.mode, s) or step + 1 == steps
+            self.over = self.metrics.finished(ls.mode, s)
+            last = self.over or step + 1 == steps
             if not last:
                 ls.send_sensors(step + 1, s)  # the firmware's turn starts now ...
             self.record(step, before)         # ... and the record of this step overlaps it
@@ -167,6 +169,6 @@ def run(sc: Scenario, out_dir: str | Path, guidance: str | None = None, firmware
     finally:
         if held is not None:
             held.close()
-    ended = "mission over" if r.metrics.finished(r.ls.mode, r.plant.s) else (
+    ended = "mission over" if r.over else (
         "max_steps" if max_steps else f"time limit ({time_limit(sc):.0f} s of sim time)")
     return r.result(guidance, target, out, steps, wall, lcm_url, ended)
