@@ -29,12 +29,13 @@ bool fresh(const Sample& s, float t, float timeout) {
 
 // The glide to fly: the polar-tangent optimum for the estimated current (or (L/D)max), capped
 // where pitch control can no longer hold it (closer to stall, or to the top of theta(alpha)).
-GlideTarget glide_target(const CurrentEstimator& est, Guidance guidance, float W_m, bool climb, std::uint16_t& flags) {
-    GlideTarget g = polar_target(est.u_c(), est.w_c(), std::fabs(W_m), climb, est.finite() ? guidance : Guidance::LDMAX);
+GlideTarget glide_target(const FlightEstimator& est, Guidance guidance, const Polar& polar, float W_m, bool climb,
+                         std::uint16_t& flags) {
+    GlideTarget g = polar_target(est.u_c(), est.w_c(), std::fabs(W_m), climb, est.finite() ? guidance : Guidance::LDMAX, polar);
     if (g.clamped) flags = set(flags, FLAG_TABLE_CLAMPED);
-    const float C_L_cap = std::fmin(params::glide_C_L_max, vp::C_L_alpha * alpha_pitch_limit());
+    const float C_L_cap = std::fmin(params::glide_C_L_max, vp::C_L_alpha * polar.alpha_pitch_limit);
     if (std::fabs(g.C_L) > C_L_cap) {
-        g = steady_glide(C_L_cap, std::fabs(W_m), climb);
+        g = steady_glide(C_L_cap, std::fabs(W_m), climb, polar);
         flags = set(flags, FLAG_C_L_CAPPED);
     }
     if (g.fallback || !est.finite()) flags = set(flags, FLAG_LDMAX_FALLBACK);
@@ -43,7 +44,7 @@ GlideTarget glide_target(const CurrentEstimator& est, Guidance guidance, float W
 }  // namespace
 
 GuidanceLoop::GuidanceLoop(const Config& cfg)
-    : cfg_(cfg), mass_(0.0f), pump_cmd_(params::dive_volume), pump_target_(params::dive_volume) {}
+    : cfg_(cfg), polar_(Polar::compiled()), mass_(0.0f), pump_cmd_(params::dive_volume), pump_target_(params::dive_volume) {}
 
 // --- the loop's outline ---------------------------------------------------------------------
 
@@ -132,7 +133,7 @@ void GuidanceLoop::estimate(Step& s) {
         last_depth_ = est_.depth();
     }
     const bool underwater = last_depth_ > params::underwater_depth;
-    const SteadyState ss = steady_from_pitch(last_theta_, s.W_m, std::fabs(alpha_target_) > alpha_peak());
+    const SteadyState ss = steady_from_pitch(last_theta_, s.W_m, std::fabs(alpha_target_) > polar_.alpha_peak, polar_);
     const bool gliding = mode_ == Mode::GLIDE_DOWN || mode_ == Mode::GLIDE_UP;
     // Dead reckoning of the water track: the steady model in glides; the pull-up and push-over
     // reckon with their schedule's expected flight (the steady model has no solution there).
@@ -141,9 +142,53 @@ void GuidanceLoop::estimate(Step& s) {
     if (s.att_ok && ss.ok && underwater && !manoeuvre) est_.dead_reckon(ss.V_r, ss.gamma_r, dt);
     if (gliding && s.depth_ok && s.att_ok && ss.ok && t - mode_since_ > params::settle_time && t >= next_w_update_ &&
         std::fabs(last_q_) < params::level_pitch_rate) {
-        est_.update_w(est_.depth_rate() + ss.V_r * std::sin(ss.gamma_r), params::w_meas_sigma);  // z' = -V_r sin + w_c
+        update_from_depth_rate(s, ss);
         next_w_update_ = t + params::w_update_period;
     }
+    follow_identified_polar(s);
+}
+
+// The depth-rate residual against the steady glide of the measured pitch (z' = -V_r sin + w_c),
+// and its sensitivity to C_D0 by a finite difference on the same branch.
+void GuidanceLoop::update_from_depth_rate(Step& s, const SteadyState& ss) {
+    const float dC = params::drag_sensitivity_step * vp::C_D0;
+    Polar perturbed = polar_;
+    perturbed.C_D0 += dC;
+    const bool high = std::fabs(alpha_target_) > polar_.alpha_peak;
+    const SteadyState sp = steady_from_pitch(last_theta_, s.W_m, high, perturbed);
+    if (!sp.ok) return;
+    const float zdot_model = -ss.V_r * std::sin(ss.gamma_r);
+    // Drag is learnt only where pitch pins alpha (well below the pitch limit): near the top of
+    // theta(alpha) the plant's own fidelity (m_u != m_w, the moving mass) moves the residual more
+    // than drag does, and a tail +0.2 m/s row drove C_D0 to its bound and stalled (measured).
+    // There the residual is the current's alone, as before identification.
+    // And only after drag_settle_time in the glide: the dive entry's speed transient outlasts the
+    // pitch's (from the seed's -43 deg start into a tail +0.2 m/s glide it read as -50 % drag).
+    const bool informative = std::fabs(ss.alpha) <= params::drag_id_alpha_fraction * polar_.alpha_pitch_limit &&
+                             s.t - mode_since_ >= params::drag_settle_time;
+    const float h = informative ? (-sp.V_r * std::sin(sp.gamma_r) - zdot_model) / dC : 0.0f;
+    if (!est_.update_depth_rate(est_.depth_rate() - zdot_model, h, polar_.C_D0 - vp::C_D0, params::w_meas_sigma))
+        s.flags = set(s.flags, FLAG_ESTIMATE_REJECTED);
+}
+
+// The glide flies the identified polar once it differs from the one flown by
+// polar_refresh_fraction; the (L/D)max baseline flies the file's (what a pilot flies without
+// identification), and so does a diverged estimator.
+void GuidanceLoop::follow_identified_polar(Step& s) {
+    diverged_ = est_.rejected_in_a_row() >= params::estimator_diverged_after || !est_.finite();
+    if (diverged_) s.flags = set(s.flags, FLAG_ESTIMATOR_DIVERGED);
+    // Flown once significant (beyond the plant-fidelity residual of the file's own vehicle, +0.2..4 %
+    // measured), let go below half that: no chatter at the threshold.
+    const float offset = std::fabs(est_.drag_offset());
+    const float engage = std::fmax(params::drag_fly_fraction * vp::C_D0, params::drag_fly_sigmas * est_.sigma_drag());
+    flying_identified_ = offset > (flying_identified_ ? 0.5f * engage : engage);
+    const bool use = cfg_.guidance == Guidance::OPTIMAL && !diverged_ && flying_identified_;
+    const float goal = use ? vp::C_D0 + est_.drag_offset() : vp::C_D0;
+    if (std::fabs(goal - polar_.C_D0) > params::polar_refresh_fraction * vp::C_D0)
+        polar_ = goal == vp::C_D0 ? Polar::compiled() : Polar::make(goal, vp::K);
+    else if (!use && polar_.C_D0 != vp::C_D0)
+        polar_ = Polar::compiled();
+    if (polar_.C_D0 != vp::C_D0) s.flags = set(s.flags, FLAG_DRAG_IDENTIFIED);
 }
 
 void GuidanceLoop::degrade(Step& s) {
@@ -191,6 +236,8 @@ void GuidanceLoop::command(const Step& s, Outputs& out) {
     out.w_c_est = est_.w_c();
     out.u_c_sigma = est_.sigma_u();
     out.w_c_sigma = est_.sigma_w();
+    out.C_D0_est = vp::C_D0 + est_.drag_offset();
+    out.C_D0_sigma = est_.sigma_drag();
     out.dive_index = static_cast<std::uint8_t>(dives_done_);
 }
 
@@ -314,7 +361,7 @@ void GuidanceLoop::float_up(Step& s) {
 // glide's, not always the measured one: see on_dive) that has the measured pitch, on the target's
 // branch of theta(alpha); or the flow sensor where it is fitted and sane.
 PitchState GuidanceLoop::measured_pitch_state(Step& s, const GlideTarget& g, float W_m) {
-    const SteadyState ss = steady_from_pitch(last_theta_, W_m, std::fabs(g.alpha) > alpha_peak());
+    const SteadyState ss = steady_from_pitch(last_theta_, W_m, std::fabs(g.alpha) > polar_.alpha_peak, polar_);
     PitchState ps{ss.ok ? ss.V_r : g.V_r, ss.ok ? ss.gamma_r : g.gamma_r, last_theta_, last_q_};
     const Inputs& in = s.in;
     if (fresh(in.flow_speed, s.t, params::attitude_timeout) && fresh(in.flow_aoa, s.t, params::attitude_timeout) &&
@@ -328,7 +375,7 @@ PitchState GuidanceLoop::measured_pitch_state(Step& s, const GlideTarget& g, flo
 }
 
 float GuidanceLoop::glide_mass_command(Step& s, float W_m, bool climb, Outputs& out, float pitch_offset) {
-    GlideTarget g = glide_target(est_, cfg_.guidance, W_m, climb, s.flags);
+    GlideTarget g = glide_target(est_, cfg_.guidance, polar_, W_m, climb, s.flags);
     g.theta = theta_ref_.follow(g.theta + pitch_offset, climb, steep_start_, cfg_.dt);
     out.C_L_target = g.C_L;
     out.alpha_target = g.alpha;
@@ -341,6 +388,7 @@ float GuidanceLoop::glide_mass_command(Step& s, float W_m, bool climb, Outputs& 
     const float U_pitch = pitch_.step(ps, reference, g.theta, g.alpha, W_m, est_.u_c(), est_.w_c(), cfg_.dt, s.flags);
     const float alpha_est = last_theta_ - ps.gamma_r;
     out.alpha_est = alpha_est;
+    out.V_r_est = ps.V_r;
     out.U_q = U_pitch + stall_guard(alpha_est, params::glide_alpha_limit, s.flags);
     return mass_from_uq(out.U_q, last_theta_);
 }

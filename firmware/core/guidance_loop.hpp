@@ -6,8 +6,9 @@
 // handler; what happens once when a mode is entered or left is in enter() and leave().
 #pragma once
 
-#include "current_estimator.hpp"
+#include "flight_estimator.hpp"
 #include "fault_monitor.hpp"
+#include "flight_model.hpp"
 #include "mission.hpp"
 #include "moving_mass.hpp"
 #include "pitch_reference.hpp"
@@ -24,7 +25,8 @@ public:
     void step(const Inputs& in, Outputs& out);
     Mode mode() const { return mode_; }
     const TransitionLog& log() const { return log_; }
-    const CurrentEstimator& estimator() const { return est_; }
+    const FlightEstimator& estimator() const { return est_; }
+    const Polar& polar() const { return polar_; }
 
 private:
     // What one step knows, shared by its stages and the mode handlers.
@@ -44,6 +46,8 @@ private:
     bool plausible_depth(float depth, Step& s);
     void watch_actuators(Step& s);
     void estimate(Step& s);
+    void update_from_depth_rate(Step& s, const SteadyState& ss);
+    void follow_identified_polar(Step& s);
     void degrade(Step& s);
     void run_mode(Step& s, Outputs& out);
     void command(const Step& s, Outputs& out);
@@ -67,7 +71,10 @@ private:
     float mode_since_ = 0.0f;
     Reason last_reason_ = Reason::NONE;
     TransitionLog log_;
-    CurrentEstimator est_;
+    FlightEstimator est_;
+    Polar polar_;              // the drag polar flown: the file's, or the one identified in flight
+    bool diverged_ = false;
+    bool flying_identified_ = false;  // the identified drag is significant enough to fly
     PitchController pitch_;
     PitchReference theta_ref_;  // slew-limited glide pitch reference
     PullupPlayer player_;

@@ -33,7 +33,7 @@ float clampf(float x, float lo, float hi, bool& clamped) {
 
 }  // namespace
 
-float ldmax_C_L() { return std::sqrt(vp::C_D0 / vp::K); }  // C_D0 = K C_L^2, sec. 3.1
+float ldmax_C_L(const Polar& p) { return std::sqrt(p.C_D0 / p.K); }  // C_D0 = K C_L^2, sec. 3.1
 
 float table_C_L(float un, float wn, bool& clamped) {
     const float cu = clampf(un, pt::un[0], pt::un[pt::n_u - 1], clamped);
@@ -47,9 +47,36 @@ float table_C_L(float un, float wn, bool& clamped) {
     return (1.0f - tw) * a + tw * b;
 }
 
-GlideTarget steady_glide(float C_L_abs, float W_m_abs, bool climb) {
+float tangent_C_L(float un, float wn, const Polar& p, bool& clamped) {
+    const float cu = clampf(un, pt::un[0], pt::un[pt::n_u - 1], clamped);
+    const float cw = clampf(wn, pt::wn[0], pt::wn[pt::n_w - 1], clamped);
+    const auto range_per_depth = [&](float C_L) {
+        const float C_D = p.C_D(C_L);
+        const float n = 1.0f / std::sqrt((C_L * C_L + C_D * C_D) * std::sqrt(C_L * C_L + C_D * C_D));
+        const float sink = C_D * n + cw;
+        return sink > 0.0f ? (C_L * n + cu) / sink : -1e30f;  // floating: no range per depth
+    };
+    constexpr int scan = 16;
+    const float lo = vp::C_L_min, hi = vp::C_L_max, step = (hi - lo) / static_cast<float>(scan - 1);
+    int best = 0;
+    float f_best = range_per_depth(lo);
+    for (int i = 1; i < scan; ++i) {
+        const float f = range_per_depth(lo + step * static_cast<float>(i));
+        if (f > f_best) { f_best = f; best = i; }
+    }
+    if (f_best <= -1e29f) return hi;  // floats at every C_L: the least sink is at C_L_max
+    float a = lo + step * static_cast<float>(best > 0 ? best - 1 : 0);
+    float b = lo + step * static_cast<float>(best < scan - 1 ? best + 1 : scan - 1);
+    for (int i = 0; i < 24; ++i) {  // the bracket shrinks 0.618^24 ~ 1e-5 of 0.07
+        const float m1 = b - 0.618034f * (b - a), m2 = a + 0.618034f * (b - a);
+        if (range_per_depth(m1) < range_per_depth(m2)) a = m1; else b = m2;
+    }
+    return 0.5f * (a + b);
+}
+
+GlideTarget steady_glide(float C_L_abs, float W_m_abs, bool climb, const Polar& p) {
     GlideTarget g;
-    const float C_D = vp::C_D0 + vp::K * C_L_abs * C_L_abs;           // (2.46)
+    const float C_D = p.C_D(C_L_abs);                                 // (2.46)
     const float norm = std::sqrt(C_L_abs * C_L_abs + C_D * C_D);
     const float s = climb ? -1.0f : 1.0f;
     g.C_L = s * C_L_abs;
@@ -60,18 +87,20 @@ GlideTarget steady_glide(float C_L_abs, float W_m_abs, bool climb) {
     return g;
 }
 
-GlideTarget polar_target(float u_c, float w_c, float W_m_abs, bool climb, Guidance guidance) {
+GlideTarget polar_target(float u_c, float w_c, float W_m_abs, bool climb, Guidance guidance, const Polar& p) {
     const bool finite = std::isfinite(u_c) && std::isfinite(w_c) && std::isfinite(W_m_abs) && W_m_abs > 0.0f;
     const float W = finite ? W_m_abs : vp::W_m_nominal;
     if (guidance == Guidance::LDMAX || !finite) {
-        GlideTarget g = steady_glide(ldmax_C_L(), W, climb);
+        GlideTarget g = steady_glide(ldmax_C_L(p), W, climb, p);
         g.fallback = !finite;
         return g;
     }
     const float c = std::sqrt(W / vp::R_m);  // sqrt(W_m / R_m): the table's speed scale
     bool clamped = false;
-    const float C_L = table_C_L(u_c / c, (climb ? -w_c : w_c) / c, clamped);
-    GlideTarget g = steady_glide(C_L, W, climb);
+    const float un = u_c / c, wn = (climb ? -w_c : w_c) / c;
+    const bool compiled = p.C_D0 == vp::C_D0 && p.K == vp::K;
+    const float C_L = compiled ? table_C_L(un, wn, clamped) : tangent_C_L(un, wn, p, clamped);
+    GlideTarget g = steady_glide(C_L, W, climb, p);
     g.clamped = clamped;
     return g;
 }

@@ -3,9 +3,10 @@
 
 #include <cmath>
 
-#include "current_estimator.hpp"
+#include "flight_estimator.hpp"
 #include "flight_model.hpp"
 #include "polar_table.hpp"
+#include "params.hpp"
 #include "vehicle_params.hpp"
 
 namespace vp = gg::generated::vehicle;
@@ -24,8 +25,8 @@ TEST(FlightModel, PitchOfTheBestGlideGivesTable32) {
     EXPECT_FALSE(gg::steady_from_pitch(NAN, vp::W_m_nominal).ok);
 }
 
-TEST(CurrentEstimator, VerticalCurrentFromDepthRateResidual) {
-    gg::CurrentEstimator est;
+TEST(FlightEstimator, VerticalCurrentFromDepthRateResidual) {
+    gg::FlightEstimator est;
     const float w_true = 0.05f, dt = 0.1f;
     const gg::SteadyState s = gg::steady_from_pitch(-0.3245f, vp::W_m_nominal);
     const float zdot = -s.V_r * std::sin(s.gamma_r) + w_true;  // z' = -V_r sin(gamma_r) + w_c
@@ -45,8 +46,8 @@ TEST(CurrentEstimator, VerticalCurrentFromDepthRateResidual) {
     EXPECT_NEAR(est.u_c(), 0.0f, 1e-6f);  // no horizontal information yet
 }
 
-TEST(CurrentEstimator, HorizontalCurrentFromSurfacingFix) {
-    gg::CurrentEstimator est;
+TEST(FlightEstimator, HorizontalCurrentFromSurfacingFix) {
+    gg::FlightEstimator est;
     const float u_true = -0.2f, V_r = 0.4f, gamma_r = -0.45f, dt = 0.1f;
     est.start_dive(100.0f, 0.0f);
     float x = 100.0f;
@@ -61,11 +62,104 @@ TEST(CurrentEstimator, HorizontalCurrentFromSurfacingFix) {
     EXPECT_LT(est.sigma_u(), 0.02f);
 }
 
-TEST(CurrentEstimator, RejectsNonFiniteAndAbsurdMeasurements) {
-    gg::CurrentEstimator est;
+TEST(FlightEstimator, RejectsNonFiniteAndAbsurdMeasurements) {
+    gg::FlightEstimator est;
     est.update_w(NAN, 0.01f);
     est.update_w(50.0f, 0.01f);
     est.update_u(INFINITY, 0.01f);
     EXPECT_TRUE(est.finite());
     EXPECT_EQ(est.w_c(), 0.0f);
+}
+
+namespace {
+// Depth rate of the steady glide at pitch theta on polar p: z' = -V_r sin(gamma_r) (+ w_c).
+float steady_zdot(float theta, float W, const gg::Polar& p) {
+    const gg::SteadyState s = gg::steady_from_pitch(theta, W, false, p);
+    return s.ok ? -s.V_r * std::sin(s.gamma_r) : NAN;
+}
+// One depth-rate update as the guidance loop makes it: the residual against the compiled model
+// and its C_D0 sensitivity by a finite difference.
+bool feed(gg::FlightEstimator& est, float theta, float W, float zdot_measured) {
+    const gg::Polar& p = gg::Polar::compiled();
+    gg::Polar q = p;
+    const float dC = 0.05f * vp::C_D0;
+    q.C_D0 += dC;
+    const float model = steady_zdot(theta, W, p);
+    const float h = (steady_zdot(theta, W, q) - model) / dC;
+    return est.update_depth_rate(zdot_measured - model, h, 0.0f, 0.01f);
+}
+}  // namespace
+
+// A vehicle with 25 % more parasite drag in a 1 cm/s downdraft, no hints: one dive alone cannot
+// separate the two (both slow or speed the sink), the dive/climb pair does (they act on the dive
+// and the climb with the same and with opposite signs). Truth: C_D0 0.070, w_c 0.010.
+TEST(FlightEstimator, DiveClimbPairSeparatesDragFromVerticalCurrent) {
+    gg::FlightEstimator est;
+    const gg::Polar truth = gg::Polar::make(1.25f * vp::C_D0, vp::K);
+    const float w_true = 0.01f, theta = -0.37f;  // a pitch both polars glide at, low branch
+    const float zd = steady_zdot(theta, vp::W_m_nominal, truth) + w_true;
+    const float zc = steady_zdot(-theta, -vp::W_m_nominal, truth) + w_true;
+    ASSERT_TRUE(std::isfinite(zd) && std::isfinite(zc));
+    for (int k = 0; k < 400; ++k) { est.predict(1.0f); feed(est, theta, vp::W_m_nominal, zd); }
+    const float after_dive = est.drag_offset();
+    for (int k = 0; k < 200; ++k) { est.predict(1.0f); feed(est, -theta, -vp::W_m_nominal, zc); }
+    // Within 10 % of the true offset (0.014) and of 2 mm/s of the current; the dive alone got
+    // less than the pair (the priors split its residual).
+    EXPECT_NEAR(est.drag_offset(), 0.25f * vp::C_D0, 0.1f * 0.25f * vp::C_D0);
+    EXPECT_NEAR(est.w_c(), w_true, 0.002f);
+    EXPECT_LT(std::fabs(after_dive - 0.25f * vp::C_D0), std::fabs(0.25f * vp::C_D0));
+    EXPECT_LT(est.sigma_drag(), 0.5f * gg::params::drag_initial_sigma * vp::C_D0);
+}
+
+// Bad updates are refused and counted: an innovation beyond the gate (a 0.5 m/s residual), a
+// residual whose fit would make C_D0 unphysical, non-finite numbers. Nothing moves.
+TEST(FlightEstimator, GateAndBoundsRejectUpdates) {
+    gg::FlightEstimator est;
+    for (int k = 0; k < 10; ++k) est.update_w(0.0f, 0.005f);  // the current known to ~2 mm/s
+    const float w0 = est.w_c();
+    EXPECT_FALSE(est.update_depth_rate(0.5f, -1.0f, 0.0f, 0.01f));                 // ~30 sigma
+    EXPECT_FALSE(est.update_depth_rate(NAN, -1.0f, 0.0f, 0.01f));
+    EXPECT_FALSE(est.update_depth_rate(0.01f, INFINITY, 0.0f, 0.01f));
+    EXPECT_EQ(est.rejected_in_a_row(), 3);
+    EXPECT_EQ(est.drag_offset(), 0.0f);
+    EXPECT_EQ(est.w_c(), w0);
+    // With the current known, a 3 cm/s residual at this sensitivity needs C_D0 at 0 (the bound is
+    // half the file's): inside the gate (4.2 sigma), outside physics.
+    gg::FlightEstimator tight;
+    for (int k = 0; k < 50; ++k) tight.update_w(0.0f, 0.002f);
+    EXPECT_FALSE(tight.update_depth_rate(0.03f, -0.5f, 0.0f, 0.001f));
+    EXPECT_EQ(tight.drag_offset(), 0.0f);
+    EXPECT_TRUE(est.update_depth_rate(0.002f, -1.0f, 0.0f, 0.01f));
+    EXPECT_EQ(est.rejected_in_a_row(), 0);
+}
+
+// The onboard tangent equals the generated table for the file's polar (the table's own C_L
+// interpolation error is < 0.01), and in still water it is (L/D)max for any polar.
+TEST(PolarTangent, MatchesTableAndLdmax) {
+    const gg::Polar& p = gg::Polar::compiled();
+    for (float un : {-1.5f, -0.8f, 0.0f, 0.5f})
+        for (float wn : {-0.3f, 0.0f, 0.2f}) {
+            bool c1 = false, c2 = false;
+            EXPECT_NEAR(gg::tangent_C_L(un, wn, p, c1), gg::table_C_L(un, wn, c2), 0.01f) << un << " " << wn;
+            EXPECT_EQ(c1, c2);
+        }
+    const gg::Polar draggy = gg::Polar::make(1.25f * vp::C_D0, vp::K);
+    bool c = false;
+    EXPECT_NEAR(gg::tangent_C_L(0.0f, 0.0f, draggy, c), gg::ldmax_C_L(draggy), 2e-3f);
+    EXPECT_GT(gg::ldmax_C_L(draggy), gg::ldmax_C_L(p));
+}
+
+// More drag steepens the shallowest steady pitch (the peak of theta(alpha)): the pitch the file
+// says is reachable may not be (the issue-10 combination stalled there).
+TEST(PolarLandmarks, DragMovesThePitchPeak) {
+    const gg::Polar& p = gg::Polar::compiled();
+    EXPECT_NEAR(p.alpha_peak, gg::alpha_peak(), 1e-7f);
+    const gg::Polar draggy = gg::Polar::make(1.25f * vp::C_D0, vp::K);
+    const auto theta = [](const gg::Polar& q, float a) {
+        const float C_L = vp::C_L_alpha * a;
+        return a - std::atan2(q.C_D(C_L), C_L);
+    };
+    EXPECT_LT(theta(draggy, draggy.alpha_peak), theta(p, p.alpha_peak) - 0.01f);
+    EXPECT_LT(draggy.alpha_pitch_limit, draggy.alpha_peak);
+    EXPECT_FALSE(gg::steady_from_pitch(theta(p, p.alpha_peak) - 1e-3f, vp::W_m_nominal, false, draggy).ok);
 }

@@ -13,11 +13,11 @@ class guidance_state_t(object):
     firmware), c_ commanded, x_ computed.
     """
 
-    __slots__ = ["utime", "sim_time", "step", "mode", "last_reason", "transitions", "dive_index", "flags", "m_depth", "m_pitch", "m_pitch_rate", "m_mass_position", "m_pump_volume", "c_mass_position", "c_pump_volume", "x_C_L_target", "x_alpha_target", "x_theta_target", "x_gamma_target", "x_V_target", "x_U_q", "x_alpha", "x_u_c", "x_w_c", "x_u_c_sigma", "x_w_c_sigma", "x_step_cost_ns", "rx_ok", "rx_bad_crc", "rx_repeat", "rx_gap", "rx_unknown", "rx_bad_length", "rx_out_of_sequence"]
+    __slots__ = ["utime", "sim_time", "step", "mode", "last_reason", "transitions", "dive_index", "flags", "m_depth", "m_pitch", "m_pitch_rate", "m_mass_position", "m_pump_volume", "c_mass_position", "c_pump_volume", "x_C_L_target", "x_alpha_target", "x_theta_target", "x_gamma_target", "x_V_target", "x_U_q", "x_alpha", "x_V_r", "x_C_D0", "x_C_D0_sigma", "x_u_c", "x_w_c", "x_u_c_sigma", "x_w_c_sigma", "x_step_cost_ns", "rx_ok", "rx_bad_crc", "rx_repeat", "rx_gap", "rx_unknown", "rx_bad_length", "rx_out_of_sequence"]
 
-    __typenames__ = ["int64_t", "double", "int32_t", "int8_t", "int8_t", "int16_t", "int8_t", "int32_t", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "int32_t", "int32_t", "int32_t", "int32_t", "int32_t", "int32_t", "int32_t", "int32_t"]
+    __typenames__ = ["int64_t", "double", "int32_t", "int8_t", "int8_t", "int16_t", "int8_t", "int32_t", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "int32_t", "int32_t", "int32_t", "int32_t", "int32_t", "int32_t", "int32_t", "int32_t"]
 
-    __dimensions__ = [None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None]
+    __dimensions__ = [None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None]
 
     def __init__(self):
         self.utime = 0
@@ -128,9 +128,27 @@ class guidance_state_t(object):
         LCM Type: float
         """
 
-        self.x_u_c = 0.0
+        self.x_V_r = 0.0
         """
         rad, estimated
+        LCM Type: float
+        """
+
+        self.x_C_D0 = 0.0
+        """
+        m/s, estimated flow-relative speed
+        LCM Type: float
+        """
+
+        self.x_C_D0_sigma = 0.0
+        """
+        parasite drag identified in flight
+        LCM Type: float
+        """
+
+        self.x_u_c = 0.0
+        """
+        its 1-sigma
         LCM Type: float
         """
 
@@ -168,7 +186,7 @@ class guidance_state_t(object):
         return buf.getvalue()
 
     def _encode_one(self, buf):
-        buf.write(struct.pack(">qdibbhbiffffffffffffffffffiiiiiiii", self.utime, self.sim_time, self.step, self.mode, self.last_reason, self.transitions, self.dive_index, self.flags, self.m_depth, self.m_pitch, self.m_pitch_rate, self.m_mass_position, self.m_pump_volume, self.c_mass_position, self.c_pump_volume, self.x_C_L_target, self.x_alpha_target, self.x_theta_target, self.x_gamma_target, self.x_V_target, self.x_U_q, self.x_alpha, self.x_u_c, self.x_w_c, self.x_u_c_sigma, self.x_w_c_sigma, self.x_step_cost_ns, self.rx_ok, self.rx_bad_crc, self.rx_repeat, self.rx_gap, self.rx_unknown, self.rx_bad_length, self.rx_out_of_sequence))
+        buf.write(struct.pack(">qdibbhbifffffffffffffffffffffiiiiiiii", self.utime, self.sim_time, self.step, self.mode, self.last_reason, self.transitions, self.dive_index, self.flags, self.m_depth, self.m_pitch, self.m_pitch_rate, self.m_mass_position, self.m_pump_volume, self.c_mass_position, self.c_pump_volume, self.x_C_L_target, self.x_alpha_target, self.x_theta_target, self.x_gamma_target, self.x_V_target, self.x_U_q, self.x_alpha, self.x_V_r, self.x_C_D0, self.x_C_D0_sigma, self.x_u_c, self.x_w_c, self.x_u_c_sigma, self.x_w_c_sigma, self.x_step_cost_ns, self.rx_ok, self.rx_bad_crc, self.rx_repeat, self.rx_gap, self.rx_unknown, self.rx_bad_length, self.rx_out_of_sequence))
 
     @staticmethod
     def decode(data: bytes):
@@ -183,13 +201,13 @@ class guidance_state_t(object):
     @staticmethod
     def _decode_one(buf):
         self = guidance_state_t()
-        self.utime, self.sim_time, self.step, self.mode, self.last_reason, self.transitions, self.dive_index, self.flags, self.m_depth, self.m_pitch, self.m_pitch_rate, self.m_mass_position, self.m_pump_volume, self.c_mass_position, self.c_pump_volume, self.x_C_L_target, self.x_alpha_target, self.x_theta_target, self.x_gamma_target, self.x_V_target, self.x_U_q, self.x_alpha, self.x_u_c, self.x_w_c, self.x_u_c_sigma, self.x_w_c_sigma, self.x_step_cost_ns, self.rx_ok, self.rx_bad_crc, self.rx_repeat, self.rx_gap, self.rx_unknown, self.rx_bad_length, self.rx_out_of_sequence = struct.unpack(">qdibbhbiffffffffffffffffffiiiiiiii", buf.read(133))
+        self.utime, self.sim_time, self.step, self.mode, self.last_reason, self.transitions, self.dive_index, self.flags, self.m_depth, self.m_pitch, self.m_pitch_rate, self.m_mass_position, self.m_pump_volume, self.c_mass_position, self.c_pump_volume, self.x_C_L_target, self.x_alpha_target, self.x_theta_target, self.x_gamma_target, self.x_V_target, self.x_U_q, self.x_alpha, self.x_V_r, self.x_C_D0, self.x_C_D0_sigma, self.x_u_c, self.x_w_c, self.x_u_c_sigma, self.x_w_c_sigma, self.x_step_cost_ns, self.rx_ok, self.rx_bad_crc, self.rx_repeat, self.rx_gap, self.rx_unknown, self.rx_bad_length, self.rx_out_of_sequence = struct.unpack(">qdibbhbifffffffffffffffffffffiiiiiiii", buf.read(145))
         return self
 
     @staticmethod
     def _get_hash_recursive(parents):
         if guidance_state_t in parents: return 0
-        tmphash = (0xc0ed48d5056974bd) & 0xffffffffffffffff
+        tmphash = (0x59b15a2ab43b988a) & 0xffffffffffffffff
         tmphash  = (((tmphash<<1)&0xffffffffffffffff) + (tmphash>>63)) & 0xffffffffffffffff
         return tmphash
     _packed_fingerprint = None

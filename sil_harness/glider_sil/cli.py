@@ -17,13 +17,14 @@ from glider_tools.vehicle import REPO_ROOT, VehicleError, load_vehicle
 
 def _run_one(path, out, guidance, compare, lcm_url, target="host"):
     from . import report
+    from .estimator_report import estimator_errors
     from .runner import run
-    from .scenario import load_scenario
+    from .scenario import load_scenario, plant_vehicle
     sc = load_scenario(path)
     out = Path(out or REPO_ROOT / "runs" / f"{sc.name}-{time.strftime('%Y%m%d-%H%M%S')}")
     main = run(sc, out, guidance=guidance, lcm_url=lcm_url, target=target)
     baseline = optimum = achievable = None
-    v = load_vehicle(sc.vehicle)
+    v = plant_vehicle(sc)
     if compare:
         baseline = run(sc, out / "baseline", guidance="ldmax", lcm_url=lcm_url)  # on the host build
         optimum = report.offline_optimum(sc, v)
@@ -31,6 +32,7 @@ def _run_one(path, out, guidance, compare, lcm_url, target="host"):
             achievable = report.achievable_optimum(sc, v)
     s = report.summary(main, baseline, optimum, achievable)
     s["alpha_stall"] = v.alpha_stall
+    s["estimator"] = estimator_errors(out / "run.lcmlog", v.C_D0)
     report.write_summary(out / "summary.json", s)
     report.plot(out / "trajectory.png", main, v, baseline, optimum, achievable)
     return s, str(out)

@@ -12,7 +12,7 @@ import math
 import time
 from pathlib import Path
 
-from glider_tools.vehicle import load_vehicle
+from .scenario import plant_vehicle
 
 from . import actuators, stopping
 from .faults import FaultInjector
@@ -54,7 +54,7 @@ class _Run:
 
     def __init__(self, sc: Scenario, out: Path, guidance: str, firmware: Path, lcm_url: str | None,
                  step_timeout_s: float, target: str):
-        self.sc, self.v = sc, load_vehicle(sc.vehicle)
+        self.sc, self.v = sc, plant_vehicle(sc)
         self.plant = Plant(self.v, sc.current, munk_moment=sc.munk_moment)
         initial_state(self.plant, sc)
         s = self.plant.s

@@ -5,11 +5,12 @@ from __future__ import annotations
 import math
 import re
 import tomllib
+import dataclasses
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 
 from glider_tools.mission_spec import spec
-from glider_tools.vehicle import DEFAULT_VEHICLE, REPO_ROOT
+from glider_tools.vehicle import DEFAULT_VEHICLE, REPO_ROOT, load_vehicle
 
 from .faults import Fault, FaultError
 from .plant.currents import CurrentField, ScenarioError
@@ -24,6 +25,9 @@ class Scenario:
     name: str
     path: str
     vehicle: str = str(DEFAULT_VEHICLE)
+    # The plant's vehicle is `vehicle` with these coefficients scaled (the firmware's tables stay
+    # built from vehicles/slocum.toml): the glider in the water is not the one in its file.
+    vehicle_scale: dict[str, float] = field(default_factory=dict)
     target_depth: float = _DEFAULT["target_depth"]
     dives: int = _DEFAULT["dives"]
     guidance: str = _DEFAULT["guidance"]  # or "ldmax": holds the still-water best glide
@@ -51,7 +55,10 @@ _NUMBERS = {"target_depth": (0.0, 600.0, False), "V0": (0.0, 2.0, False), "gamma
             "hint_sigma": (0.002, 0.51, True), "max_sim_time": (0.0, 1e7, False)}
 _INTS = {"dives": (1, 10000), "seed": (0, 2**31 - 1), "plant_substeps": (1, 100)}
 _BOOLS = ("current_hint", "munk_moment")
-_TOP = {"name", "vehicle", "guidance", "initial", "current", "sensors", "faults", *_NUMBERS, *_INTS, *_BOOLS}
+# Coefficients a scenario may scale for the plant, and by how much (issue 10's mismatch sweep).
+SCALABLE = ("C_D0", "K", "C_L_alpha", "C_m_alpha", "C_m_q", "m_net", "I_q", "m_u", "m_w")
+_SCALE_RANGE = (0.5, 2.0)
+_TOP = {"name", "vehicle", "vehicle_scale", "guidance", "initial", "current", "sensors", "faults", *_NUMBERS, *_INTS, *_BOOLS}
 
 
 class _Reader:
@@ -126,6 +133,10 @@ def load_scenario(path: str | Path) -> Scenario:
             raise r.fail("vehicle", f"must be a path, got {doc['vehicle']!r}")
         p = Path(doc["vehicle"])
         sc.vehicle = str(p if p.is_absolute() else REPO_ROOT / p)
+    for k, val in r.table("vehicle_scale", doc.get("vehicle_scale", {})).items():
+        if k not in SCALABLE:
+            raise r.fail(f"vehicle_scale.{k}", f"unknown coefficient (one of {', '.join(SCALABLE)})")
+        sc.vehicle_scale[k] = r.number(f"vehicle_scale.{k}", val, *_SCALE_RANGE)
     for k, choices in (("guidance", ("optimal", "ldmax")), ("initial", _INITIAL)):
         if k in doc:
             if doc[k] not in choices:
@@ -141,6 +152,12 @@ def load_scenario(path: str | Path) -> Scenario:
     except FaultError as e:
         raise ScenarioError(f"{path}: {e}") from None
     return sc
+
+
+def plant_vehicle(sc: Scenario):
+    """The vehicle in the water: the scenario's vehicle file with its vehicle_scale applied."""
+    v = load_vehicle(sc.vehicle)
+    return dataclasses.replace(v, **{k: getattr(v, k) * f for k, f in sc.vehicle_scale.items()}) if sc.vehicle_scale else v
 
 
 def _current(r: _Reader, cur: dict, target_depth: float) -> CurrentField:

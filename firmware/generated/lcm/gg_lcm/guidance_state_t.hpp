@@ -115,6 +115,21 @@ class guidance_state_t
         /**
          * rad, estimated
          */
+        float      x_V_r;
+
+        /**
+         * m/s, estimated flow-relative speed
+         */
+        float      x_C_D0;
+
+        /**
+         * parasite drag identified in flight
+         */
+        float      x_C_D0_sigma;
+
+        /**
+         * its 1-sigma
+         */
         float      x_u_c;
 
         float      x_w_c;
@@ -304,6 +319,15 @@ int guidance_state_t::_encodeNoHash(void *buf, int offset, int maxlen) const
     tlen = __float_encode_array(buf, offset + pos, maxlen - pos, &this->x_alpha, 1);
     if(tlen < 0) return tlen; else pos += tlen;
 
+    tlen = __float_encode_array(buf, offset + pos, maxlen - pos, &this->x_V_r, 1);
+    if(tlen < 0) return tlen; else pos += tlen;
+
+    tlen = __float_encode_array(buf, offset + pos, maxlen - pos, &this->x_C_D0, 1);
+    if(tlen < 0) return tlen; else pos += tlen;
+
+    tlen = __float_encode_array(buf, offset + pos, maxlen - pos, &this->x_C_D0_sigma, 1);
+    if(tlen < 0) return tlen; else pos += tlen;
+
     tlen = __float_encode_array(buf, offset + pos, maxlen - pos, &this->x_u_c, 1);
     if(tlen < 0) return tlen; else pos += tlen;
 
@@ -413,6 +437,15 @@ int guidance_state_t::_decodeNoHash(const void *buf, int offset, int maxlen)
     tlen = __float_decode_array(buf, offset + pos, maxlen - pos, &this->x_alpha, 1);
     if(tlen < 0) return tlen; else pos += tlen;
 
+    tlen = __float_decode_array(buf, offset + pos, maxlen - pos, &this->x_V_r, 1);
+    if(tlen < 0) return tlen; else pos += tlen;
+
+    tlen = __float_decode_array(buf, offset + pos, maxlen - pos, &this->x_C_D0, 1);
+    if(tlen < 0) return tlen; else pos += tlen;
+
+    tlen = __float_decode_array(buf, offset + pos, maxlen - pos, &this->x_C_D0_sigma, 1);
+    if(tlen < 0) return tlen; else pos += tlen;
+
     tlen = __float_decode_array(buf, offset + pos, maxlen - pos, &this->x_u_c, 1);
     if(tlen < 0) return tlen; else pos += tlen;
 
@@ -481,6 +514,9 @@ int guidance_state_t::_getEncodedSizeNoHash() const
     enc_size += __float_encoded_array_size(NULL, 1);
     enc_size += __float_encoded_array_size(NULL, 1);
     enc_size += __float_encoded_array_size(NULL, 1);
+    enc_size += __float_encoded_array_size(NULL, 1);
+    enc_size += __float_encoded_array_size(NULL, 1);
+    enc_size += __float_encoded_array_size(NULL, 1);
     enc_size += __int32_t_encoded_array_size(NULL, 1);
     enc_size += __int32_t_encoded_array_size(NULL, 1);
     enc_size += __int32_t_encoded_array_size(NULL, 1);
@@ -494,7 +530,7 @@ int guidance_state_t::_getEncodedSizeNoHash() const
 
 uint64_t guidance_state_t::_computeHash(const __lcm_hash_ptr *)
 {
-    uint64_t hash = 0xc0ed48d5056974bdLL;
+    uint64_t hash = 0x59b15a2ab43b988aLL;
     return (hash<<1) + ((hash>>63)&1);
 }
 

@@ -1,0 +1,69 @@
+// What the glider learns in flight: the water current (u_c, w_c) and the offset of its parasite
+// drag from the vehicle file, dC_D0, jointly, in a 3-state Kalman filter (Eigen fixed size), with
+// their uncertainties. Measurements:
+//  - the depth-rate residual in steady glides: z' = -V_r sin(gamma_r) + w_c (ERRATA sign) with
+//    V_r, gamma_r the steady glide (3.1)-(3.3) of the measured pitch on the identified polar;
+//    linearised in C_D0, H = [0, 1, d z'/d C_D0]. A current adds to the dive's and the climb's
+//    depth rate with the same sign, a drag error with opposite signs: the pair separates them;
+//    within one leg only the priors (and hints) split the residual.
+//  - u_c at each surfacing: (GPS fix - fix at the dive start - dead reckoning) / time under water;
+//  - an external CURRENT_HINT, with its own sigma.
+// Why not alpha from the moving mass (the pitch-moment balance, 2.41 and 5.3): in a steady glide
+// it gives alpha V^2 = W cos(gamma) / (R_m C_L_alpha), i.e. only the lift = weight balance, and
+// its hydrodynamic part is 0.28 mm of a 31 mm mass position (the rest is the r1z pendulum):
+// between alpha 0.08 and 0.11 it moves 2 micrometres. Measured, not used.
+//  - u_c at each surfacing: (GPS fix - fix at the dive start - dead reckoning) / time under water;
+//  - an external CURRENT_HINT, with its own sigma.
+#pragma once
+
+#include <Eigen/Core>
+
+namespace gg {
+
+class FlightEstimator {
+public:
+    FlightEstimator();
+    void predict(float dt);                       // random walk
+    void update_u(float u_c, float sigma);
+    void update_w(float w_c, float sigma);
+    // Depth-rate residual r = z'_measured - z'_model, z'_model on the polar with C_D0 offset
+    // dC_D0_model (the flying one), h = d z'_model / d C_D0 there. Gated: an innovation beyond
+    // params::innovation_gate sigmas, or an update that would take C_D0 outside its bounds, is
+    // rejected (returns false).
+    bool update_depth_rate(float r, float h, float dC_D0_model, float sigma);
+    float u_c() const { return x_(0); }
+    float w_c() const { return x_(1); }
+    float drag_offset() const { return x_(2); }  // identified C_D0 - the vehicle file's
+    float sigma_u() const;
+    float sigma_w() const;
+    float sigma_drag() const;
+    int rejected_in_a_row() const { return rejected_in_a_row_; }
+    int accepted() const { return accepted_; }
+    bool finite() const;
+    void reset();
+
+    // Depth-rate filter (alpha-beta) fed every step; returns the filtered z'.
+    float filter_depth(float depth, float dt);
+    float depth_rate() const { return zdot_; }
+    float depth() const { return z_; }                                   // m, filtered
+    bool depth_started() const { return depth_init_; }
+    float predicted_depth(float dt) const { return z_ + zdot_ * dt; }    // for the next sample
+    void reset_depth(float depth) { z_ = depth; zdot_ = 0.0f; depth_init_ = true; }
+
+    // Dead reckoning of the flow-relative horizontal distance under water.
+    void start_dive(float x_fix, float t) { x_start_ = x_fix; t_start_ = t; x_dr_ = 0.0f; dr_active_ = true; }
+    void dead_reckon(float V_r, float gamma_r, float dt);
+    bool surface_fix(float x_fix, float t, float gps_sigma);  // true: u_c updated
+
+private:
+    void update(int i, float z, float sigma);
+    Eigen::Vector3f x_;
+    Eigen::Matrix3f P_;
+    int rejected_in_a_row_ = 0, accepted_ = 0;
+    float z_ = 0.0f, zdot_ = 0.0f;
+    bool depth_init_ = false;
+    float x_start_ = 0.0f, t_start_ = 0.0f, x_dr_ = 0.0f;
+    bool dr_active_ = false;
+};
+
+}  // namespace gg

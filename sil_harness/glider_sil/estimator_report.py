@@ -1,0 +1,49 @@
+"""How well the firmware knew its own flight: its estimates (GUIDANCE) against the plant's truth
+(TRUTH) from a run's LCM log, and what it identified against the vehicle in the water.
+
+The errors are taken in the steady glides only (GLIDE_DOWN, GLIDE_UP), SETTLE_S after each glide
+began: the estimator trusts the steady flight model, which says nothing in the dive entry, the
+pull-up and the push-over (issue 10's accuracy targets are stated the same way)."""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from glider_tools.mission_spec import spec
+from glider_tools.telemetry.logs import read_log
+
+SETTLE_S = 60.0
+_GLIDES = {spec().modes.index(m) for m in ("GLIDE_DOWN", "GLIDE_UP")}
+_PULLUP = spec().modes.index("PULLUP")
+
+
+def _rms(xs: list[float]) -> float | None:
+    return math.sqrt(sum(x * x for x in xs) / len(xs)) if xs else None
+
+
+def estimator_errors(log_path: str | Path, true_C_D0: float) -> dict | None:
+    """RMS of alpha, V_r and w_c errors after settling, the samples they are over, and the
+    identified C_D0 (at the end, and at the start of each pull-up, i.e. per dive) with the truth.
+    None when the log has no guidance state (the Cortex-M image sends none over the bus)."""
+    t = read_log(log_path, {"TRUTH", "GUIDANCE"})
+    G, T = t.rows.get("GUIDANCE", []), t.rows.get("TRUTH", [])
+    if not G or not T:
+        return None
+    truth = {r["step"]: r for r in T}
+    ea, ev, ew, per_dive = [], [], [], []
+    mode, since = None, 0.0
+    for g in G:
+        if g["mode"] != mode:
+            if g["mode"] == _PULLUP:
+                per_dive.append(g["x_C_D0"])
+            mode, since = g["mode"], g["sim_time"]
+        tr = truth.get(g["step"])
+        if tr is None or mode not in _GLIDES or g["sim_time"] - since < SETTLE_S:
+            continue
+        ea.append(g["x_alpha"] - tr["s_alpha"])
+        ev.append(g["x_V_r"] - tr["s_V_r"])
+        ew.append(g["x_w_c"] - tr["s_w_c"])
+    last = G[-1]
+    return {"samples": len(ea), "alpha_rms_rad": _rms(ea), "V_r_rms_mps": _rms(ev), "w_c_rms_mps": _rms(ew),
+            "C_D0": {"identified": last["x_C_D0"], "sigma": last["x_C_D0_sigma"], "true": true_C_D0,
+                     "error_fraction": last["x_C_D0"] / true_C_D0 - 1.0, "at_each_pullup": per_dive}}
