@@ -16,7 +16,7 @@ void FlightEstimator::reset() {
     P_(0, 0) = P_(1, 1) = params::current_initial_sigma * params::current_initial_sigma;
     const float sd = params::drag_initial_sigma * vp::C_D0;
     P_(2, 2) = sd * sd;
-    rejected_in_a_row_ = accepted_ = 0;
+    rejected_in_a_row_ = 0;
 }
 
 void FlightEstimator::predict(float dt) {
@@ -55,7 +55,6 @@ bool FlightEstimator::update_depth_rate(float r, float h, float dC_D0_model, flo
     P_ -= K * H * P_;
     P_ = 0.5f * (P_ + P_.transpose());
     rejected_in_a_row_ = 0;
-    ++accepted_;
     return true;
 }
 

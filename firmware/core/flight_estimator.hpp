@@ -38,7 +38,6 @@ public:
     float sigma_w() const;
     float sigma_drag() const;
     int rejected_in_a_row() const { return rejected_in_a_row_; }
-    int accepted() const { return accepted_; }
     bool finite() const;
     void reset();
 
@@ -59,7 +58,7 @@ private:
     void update(int i, float z, float sigma);
     Eigen::Vector3f x_;
     Eigen::Matrix3f P_;
-    int rejected_in_a_row_ = 0, accepted_ = 0;
+    int rejected_in_a_row_ = 0;
     float z_ = 0.0f, zdot_ = 0.0f;
     bool depth_init_ = false;
     float x_start_ = 0.0f, t_start_ = 0.0f, x_dr_ = 0.0f;

@@ -171,8 +171,8 @@ void GuidanceLoop::update_from_depth_rate(Step& s, const SteadyState& ss) {
         s.flags = set(s.flags, FLAG_ESTIMATE_REJECTED);
 }
 
-// The glide flies the identified polar once it differs from the one flown by
-// polar_refresh_fraction; the (L/D)max baseline flies the file's (what a pilot flies without
+// The glide flies the identified polar once it is significant, rebuilt when it has moved by
+// polar_refresh_fraction from the one flown; the (L/D)max baseline flies the file's (what a pilot flies without
 // identification), and so does a diverged estimator.
 void GuidanceLoop::follow_identified_polar(Step& s) {
     diverged_ = est_.rejected_in_a_row() >= params::estimator_diverged_after || !est_.finite();
@@ -183,11 +183,9 @@ void GuidanceLoop::follow_identified_polar(Step& s) {
     const float engage = std::fmax(params::drag_fly_fraction * vp::C_D0, params::drag_fly_sigmas * est_.sigma_drag());
     flying_identified_ = offset > (flying_identified_ ? 0.5f * engage : engage);
     const bool use = cfg_.guidance == Guidance::OPTIMAL && !diverged_ && flying_identified_;
-    const float goal = use ? vp::C_D0 + est_.drag_offset() : vp::C_D0;
-    if (std::fabs(goal - polar_.C_D0) > params::polar_refresh_fraction * vp::C_D0)
-        polar_ = goal == vp::C_D0 ? Polar::compiled() : Polar::make(goal, vp::K);
-    else if (!use && polar_.C_D0 != vp::C_D0)
-        polar_ = Polar::compiled();
+    const float goal = vp::C_D0 + est_.drag_offset();
+    if (!use) polar_ = Polar::compiled();
+    else if (std::fabs(goal - polar_.C_D0) > params::polar_refresh_fraction * vp::C_D0) polar_ = Polar::make(goal, vp::K);
     if (polar_.C_D0 != vp::C_D0) s.flags = set(s.flags, FLAG_DRAG_IDENTIFIED);
 }
 

@@ -31,13 +31,19 @@ float clampf(float x, float lo, float hi, bool& clamped) {
     return x;
 }
 
+// The table's domain is also the onboard tangent's: outside it both clamp and say so.
+void clamp_to_table(float un, float wn, float& cu, float& cw, bool& clamped) {
+    cu = clampf(un, pt::un[0], pt::un[pt::n_u - 1], clamped);
+    cw = clampf(wn, pt::wn[0], pt::wn[pt::n_w - 1], clamped);
+}
+
 }  // namespace
 
 float ldmax_C_L(const Polar& p) { return std::sqrt(p.C_D0 / p.K); }  // C_D0 = K C_L^2, sec. 3.1
 
 float table_C_L(float un, float wn, bool& clamped) {
-    const float cu = clampf(un, pt::un[0], pt::un[pt::n_u - 1], clamped);
-    const float cw = clampf(wn, pt::wn[0], pt::wn[pt::n_w - 1], clamped);
+    float cu, cw;
+    clamp_to_table(un, wn, cu, cw, clamped);
     const int iu = segment(pt::un, pt::n_u, cu);
     const int iw = segment(pt::wn, pt::n_w, cw);
     const float tu = (cu - pt::un[iu]) / (pt::un[iu + 1] - pt::un[iu]);
@@ -48,8 +54,8 @@ float table_C_L(float un, float wn, bool& clamped) {
 }
 
 float tangent_C_L(float un, float wn, const Polar& p, bool& clamped) {
-    const float cu = clampf(un, pt::un[0], pt::un[pt::n_u - 1], clamped);
-    const float cw = clampf(wn, pt::wn[0], pt::wn[pt::n_w - 1], clamped);
+    float cu, cw;
+    clamp_to_table(un, wn, cu, cw, clamped);
     const auto range_per_depth = [&](float C_L) {
         const float C_D = p.C_D(C_L);
         const float n = 1.0f / std::sqrt((C_L * C_L + C_D * C_D) * std::sqrt(C_L * C_L + C_D * C_D));
