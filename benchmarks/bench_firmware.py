@@ -28,10 +28,13 @@ def main() -> None:
     out = p.stdout + p.stderr
     mean = int(re.search(r"instructions_per_step_mean (\d+)", out).group(1))
     peak = int(re.search(r"instructions_per_step_max (\d+)", out).group(1))
+    after_init = int(re.search(r"instructions_per_step_max_after_init (\d+)", out).group(1))
     report("guidance step on Cortex-M4 (QEMU icount), mean", mean, "inst", goal="<= 10000",
            extra="12000 steps of the recorded sequence")
     report("guidance step on Cortex-M4 (QEMU icount), worst", peak, "inst",
            extra="first step includes one-time static init")
+    report("guidance step on Cortex-M4 (QEMU icount), worst after the first", after_init, "inst", goal="<= 20000",
+           extra="includes the identified polar's rebuilds")
 
 
 if __name__ == "__main__":

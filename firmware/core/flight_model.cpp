@@ -32,31 +32,48 @@ bool solve(float lo, float hi, float theta, const Polar& p, float& alpha) {
     return true;
 }
 
-// Golden-section search for the residual's maximum; no heap.
-float find_peak(float C_D0, float K) {
-    float a = 0.003f, b = 0.5f;
-    for (int i = 0; i < 60; ++i) {
-        const float m1 = b - 0.618034f * (b - a), m2 = a + 0.618034f * (b - a);
-        if (residual(m1, 0.0f, C_D0, K) < residual(m2, 0.0f, C_D0, K)) a = m1; else b = m2;
-    }
-    return 0.5f * (a + b);
-}
-
-// Bisection on d theta / d alpha (central difference) below the peak.
-float find_pitch_limit(float C_D0, float K, float peak) {
-    const auto slope = [&](float a) { return (residual(a + 1e-3f, 0.0f, C_D0, K) - residual(a - 1e-3f, 0.0f, C_D0, K)) / 2e-3f; };
-    float lo = 0.01f, hi = peak;
-    for (int i = 0; i < 40; ++i) {
-        const float m = 0.5f * (lo + hi);
-        if (slope(m) >= params::min_pitch_sensitivity) lo = m; else hi = m;
-    }
-    return lo;
+// d theta / d alpha on the dive family (central difference).
+float pitch_slope(float a, float C_D0, float K) {
+    return (residual(a + 1e-3f, 0.0f, C_D0, K) - residual(a - 1e-3f, 0.0f, C_D0, K)) / 2e-3f;
 }
 }  // namespace
 
+void PolarBuilder::start(float C_D0, float K) {
+    p_ = Polar{C_D0, K, 0.0f, 0.0f};
+    a_ = 0.003f;
+    b_ = 0.5f;
+    phase_ = Phase::PEAK;
+}
+
+bool PolarBuilder::advance(int budget) {
+    for (; budget >= 2 && busy(); budget -= 2) {
+        if (phase_ == Phase::PEAK) {  // golden section for the residual's maximum
+            const float m1 = b_ - 0.618034f * (b_ - a_), m2 = a_ + 0.618034f * (b_ - a_);
+            const float a = a_, b = b_;
+            if (residual(m1, 0.0f, p_.C_D0, p_.K) < residual(m2, 0.0f, p_.C_D0, p_.K)) a_ = m1; else b_ = m2;
+            if (a_ == a && b_ == b) {  // converged in float
+                p_.alpha_peak = 0.5f * (a_ + b_);
+                a_ = 0.01f;
+                b_ = p_.alpha_peak;
+                phase_ = Phase::LIMIT;
+            }
+        } else {  // bisection for d theta / d alpha = min_pitch_sensitivity below the peak
+            const float m = 0.5f * (a_ + b_);
+            if (m == a_ || m == b_) {
+                p_.alpha_pitch_limit = a_;
+                phase_ = Phase::DONE;
+            } else if (pitch_slope(m, p_.C_D0, p_.K) >= params::min_pitch_sensitivity) a_ = m;
+            else b_ = m;
+        }
+    }
+    return phase_ == Phase::DONE;
+}
+
 Polar Polar::make(float C_D0, float K) {
-    const float peak = find_peak(C_D0, K);
-    return Polar{C_D0, K, peak, find_pitch_limit(C_D0, K, peak)};
+    PolarBuilder b;
+    b.start(C_D0, K);
+    while (!b.advance(1000)) {}
+    return b.result();
 }
 
 const Polar& Polar::compiled() {

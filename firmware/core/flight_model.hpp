@@ -11,11 +11,29 @@ struct Polar {
     float K;
     float alpha_peak;         // rad: |theta| along the steady family is smallest here
     float alpha_pitch_limit;  // rad: the largest alpha where pitch still says where alpha is
-    // The landmarks are searched once per polar (about 60 residual evaluations): call make() when
-    // the identified C_D0 moves, never per step.
+    // The landmarks are searched once per polar (about 130 residual evaluations, 23,000
+    // instructions on the M4F): in the loop a PolarBuilder spreads them over steps.
     static Polar make(float C_D0, float K);
     static const Polar& compiled();  // vehicles/slocum.toml's
     float C_D(float C_L) const { return C_D0 + K * C_L * C_L; }
+};
+
+// Builds a Polar a bounded number of residual evaluations at a time: golden-section search for
+// alpha_peak, then bisection for alpha_pitch_limit, each stopping once its bracket no longer
+// moves in float (the result is the full search's, bit for bit).
+class PolarBuilder {
+public:
+    void start(float C_D0, float K);
+    void cancel() { phase_ = Phase::IDLE; }
+    bool busy() const { return phase_ == Phase::PEAK || phase_ == Phase::LIMIT; }
+    // At most `budget` evaluations (2 per iteration); true once the polar is complete.
+    bool advance(int budget);
+    const Polar& result() const { return p_; }
+private:
+    enum class Phase { IDLE, PEAK, LIMIT, DONE };
+    Phase phase_ = Phase::IDLE;
+    Polar p_{};
+    float a_ = 0.0f, b_ = 0.0f;
 };
 
 struct SteadyState {

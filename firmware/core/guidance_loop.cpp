@@ -184,8 +184,14 @@ void GuidanceLoop::follow_identified_polar(Step& s) {
     flying_identified_ = offset > (flying_identified_ ? 0.5f * engage : engage);
     const bool use = cfg_.guidance == Guidance::OPTIMAL && !diverged_ && flying_identified_;
     const float goal = vp::C_D0 + est_.drag_offset();
-    if (!use) polar_ = Polar::compiled();
-    else if (std::fabs(goal - polar_.C_D0) > params::polar_refresh_fraction * vp::C_D0) polar_ = Polar::make(goal, vp::K);
+    if (!use) {
+        polar_ = Polar::compiled();
+        builder_.cancel();
+    } else if (builder_.busy()) {
+        if (builder_.advance(params::polar_build_budget)) polar_ = builder_.result();
+    } else if (std::fabs(goal - polar_.C_D0) > params::polar_refresh_fraction * vp::C_D0) {
+        builder_.start(goal, vp::K);  // flown a few steps later, once its landmarks are found
+    }
     if (polar_.C_D0 != vp::C_D0) s.flags = set(s.flags, FLAG_DRAG_IDENTIFIED);
 }
 

@@ -73,6 +73,7 @@ private:
     TransitionLog log_;
     FlightEstimator est_;
     Polar polar_;              // the drag polar flown: the file's, or the one identified in flight
+    PolarBuilder builder_;     // the next identified polar, built over a few steps
     bool diverged_ = false;
     bool flying_identified_ = false;  // the identified drag is significant enough to fly
     PitchController pitch_;

@@ -55,5 +55,8 @@ def test_host_and_arm_agree_on_recorded_sequence(arm_elves, host_selftest):
         for key in ("mass", "pump", "theta_t", "u_c", "w_c"):
             # float32 libm differences (newlib vs glibc) through 12000 steps of filters:
             # 1e-5 absolute in SI units (10 um of mass, 0.01 cc of pump, 1e-5 rad, 1e-5 m/s)
-            tol = 1e-2 if key == "pump" else 1e-5  # pump is printed in cc
+            # theta_t: with an identified polar the target comes from the onboard tangent's search,
+            # whose argmax sits on a flat maximum (range per depth is stationary there): float
+            # rounding moves it by up to 1e-4 rad (0.006 deg, measured 9.1e-5), which costs no range.
+            tol = {"pump": 1e-2, "theta_t": 2e-4}.get(key, 1e-5)  # pump is printed in cc
             assert host[k][key] == pytest.approx(arm[k][key], abs=tol), (k, key)

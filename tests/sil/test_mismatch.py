@@ -78,8 +78,8 @@ def test_mismatch_that_still_stalls(firmware, tmp_path, name):
 
 def test_estimator_accuracy_on_the_file_vehicle(firmware, tmp_path):
     """The default mission (nominal vehicle, default noise): issue 10's accuracy after the first
-    60 s of each glide, alpha <= 0.5 deg, V_r <= 1 cm/s, w_c <= 5 mm/s RMS [measured 0.06 deg,
-    4.3 mm/s, 0.9 mm/s], and C_D0 within 2 % of the file's [+0.2 %]: no drag is invented."""
+    60 s of each glide, alpha <= 0.5 deg, V_r <= 1 cm/s, w_c <= 5 mm/s RMS [measured 0.03 deg,
+    2.0 mm/s, 1.0 mm/s], and C_D0 within 2 % of the file's [+0.5 %]: no drag is invented."""
     main, v, est, frac = _fly(tmp_path, "default")
     assert est["samples"] > 5000
     assert est["alpha_rms_rad"] <= math.radians(0.5)

@@ -38,21 +38,27 @@ void str(char*& p, const char* s) { while (*s) *p++ = *s++; }
 
 // The recorded input sequence: a synthetic dive (depth ramp with a pull-up, pitch oscillation,
 // LCG noise), identical on every target because it uses only integer arithmetic and exact
-// float operations on small integers.
+// float operations on small integers. The vehicle sinks 4 % slower than the file's steady glide
+// at that pitch (0.135 against 0.1405 m/s): the firmware identifies a C_D0 off the file's and
+// flies it (DRAG_IDENTIFIED from about step 4000), so the step cost includes identification,
+// the polar rebuilds and the onboard tangent.
 struct Sequence {
     std::uint32_t seed = 0xC0FFEEu;
     float noise() { seed = seed * 1664525u + 1013904223u; return static_cast<float>(static_cast<int>(seed >> 20) - 2048) / 204800.0f; }
-    void fill(int k, Inputs& in) {
+    // The actuators echo the last commands (a servo that follows): a fixed feedback reads as a jam
+    // and the whole sequence would be flown in ABORT.
+    void fill(int k, const Outputs& last, Inputs& in) {
         const float t = static_cast<float>(k) * 0.1f;
-        const float depth = k < 6000 ? static_cast<float>(k) * 0.0141f : 84.6f - static_cast<float>(k - 6000) * 0.0141f;
+        constexpr float per_step = 0.0135f;  // m
+        const float depth = k < 6000 ? static_cast<float>(k) * per_step : static_cast<float>(12000 - k) * per_step;
         in.t = t;
         in.depth = {depth + noise(), t, true};
         in.pitch = {(k < 6000 ? -0.3245f : 0.3245f) + 0.01f * static_cast<float>((k % 200) - 100) / 100.0f, t, true};
         in.pitch_rate = {noise() * 0.1f, t, true};
-        in.mass_position = {0.02f, t, true};
-        in.pump_volume = {k < 6000 ? -2.434e-4f : 2.434e-4f, t, true};
+        in.mass_position = {k == 0 ? 0.02f : last.mass_cmd, t, true};
+        in.pump_volume = {k == 0 ? -2.434e-4f : last.pump_volume_cmd, t, true};
         in.gps_x = {0.0f, t, depth < 0.5f};
-        if (k == 1000) { in.hint_u_c = {-0.2f, t, true}; in.hint_sigma = 0.02f; }
+        if (k == 1000) { in.hint_u_c = {-0.2f, t, true}; in.hint_w_c = {0.0f, t, true}; in.hint_sigma = 0.02f; }
         if (k == 3000) in.depth.value = NAN;  // a bad sample must not propagate
     }
 };
@@ -68,7 +74,7 @@ Result run(Print print, Timer timer, int steps) {
     Outputs out;
     char line[160];
     for (int k = 0; k < steps; ++k) {
-        seq.fill(k, in);
+        seq.fill(k, out, in);
         timer(true);
         loop.step(in, out);
         timer(false);
@@ -93,6 +99,10 @@ Result run(Print print, Timer timer, int steps) {
             fmt(p, out.u_c_est);
             str(p, " w_c ");
             fmt(p, out.w_c_est);
+            str(p, " C_D0 ");
+            fmt(p, out.C_D0_est);
+            str(p, " flags ");
+            fmt_int(p, static_cast<long>(out.flags));
             str(p, "\n");
             *p = 0;
             print(line);

@@ -5,12 +5,13 @@
 
 namespace {
 std::uint64_t total_ticks = 0;
-std::uint32_t max_ticks = 0, t0 = 0;
+std::uint32_t max_ticks = 0, max_after_init = 0, t0 = 0, steps_timed = 0;
 void timer(bool start) {
     if (start) { t0 = board::systick_now(); return; }
     const std::uint32_t dt = (t0 - board::systick_now()) & 0x00FFFFFFu;  // down-counter
     total_ticks += dt;
     if (dt > max_ticks) max_ticks = dt;
+    if (++steps_timed > 1 && dt > max_after_init) max_after_init = dt;  // the first step builds the statics
 }
 void print_u(const char* label, std::uint32_t v) {
     char buf[48];
@@ -32,5 +33,6 @@ int main() {
     const auto per_step = static_cast<std::uint32_t>(total_ticks * board::instructions_per_tick / r.steps);
     print_u("instructions_per_step_mean ", per_step);
     print_u("instructions_per_step_max ", max_ticks * board::instructions_per_tick);
+    print_u("instructions_per_step_max_after_init ", max_after_init * board::instructions_per_tick);
     return r.failures;
 }
