@@ -140,6 +140,7 @@ void GuidanceLoop::estimate(Step& s) {
     const bool manoeuvre = mode_ == Mode::PULLUP || mode_ == Mode::PUSHOVER;
     depth_moving_ = gliding && std::fabs(s.W_m) > params::depth_moving_weight * vp::W_m_nominal;
     if (s.att_ok && ss.ok && underwater && !manoeuvre) est_.dead_reckon(ss.V_r, ss.gamma_r, dt);
+    watch_depth_rate_steadiness(t);
     if (gliding && s.depth_ok && s.att_ok && ss.ok && t - mode_since_ > params::settle_time && t >= next_w_update_ &&
         std::fabs(last_q_) < params::level_pitch_rate) {
         update_from_depth_rate(s, ss);
@@ -165,10 +166,19 @@ void GuidanceLoop::update_from_depth_rate(Step& s, const SteadyState& ss) {
     // And only after drag_settle_time in the glide: the dive entry's speed transient outlasts the
     // pitch's (from the seed's -43 deg start into a tail +0.2 m/s glide it read as -50 % drag).
     const bool informative = std::fabs(ss.alpha) <= params::drag_id_alpha_fraction * polar_.alpha_pitch_limit &&
-                             s.t - mode_since_ >= params::drag_settle_time;
+                             s.t - mode_since_ >= params::drag_settle_time && depth_rate_steady_;
     const float h = informative ? (-sp.V_r * std::sin(sp.gamma_r) - zdot_model) / dC : 0.0f;
     if (!est_.update_depth_rate(est_.depth_rate() - zdot_model, h, polar_.C_D0 - vp::C_D0, params::w_meas_sigma))
         s.flags = set(s.flags, FLAG_ESTIMATE_REJECTED);
+}
+
+// A glide is steady when its depth rate has not moved by drag_steady_tolerance over the last
+// drag_steady_window: a phugoid (the dive entry's speed transient) is not a drag change.
+void GuidanceLoop::watch_depth_rate_steadiness(float t) {
+    if (t - zdot_ref_t_ < params::drag_steady_window) return;
+    depth_rate_steady_ = std::fabs(est_.depth_rate() - zdot_ref_) <= params::drag_steady_tolerance;
+    zdot_ref_ = est_.depth_rate();
+    zdot_ref_t_ = t;
 }
 
 // The glide flies the identified polar once it is significant, rebuilt when it has moved by

@@ -48,6 +48,7 @@ private:
     void estimate(Step& s);
     void update_from_depth_rate(Step& s, const SteadyState& ss);
     void follow_identified_polar(Step& s);
+    void watch_depth_rate_steadiness(float t);
     void degrade(Step& s);
     void run_mode(Step& s, Outputs& out);
     void command(const Step& s, Outputs& out);
@@ -76,6 +77,8 @@ private:
     PolarBuilder builder_;     // the next identified polar, built over a few steps
     bool diverged_ = false;
     bool flying_identified_ = false;  // the identified drag is significant enough to fly
+    float zdot_ref_ = 0.0f, zdot_ref_t_ = -1e9f;  // depth rate one steadiness window ago
+    bool depth_rate_steady_ = false;
     PitchController pitch_;
     PitchReference theta_ref_;  // slew-limited glide pitch reference
     PullupPlayer player_;

@@ -18,21 +18,22 @@ from glider_sil.runner import run
 from glider_sil.scenario import load_scenario, plant_vehicle
 
 FAST = {  # make test
-    "mismatch_drag_plus25": 0.96,   # [0.968] before 0.927
-    "mismatch_combo": 0.92,         # [0.928] before 0.658 and a stall (alpha 0.192 against 0.172)
+    "mismatch_drag_plus25": 0.98,   # [0.991] before 0.927
+    "mismatch_combo": 0.97,         # [0.982] before 0.658 and a stall (alpha 0.192 against 0.172)
 }
 SLOW = {  # make test-all
-    "mismatch_drag_minus25": 0.955,            # [0.964]
-    "mismatch_induced_minus15": 0.93,          # [0.940] before 0.937
+    "mismatch_drag_minus25": 0.985,            # [0.993]
+    "mismatch_induced_plus15": 0.935,          # [0.946] before 0.716 and a stall
+    "mismatch_induced_minus15": 0.93,          # [0.941] before 0.937
     "mismatch_lift_minus10": 0.99,             # [0.997]
     "mismatch_pitch_stiffness_minus20": 0.99,  # [0.999]
     "mismatch_pitch_stiffness_plus20": 0.99,   # [1.000]
-    "mismatch_combo_updraft": 0.93,            # [0.938]
+    "mismatch_combo_updraft": 0.925,           # [0.937]
 }
-STALLS = {  # not solved: identification cannot act before the stall
-    "mismatch_induced_plus15": "stalls in the first glide (alpha 0.199 against 0.172), 0.700; before 0.716 and a stall",
-    "mismatch_lift_plus10": "stalls (alpha 0.189 against 0.156), 0.895; before 0.917 and a stall",
-    "mismatch_combo_tail": "stalls 50 s into the first glide (alpha 0.232), before drag can be learnt (100 s)",
+STALLS = {  # not solved: the glide sits past the true vehicle's top of theta(alpha)
+    "mismatch_lift_plus10": "stalls on the high-alpha branch at the capped pitch (alpha 0.190 against 0.156), "
+                            "0.903; before 0.917 and a stall",
+    "mismatch_combo_tail": "stalls 50 s into the first glide (alpha 0.232), in the dive entry, before drag is learnt",
 }
 C_D0_ONLY = {"mismatch_drag_plus25", "mismatch_drag_minus25"}
 
@@ -54,11 +55,17 @@ def _check(tmp_path, name, floor):
     assert frac >= floor
     if name in C_D0_ONLY:  # with K or C_L_alpha off too, the one drag number absorbs them
         assert abs(est["C_D0"]["error_fraction"]) <= 0.10
+    return est
 
 
 @pytest.mark.parametrize("name", sorted(FAST))
 def test_mismatch(firmware, tmp_path, name):
-    _check(tmp_path, name, FAST[name])
+    est = _check(tmp_path, name, FAST[name])
+    # Issue 10's estimator accuracy on the mismatched vehicle: alpha [0.30, 0.34 deg] and w_c
+    # [2.8, 3.8 mm/s] meet it; V_r [1.8, 1.9 cm/s] does not reach 1 cm/s yet (learning takes the
+    # first minutes of the glide), so it is reported, not asserted.
+    assert est["alpha_rms_rad"] <= math.radians(0.5)
+    assert est["w_c_rms_mps"] <= 0.005
 
 
 @pytest.mark.slow
@@ -79,7 +86,7 @@ def test_mismatch_that_still_stalls(firmware, tmp_path, name):
 def test_estimator_accuracy_on_the_file_vehicle(firmware, tmp_path):
     """The default mission (nominal vehicle, default noise): issue 10's accuracy after the first
     60 s of each glide, alpha <= 0.5 deg, V_r <= 1 cm/s, w_c <= 5 mm/s RMS [measured 0.03 deg,
-    2.0 mm/s, 1.0 mm/s], and C_D0 within 2 % of the file's [+0.5 %]: no drag is invented."""
+    2.1 mm/s, 0.6 mm/s], and C_D0 within 2 % of the file's [+0.3 %]: no drag is invented."""
     main, v, est, frac = _fly(tmp_path, "default")
     assert est["samples"] > 5000
     assert est["alpha_rms_rad"] <= math.radians(0.5)
