@@ -19,6 +19,14 @@ void FlightEstimator::reset() {
     rejected_in_a_row_ = 0;
 }
 
+void FlightEstimator::reacquire() {
+    const float sw = params::current_initial_sigma, sd = params::drag_initial_sigma * vp::C_D0;
+    for (int i = 0; i < 3; ++i) { P_(1, i) = P_(i, 1) = 0.0f; P_(2, i) = P_(i, 2) = 0.0f; }
+    P_(1, 1) = sw * sw;
+    P_(2, 2) = sd * sd;
+    rejected_in_a_row_ = 0;
+}
+
 void FlightEstimator::predict(float dt) {
     P_(0, 0) += params::current_walk_u * params::current_walk_u * dt;
     P_(1, 1) += params::current_walk_w * params::current_walk_w * dt;

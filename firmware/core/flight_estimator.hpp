@@ -40,6 +40,9 @@ public:
     int rejected_in_a_row() const { return rejected_in_a_row_; }
     bool finite() const;
     void reset();
+    // After a divergence: the vertical current and the drag are as uncertain as at start again
+    // (their values kept), so the next residuals are taken up instead of gated away forever.
+    void reacquire();
 
     // Depth-rate filter (alpha-beta) fed every step; returns the filtered z'.
     float filter_depth(float depth, float dt);

@@ -168,7 +168,9 @@ void GuidanceLoop::update_from_depth_rate(Step& s, const SteadyState& ss) {
     const bool informative = std::fabs(ss.alpha) <= params::drag_id_alpha_fraction * polar_.alpha_pitch_limit &&
                              s.t - mode_since_ >= params::drag_settle_time && depth_rate_steady_;
     const float h = informative ? (-sp.V_r * std::sin(sp.gamma_r) - zdot_model) / dC : 0.0f;
-    if (!est_.update_depth_rate(est_.depth_rate() - zdot_model, h, polar_.C_D0 - vp::C_D0, params::w_meas_sigma))
+    if (est_.update_depth_rate(est_.depth_rate() - zdot_model, h, polar_.C_D0 - vp::C_D0, params::w_meas_sigma))
+        diverged_ = false;  // explained again
+    else
         s.flags = set(s.flags, FLAG_ESTIMATE_REJECTED);
 }
 
@@ -183,9 +185,16 @@ void GuidanceLoop::watch_depth_rate_steadiness(float t) {
 
 // The glide flies the identified polar once it is significant, rebuilt when it has moved by
 // polar_refresh_fraction from the one flown; the (L/D)max baseline flies the file's (what a pilot flies without
-// identification), and so does a diverged estimator.
+// identification), and so does a diverged estimator: it re-acquires (its uncertainty back to the
+// start's), and the identified polar is flown again once it is significant again.
 void GuidanceLoop::follow_identified_polar(Step& s) {
-    diverged_ = est_.rejected_in_a_row() >= params::estimator_diverged_after || !est_.finite();
+    if (!est_.finite()) {
+        est_.reset();
+        diverged_ = true;
+    } else if (est_.rejected_in_a_row() >= params::estimator_diverged_after) {
+        est_.reacquire();
+        diverged_ = true;
+    }
     if (diverged_) s.flags = set(s.flags, FLAG_ESTIMATOR_DIVERGED);
     // Flown once significant (beyond the plant-fidelity residual of the file's own vehicle, +0.2..4 %
     // measured), let go below half that: no chatter at the threshold.

@@ -10,16 +10,17 @@
 namespace test {
 
 struct Kinematic {
-    float t = 0.0f, depth = 0.0f, x = 0.0f, theta = -0.3245f, mass = 0.0266f;
+    float t = 0.0f, depth = 0.0f, x = 0.0f, theta = -0.3245f, q = 0.0f, mass = 0.0266f;
     float volume = -gg::generated::vehicle::m_net_nominal / gg::generated::vehicle::rho;
     float w_c = 0.0f;  // m/s, vertical current (downdraft > 0)
+    gg::Polar polar = gg::Polar::compiled();  // the vehicle in the water (its drag may not be the file's)
 
     gg::Inputs inputs() const {
         gg::Inputs in;
         in.t = t;
         in.depth = {depth, t, true};
         in.pitch = {theta, t, true};
-        in.pitch_rate = {0.0f, t, true};
+        in.pitch_rate = {q, t, true};
         in.mass_position = {mass, t, true};
         in.pump_volume = {volume, t, true};
         in.gps_x = {x, t, depth < 0.5f};
@@ -29,9 +30,11 @@ struct Kinematic {
     void advance(const gg::Outputs& out, float dt) {
         mass = out.mass_cmd;
         volume = out.pump_volume_cmd;
-        theta += 0.2f * (out.theta_target - theta);
+        const float dtheta = 0.2f * (out.theta_target - theta);
+        theta += dtheta;
+        q = dtheta / dt;
         const float W = -gg::generated::vehicle::rho * volume * gg::generated::vehicle::g / gg::generated::vehicle::m_eff;
-        const gg::SteadyState s = gg::steady_from_pitch(theta, W);
+        const gg::SteadyState s = gg::steady_from_pitch(theta, W, false, polar);
         depth += w_c * dt;
         if (s.ok) {
             depth += -s.V_r * std::sin(s.gamma_r) * dt;

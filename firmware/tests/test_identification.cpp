@@ -1,0 +1,76 @@
+// The guidance loop learning its drag on a kinematic plant whose C_D0 is not the file's, and
+// what it does when its estimate stops explaining the flight.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "guidance_loop.hpp"
+#include "params.hpp"
+#include "sim_helpers.hpp"
+
+namespace vp = gg::generated::vehicle;
+
+namespace {
+bool has(const gg::Outputs& o, gg::Flag f) { return (o.flags & f) != 0; }
+
+// A 100 m dive on a plant with 25 % more parasite drag, in a -0.2 m/s head current the hints tell
+// (the kinematic plant has no current; the hints set the glide the firmware picks: about -21 deg,
+// which the draggier vehicle can fly; the file's still-water pitch, -18.6 deg, it cannot).
+struct DraggyDive {
+    gg::Config cfg;
+    gg::GuidanceLoop loop;
+    test::Kinematic k;
+    gg::Outputs out;
+    bool hints = true;
+    DraggyDive() : cfg(make_cfg()), loop(cfg) {
+        k.polar = gg::Polar::make(1.25f * vp::C_D0, vp::K);
+        k.theta = -0.37f;
+    }
+    static gg::Config make_cfg() { gg::Config c; c.target_depth = 100.0f; return c; }
+    void step() {
+        gg::Inputs in = k.inputs();
+        if (hints && static_cast<int>(k.t * 10.0f + 0.5f) % 100 == 0) {  // a CURRENT_HINT every 10 s: still water
+            in.hint_u_c = {-0.2f, k.t, true};
+            in.hint_w_c = {0.0f, k.t, true};
+            in.hint_sigma = 0.02f;
+        }
+        loop.step(in, out);
+        k.advance(out, cfg.dt);
+    }
+};
+}  // namespace
+
+TEST(Identification, LearnsTheDragOfTheVehicleInTheWaterAndFliesIt) {
+    DraggyDive d;
+    for (int i = 0; i < 20000 && d.loop.mode() != gg::Mode::PULLUP; ++i) d.step();
+    ASSERT_EQ(d.loop.mode(), gg::Mode::PULLUP) << gg::mode_name(d.loop.mode());
+    // Within 10 % of the true C_D0 (0.070) by the end of the first glide, and flown.
+    EXPECT_NEAR(d.out.C_D0_est, 1.25f * vp::C_D0, 0.1f * 1.25f * vp::C_D0);
+    EXPECT_NEAR(d.loop.polar().C_D0, d.out.C_D0_est, gg::params::polar_refresh_fraction * vp::C_D0);
+    EXPECT_LT(d.loop.polar().alpha_peak, gg::Polar::compiled().alpha_peak + 0.05f);
+    EXPECT_TRUE(std::isfinite(d.out.mass_cmd) && std::isfinite(d.out.pump_volume_cmd));
+}
+
+// A sudden 0.4 m/s sink nothing in the model explains: every update is gated away, the estimator
+// is declared diverged (flag), the file's polar is flown, the commands stay finite; it
+// re-acquires and flies on.
+TEST(Identification, DivergenceFallsBackToTheFileAndReacquires) {
+    DraggyDive d;
+    for (int i = 0; i < 20000 && d.loop.polar().C_D0 == vp::C_D0; ++i) d.step();
+    ASSERT_NE(d.loop.polar().C_D0, vp::C_D0);  // flying the identified polar
+    d.k.w_c = 0.4f;  // and no hint says so
+    d.hints = false;
+    bool diverged = false, on_file_polar = false;
+    for (int i = 0; i < 1000; ++i) {
+        d.step();
+        ASSERT_TRUE(std::isfinite(d.out.mass_cmd) && std::isfinite(d.out.pump_volume_cmd));
+        if (has(d.out, gg::FLAG_ESTIMATOR_DIVERGED)) {
+            diverged = true;
+            on_file_polar = on_file_polar || d.loop.polar().C_D0 == vp::C_D0;
+        }
+    }
+    EXPECT_TRUE(diverged);
+    EXPECT_TRUE(on_file_polar);
+    EXPECT_FALSE(has(d.out, gg::FLAG_ESTIMATOR_DIVERGED));  // explained again: w_c took it up
+    EXPECT_GT(d.out.w_c_est, 0.2f);
+}
