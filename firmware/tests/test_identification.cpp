@@ -22,8 +22,8 @@ struct DraggyDive {
     test::Kinematic k;
     gg::Outputs out;
     bool hints = true;
-    DraggyDive() : cfg(make_cfg()), loop(cfg) {
-        k.polar = gg::Polar::make(1.25f * vp::C_D0, vp::K);
+    explicit DraggyDive(float drag = 1.25f) : cfg(make_cfg()), loop(cfg) {
+        k.polar = gg::Polar::make(drag * vp::C_D0, vp::K);
         k.theta = -0.37f;
     }
     static gg::Config make_cfg() { gg::Config c; c.target_depth = 100.0f; return c; }
@@ -73,4 +73,23 @@ TEST(Identification, DivergenceFallsBackToTheFileAndReacquires) {
     EXPECT_TRUE(on_file_polar);
     EXPECT_FALSE(has(d.out, gg::FLAG_ESTIMATOR_DIVERGED));  // explained again: w_c took it up
     EXPECT_GT(d.out.w_c_est, 0.2f);
+}
+
+// The (L/D)max baseline is what a pilot flies without identification: the file's best-glide
+// pitch whatever the estimator learns (so the gain over it stays honest).
+TEST(Identification, TheLdmaxBaselineNeverFliesTheIdentifiedPolar) {
+    DraggyDive d;
+    d.cfg.guidance = gg::Guidance::LDMAX;
+    d.loop = gg::GuidanceLoop(d.cfg);
+    float theta_target = 0.0f;
+    for (int i = 0; i < 20000 && d.loop.mode() != gg::Mode::PULLUP; ++i) {
+        d.step();
+        ASSERT_EQ(d.loop.polar().C_D0, vp::C_D0);
+        ASSERT_FALSE(has(d.out, gg::FLAG_DRAG_IDENTIFIED));
+        if (d.loop.mode() == gg::Mode::GLIDE_DOWN) theta_target = d.out.theta_target;
+    }
+    // The estimate moved far enough that the optimal guidance would have flown it (its accuracy on
+    // this crude plant, which cannot fly the file's pitch steadily, is not the point here).
+    EXPECT_GT(std::fabs(d.out.C_D0_est - vp::C_D0), gg::params::drag_fly_fraction * vp::C_D0);
+    EXPECT_NEAR(theta_target, gg::steady_glide(gg::ldmax_C_L(), vp::W_m_nominal, false).theta, 1e-4f);
 }
