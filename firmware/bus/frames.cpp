@@ -226,9 +226,10 @@ CanFrame Transmitter::cmd_mass(float mass_position, std::uint16_t step) {
     return sealed(GLIDER_CMD_MASS_FRAME_ID, m, glider_cmd_mass_pack);
 }
 
-CanFrame Transmitter::cmd_pump(float pump_volume, std::uint16_t step) {
+CanFrame Transmitter::cmd_pump(float pump_volume, bool drop_weight, std::uint16_t step) {
     glider_cmd_pump_t m{};
     m.pump_volume = GG_ENC(m, cmd_pump, pump_volume, pump_volume);
+    m.drop_weight = drop_weight ? 1u : 0u;
     m.step = step;
     return sealed(GLIDER_CMD_PUMP_FRAME_ID, m, glider_cmd_pump_pack);
 }
@@ -243,7 +244,7 @@ CanFrame Transmitter::step_done(std::uint16_t step, std::uint32_t cost_ns) {
 int Transmitter::encode_outputs(const Outputs& out, std::uint16_t step, CanFrame* frames, int max) {
     if (max < 4) return 0;
     frames[0] = cmd_mass(out.mass_cmd, step);
-    frames[1] = cmd_pump(out.pump_volume_cmd, step);
+    frames[1] = cmd_pump(out.pump_volume_cmd, out.drop_weight, step);
     glider_guidance_status_t s{};
     s.mode = static_cast<std::uint8_t>(out.mode);
     s.dive_index = static_cast<std::uint8_t>(out.dive_index & 0x0Fu);

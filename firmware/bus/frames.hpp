@@ -57,7 +57,7 @@ public:
     CanFrame act_feedback(float mass_position, float pump_volume, bool valid);
     CanFrame current_hint(float u_c, float w_c, float sigma, bool valid_u, bool valid_w);
     CanFrame cmd_mass(float mass_position, std::uint16_t step);
-    CanFrame cmd_pump(float pump_volume, std::uint16_t step);
+    CanFrame cmd_pump(float pump_volume, bool drop_weight, std::uint16_t step);
     void set_counter(std::uint32_t id, std::uint8_t next);  // tests: force the next counter
     std::uint32_t out_of_range() const { return out_of_range_; }
 private:

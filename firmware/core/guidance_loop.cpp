@@ -238,6 +238,9 @@ void GuidanceLoop::run_mode(Step& s, Outputs& out) {
         case Mode::GLIDE_UP: on_glide_up(s, out); break;
         case Mode::SURFACE: on_surface(s); break;
         case Mode::ABORT:     // until someone recovers the vehicle
+            float_up(s);
+            watch_abort_rise(s);
+            break;
         case Mode::COMPLETE: float_up(s); break;
     }
 }
@@ -251,6 +254,7 @@ void GuidanceLoop::command(const Step& s, Outputs& out) {
     const float dv = vp::pump_rate_max * dt;
     pump_cmd_ = clampf(pump_cmd_ + clampf(pt - pump_cmd_, -dv, dv), vp::pump_volume_min, vp::pump_volume_max);
     out.pump_volume_cmd = pump_cmd_;
+    out.drop_weight = drop_weight_;
     out.mode = mode_;
     out.last_reason = last_reason_;
     out.transitions = static_cast<std::uint16_t>(log_.count());
@@ -376,6 +380,18 @@ void GuidanceLoop::on_surface(Step& s) {
 void GuidanceLoop::float_up(Step& s) {
     pump_target_ = vp::pump_volume_max;
     s.mass_target = vp::mm_r1x_min;
+}
+
+// An abort floats up on full buoyancy; one that has not risen climb_check_rise in a
+// climb_check_period below the surface cannot rise on buoyancy (a pump jammed heavy sank to 177 m,
+// issue 11; a downdraft beyond the climb rate): the drop weight goes. The check restarts in every
+// mode (enter()), so the abort gets its own full period first.
+void GuidanceLoop::watch_abort_rise(const Step& s) {
+    if (drop_weight_ || !s.depth_ok || last_depth_ <= cfg_.surface_depth) return;
+    if (s.t - climb_check_t_ < cfg_.climb_check_period) return;
+    drop_weight_ = last_depth_ > climb_check_depth_ - cfg_.climb_check_rise;
+    climb_check_t_ = s.t;
+    climb_check_depth_ = last_depth_;
 }
 
 // --- the glide's pitch control --------------------------------------------------------------

@@ -63,6 +63,7 @@ private:
     void on_glide_up(Step& s, Outputs& out);
     void on_surface(Step& s);
     void float_up(Step& s);                    // SURFACE, ABORT, COMPLETE: full buoyancy, nose up
+    void watch_abort_rise(const Step& s);      // ABORT that does not rise: release the drop weight
 
     float glide_mass_command(Step& s, float W_m, bool climb, Outputs& out, float pitch_offset = 0.0f);
     PitchState measured_pitch_state(Step& s, const GlideTarget& g, float W_m);
@@ -93,6 +94,7 @@ private:
     float surface_since_ = 0.0f;
     float climb_check_t_ = 0.0f, climb_check_depth_ = 0.0f;  // last checkpoint of the climb's progress
     int dives_done_ = 0;
+    bool drop_weight_ = false;  // released (it cannot be taken back)
     bool started_ = false;
     bool steep_start_ = false;  // this dive left the surface light: steeper pitch at first
     DepthMonitor depth_mon_;

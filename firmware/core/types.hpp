@@ -33,6 +33,7 @@ struct Inputs {
 struct Outputs {
     float mass_cmd = 0.0f;          // m, commanded moving-mass position (bounded, rate limited)
     float pump_volume_cmd = 0.0f;   // m^3, commanded pump volume (bounded, rate limited)
+    bool drop_weight = false;       // release the drop weight (latched: once released, always)
     Mode mode = Mode::INIT;
     Reason last_reason = Reason::NONE;
     std::uint16_t transitions = 0;  // count of mode changes

@@ -1400,6 +1400,7 @@ int glider_cmd_pump_pack(
     dst_p[1] |= pack_right_shift_u16(pump_volume, 8u, 0xffu);
     dst_p[2] |= pack_left_shift_u16(src_p->step, 0u, 0xffu);
     dst_p[3] |= pack_right_shift_u16(src_p->step, 8u, 0xffu);
+    dst_p[4] |= pack_left_shift_u8(src_p->drop_weight, 0u, 0x01u);
     dst_p[6] |= pack_left_shift_u8(src_p->counter, 0u, 0x0fu);
     dst_p[7] |= pack_left_shift_u8(src_p->crc, 0u, 0xffu);
 
@@ -1422,6 +1423,7 @@ int glider_cmd_pump_unpack(
     dst_p->pump_volume = (int16_t)pump_volume;
     dst_p->step = unpack_right_shift_u16(src_p[2], 0u, 0xffu);
     dst_p->step |= unpack_left_shift_u16(src_p[3], 8u, 0xffu);
+    dst_p->drop_weight = unpack_right_shift_u8(src_p[4], 0u, 0x01u);
     dst_p->counter = unpack_right_shift_u8(src_p[6], 0u, 0x0fu);
     dst_p->crc = unpack_right_shift_u8(src_p[7], 0u, 0xffu);
 
@@ -1479,6 +1481,26 @@ bool glider_cmd_pump_step_is_in_range(uint16_t value)
 bool glider_cmd_pump_step_is_in_phys_range(float value)
 {
     return ((value >= 0.0f) && (value <= 65535.0f));
+}
+
+uint8_t glider_cmd_pump_drop_weight_encode(float value)
+{
+    return (uint8_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_cmd_pump_drop_weight_decode(uint8_t value)
+{
+    return ((float)value);
+}
+
+bool glider_cmd_pump_drop_weight_is_in_range(uint8_t value)
+{
+    return (value <= 1u);
+}
+
+bool glider_cmd_pump_drop_weight_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 1.0f));
 }
 
 uint8_t glider_cmd_pump_counter_encode(float value)

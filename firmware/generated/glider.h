@@ -147,6 +147,7 @@ extern "C" {
 #define GLIDER_CMD_MASS_CRC_NAME "crc"
 #define GLIDER_CMD_PUMP_PUMP_VOLUME_NAME "pump_volume"
 #define GLIDER_CMD_PUMP_STEP_NAME "step"
+#define GLIDER_CMD_PUMP_DROP_WEIGHT_NAME "drop_weight"
 #define GLIDER_CMD_PUMP_COUNTER_NAME "counter"
 #define GLIDER_CMD_PUMP_CRC_NAME "crc"
 #define GLIDER_GUIDANCE_STATUS_MODE_NAME "mode"
@@ -508,6 +509,13 @@ struct glider_cmd_pump_t {
      * Offset: 0
      */
     uint16_t step;
+
+    /**
+     * Range: 0..1 (0..1 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t drop_weight;
 
     /**
      * Range: 0..15 (0..15 -)
@@ -2584,6 +2592,46 @@ bool glider_cmd_pump_step_is_in_range(uint16_t value);
  * @return true if in range, false otherwise.
  */
 bool glider_cmd_pump_step_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_cmd_pump_drop_weight_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_cmd_pump_drop_weight_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_cmd_pump_drop_weight_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_cmd_pump_drop_weight_is_in_phys_range(float value);
 
 /**
  * Encode given signal by applying scaling and offset.

@@ -46,7 +46,7 @@ TEST(Bus, SameBytesAsCantools) {
     enc(GLIDER_CURRENT_HINT_FRAME_ID);   expect_bytes(tx.current_hint(-0.2f, 0.05f, 0.02f, true, false), vec(GLIDER_CURRENT_HINT_FRAME_ID));
     enc(GLIDER_SIM_TICK_FRAME_ID);       expect_bytes(tx.sim_tick(123400u, 1234u), vec(GLIDER_SIM_TICK_FRAME_ID));
     enc(GLIDER_CMD_MASS_FRAME_ID);       expect_bytes(tx.cmd_mass(-0.0312f, 77u), vec(GLIDER_CMD_MASS_FRAME_ID));
-    enc(GLIDER_CMD_PUMP_FRAME_ID);       expect_bytes(tx.cmd_pump(2.4343e-4f, 77u), vec(GLIDER_CMD_PUMP_FRAME_ID));
+    enc(GLIDER_CMD_PUMP_FRAME_ID);       expect_bytes(tx.cmd_pump(2.4343e-4f, true, 77u), vec(GLIDER_CMD_PUMP_FRAME_ID));
     enc(GLIDER_STEP_DONE_FRAME_ID);      expect_bytes(tx.step_done(77u, 48211u), vec(GLIDER_STEP_DONE_FRAME_ID));
 }
 

@@ -328,7 +328,7 @@ CAN_VECTORS = [
     ("CURRENT_HINT", {"u_c": -0.2, "w_c": 0.05, "sigma": 0.02, "valid_u": 1, "valid_w": 0}, 12),
     ("SIM_TICK", {"sim_time_ms": 123400, "step": 1234}, 2),
     ("CMD_MASS", {"mass_position": -0.0312, "step": 77}, 4),
-    ("CMD_PUMP", {"pump_volume": 2.4343e-4, "step": 77}, 4),
+    ("CMD_PUMP", {"pump_volume": 2.4343e-4, "step": 77, "drop_weight": 1}, 4),
     ("STEP_DONE", {"step": 77, "cost": 48211}, 4),
 ]
 

@@ -34,6 +34,7 @@ _SCHEMA: dict[str, dict[str, str]] = {
     "moving_mass": {"mass": "pos", "r1z": "pos", "r1x_min": "any", "r1x_max": "any",
                     "speed_max": "pos"},
     "pump": {"volume_min": "any", "volume_max": "any", "rate_max": "pos"},
+    "drop_weight": {"mass": "pos"},
     "limits": {"C_L_min": "pos", "C_L_max": "pos", "stall_margin": "pos"},
     "guidance": {"table_u_c_min": "any", "table_u_c_max": "any", "table_w_c_min": "any",
                  "table_w_c_max": "any"},
@@ -77,6 +78,7 @@ class Vehicle:
     pump_volume_min: float  # m^3
     pump_volume_max: float  # m^3
     pump_rate_max: float    # m^3/s
+    drop_weight_mass: float  # kg, released in an abort that cannot rise
     C_L_min: float
     C_L_max: float
     stall_margin: float
@@ -197,6 +199,7 @@ def load_vehicle(path: str | Path = DEFAULT_VEHICLE) -> Vehicle:
         mm_speed_max=v("moving_mass", "speed_max"),
         pump_volume_min=v("pump", "volume_min"), pump_volume_max=v("pump", "volume_max"),
         pump_rate_max=v("pump", "rate_max"),
+        drop_weight_mass=v("drop_weight", "mass"),
         C_L_min=v("limits", "C_L_min"), C_L_max=v("limits", "C_L_max"),
         stall_margin=v("limits", "stall_margin"),
         table_u_c=(v("guidance", "table_u_c_min"), v("guidance", "table_u_c_max")),

@@ -166,6 +166,7 @@ class PlantLockstep:
             commands["mass"] = d.values["mass_position"]
         elif d.name == "CMD_PUMP":
             commands["pump"] = d.values["pump_volume"]
+            commands["drop"] = commands.get("drop", False) or bool(d.values["drop_weight"])
         elif d.name == "GUIDANCE_STATUS":
             status["mode"], status["theta_target"] = int(d.values["mode"]), d.values["theta_target"]
         elif d.name == "GUIDANCE_EST":

@@ -52,9 +52,12 @@ class Metrics:
 
     def finished(self, mode: str, s) -> bool:
         """The mission is over: complete, or aborted, and floating. An abort goes on while it
-        rises (from 100 m at 0.2 m/s that is 500 s); one that has not risen ABORT_RISE_M in
-        ABORT_WATCH_S (a downdraft beyond the climb rate, a pump jammed heavy) ends the run."""
-        if mode == "ABORT" and (self.abort_best_z is None or s.z < self.abort_best_z - ABORT_RISE_M):
-            self.abort_t, self.abort_best_z = s.t, s.z
+        rises (from 100 m at 0.2 m/s that is 500 s); one that has not risen ABORT_RISE_M from its
+        deepest point in ABORT_WATCH_S (a downdraft beyond even the drop weight's climb) ends the run."""
+        if mode == "ABORT":
+            if self.abort_best_z is None or s.z < self.abort_best_z - ABORT_RISE_M:
+                self.abort_t, self.abort_best_z = s.t, s.z  # it rose: the watch starts again
+            else:  # the reference follows it down (the clock does not): a rise counts from the deepest
+                self.abort_best_z = max(self.abort_best_z, s.z)
         return (mode in ("COMPLETE", "ABORT") and s.floating) or (
             self.abort_t is not None and s.t - self.abort_t >= ABORT_WATCH_S)

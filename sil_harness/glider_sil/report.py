@@ -41,7 +41,8 @@ def achievable_optimum(sc, v):
 
 def summary(run, baseline=None, optimum=None, achievable=None) -> dict:
     s = {"range_m": run.range_m, "time_s": run.time_s, "dives": run.dives, "ended": run.ended, "max_alpha": run.max_alpha, "stalled": run.stalled,
-         "aborted": run.aborted, "surfaced": run.surfaced, "mode_changes": run.mode_changes,
+         "aborted": run.aborted, "surfaced": run.surfaced, "weight_dropped_at_s": run.weight_dropped_at,
+         "mode_changes": run.mode_changes,
          "speed_factor": run.speed_factor, "steps": run.steps, "sim_time_s": run.sim_time, "wall_time_s": run.wall_time,
          "guidance": run.guidance, "target": run.target, "lcm_url": run.lcm_url, "plant_rx": run.plant_rx, "firmware_rx": run.firmware_rx, "faults": run.faults,
          "wall_split_s": run.wall_split, "transitions": run.transitions,
@@ -154,7 +155,9 @@ def table(s: dict, out_dir: str) -> str:
     lines.append(f"  pull-up: max |alpha| {math.degrees(s['max_alpha']):.1f} deg"
                  + (f" ({stall_margin:.0f} % below stall)" if stall_margin is not None else "")
                  + f", {'STALLED' if s['stalled'] else 'no stall'}, {_abort(s)}, "
-                 f"{'surfaced' if s['surfaced'] else 'did not surface'}")
+                 f"{'surfaced' if s['surfaced'] else 'did not surface'}"
+                 + (f", drop weight released at {s['weight_dropped_at_s']:.0f} s" if s.get("weight_dropped_at_s") is not None
+                    else ""))
     if s.get("ended") not in (None, "mission over"):
         lines.append(f"  RUN CUT OFF by the {s['ended']}: the mission was not over")
     lines.append(f"  speed factor {s['speed_factor']:.0f}x ({s['sim_time_s']:.0f} s simulated in {s['wall_time_s']:.1f} s)")

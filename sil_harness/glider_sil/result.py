@@ -44,6 +44,7 @@ class RunResult:
     stalled: bool
     aborted: bool
     surfaced: bool
+    weight_dropped_at: float | None  # s: the firmware released the drop weight (an abort that could not rise)
     steps: int
     sim_time: float
     wall_time: float

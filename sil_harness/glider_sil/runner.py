@@ -76,6 +76,8 @@ class _Run:
         pump.jammed = self.faults.jammed("pump", step)
         mass.set_command(ls.commands["mass"])
         pump.set_command(ls.commands["pump"])
+        if ls.commands.get("drop"):
+            self.plant.drop_weight()
         before = (s.x, s.z)
         h = sc.dt / sc.plant_substeps
         for _ in range(sc.plant_substeps):
@@ -130,7 +132,8 @@ class _Run:
                          ended=ended,
                          trace=self.rec.trace, mode_changes=m.mode_changes, transitions=self.rec.transitions,
                          dives=m.dives, range_m=m.range_m, time_s=m.time_s, max_alpha=m.max_alpha,
-                         stalled=m.stalled, aborted=m.aborted, surfaced=m.surfaced, steps=steps,
+                         stalled=m.stalled, aborted=m.aborted, surfaced=m.surfaced,
+                         weight_dropped_at=self.plant.weight_dropped_at, steps=steps,
                          sim_time=self.plant.s.t, wall_time=wall, plant_rx=ls.rx_counts(),
                          firmware_rx=self.rec.firmware_rx(), faults=dict(self.faults.injected), wall_split=ls.split)
 

@@ -62,12 +62,21 @@ def test_a_jammed_moving_mass_is_detected_within_seconds(firmware, tmp_path):
     assert r.faults.get("jam:mass", 0) > 0 and r.surfaced
 
 
-def test_a_jammed_pump_is_detected(firmware, tmp_path):
-    """Was: the pump jam aborted only as a climb that makes no way (60 s later), sinking. Now the
-    jam is named within seconds of the first pump command it cannot follow (the pull-up's). Jammed
-    heavy, the vehicle still cannot rise: that needs a drop weight, not built yet (issue 11)."""
+def test_a_jammed_pump_is_detected_and_the_drop_weight_brings_it_up(firmware, tmp_path):
+    """Was: the pump jam aborted only as a climb that makes no way (60 s later), sinking (to
+    177 m). Now the jam is named within seconds of the first pump command it cannot follow (the
+    pull-up's); jammed heavy the abort cannot rise, so after one climb_check_period (60 s) without
+    1 m of rise the firmware releases the drop weight (0.5 kg, vehicles/slocum.toml) and the
+    vehicle surfaces."""
     r = fly(tmp_path, [Fault("jam", actuator="pump", from_step=5000)])   # heavy, at 500 s: before the pull-up
     assert abort_reason(r) == ["pump jammed"]
     t_abort = next(e["t"] for e in r.transitions if e["to"] == "ABORT")
     assert pullup_t(r) < t_abort < pullup_t(r) + 5.0
-    assert not r.surfaced and r.ended == "mission over"   # the abort made no way up for 120 s: physics
+    assert r.weight_dropped_at is not None and t_abort + 59.0 < r.weight_dropped_at < t_abort + 62.0
+    assert r.surfaced and r.ended == "mission over"
+    assert max(r.trace.z) < 125.0   # the 60 s wait sinks it 18 m below the target at most (measured 117.9 m)
+
+
+def test_a_normal_mission_keeps_its_drop_weight(firmware, tmp_path):
+    r = fly(tmp_path)
+    assert r.weight_dropped_at is None and r.surfaced and not r.aborted

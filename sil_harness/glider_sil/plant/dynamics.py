@@ -85,9 +85,15 @@ class Plant:
         self.current = current
         self.munk = munk_moment
         self.s = PlantState()
+        self.weight_dropped_at: float | None = None  # s; once released it stays released
+
+    def drop_weight(self) -> None:
+        if self.weight_dropped_at is None:
+            self.weight_dropped_at = self.s.t
 
     def m_net(self, pump_volume: float) -> float:
-        return self.v.net_mass(pump_volume)
+        dropped = self.v.drop_weight_mass if self.weight_dropped_at is not None else 0.0
+        return self.v.net_mass(pump_volume) - dropped
 
     def _rhs(self, x, z, th, u, w, q, r1x, vol):
         v = self.v
