@@ -152,22 +152,20 @@ void GuidanceLoop::estimate(Step& s) {
 // The depth-rate residual against the steady glide of the measured pitch (z' = -V_r sin + w_c),
 // and its sensitivity to C_D0 by a finite difference on the same branch.
 void GuidanceLoop::update_from_depth_rate(Step& s, const SteadyState& ss) {
-    const float dC = params::drag_sensitivity_step * vp::C_D0;
-    Polar perturbed = polar_;
-    perturbed.C_D0 += dC;
-    const bool high = std::fabs(alpha_target_) > polar_.alpha_peak;
-    const SteadyState sp = steady_from_pitch(last_theta_, s.W_m, high, perturbed);
-    if (!sp.ok) return;
     const float zdot_model = -ss.V_r * std::sin(ss.gamma_r);
-    // Drag is learnt only where pitch pins alpha (well below the pitch limit): near the top of
-    // theta(alpha) the plant's own fidelity (m_u != m_w, the moving mass) moves the residual more
-    // than drag does, and a tail +0.2 m/s row drove C_D0 to its bound and stalled (measured).
-    // There the residual is the current's alone, as before identification.
-    // And only after drag_settle_time in the glide: the dive entry's speed transient outlasts the
-    // pitch's (from the seed's -43 deg start into a tail +0.2 m/s glide it read as -50 % drag).
-    const bool informative = std::fabs(ss.alpha) <= params::drag_id_alpha_fraction * polar_.alpha_pitch_limit &&
-                             s.t - mode_since_ >= params::drag_settle_time && depth_rate_steady_;
-    const float h = informative ? (-sp.V_r * std::sin(sp.gamma_r) - zdot_model) / dC : 0.0f;
+    // Drag is learnt only where pitch pins alpha (well below the pitch limit) and the depth rate
+    // holds still: near the top of theta(alpha) the plant's own fidelity (m_u != m_w, the moving
+    // mass) moves the residual more than drag does (a tail +0.2 m/s row drove C_D0 to its bound and
+    // stalled), and the dive entry's phugoid read as -50 % drag. Elsewhere the residual is the
+    // current's alone, as before identification.
+    float h = 0.0f;
+    if (depth_rate_steady_ && std::fabs(ss.alpha) <= params::drag_id_alpha_fraction * polar_.alpha_pitch_limit) {
+        const float dC = params::drag_sensitivity_step * vp::C_D0;
+        Polar perturbed = polar_;
+        perturbed.C_D0 += dC;
+        const SteadyState sp = steady_from_pitch(last_theta_, s.W_m, std::fabs(alpha_target_) > polar_.alpha_peak, perturbed);
+        if (sp.ok) h = (-sp.V_r * std::sin(sp.gamma_r) - zdot_model) / dC;
+    }
     if (est_.update_depth_rate(est_.depth_rate() - zdot_model, h, polar_.C_D0 - vp::C_D0, params::w_meas_sigma))
         diverged_ = false;  // explained again
     else
