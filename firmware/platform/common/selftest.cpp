@@ -38,10 +38,10 @@ void str(char*& p, const char* s) { while (*s) *p++ = *s++; }
 
 // The recorded input sequence: a synthetic dive (depth ramp with a pull-up, pitch oscillation,
 // LCG noise), identical on every target because it uses only integer arithmetic and exact
-// float operations on small integers. The vehicle sinks 4 % slower than the file's steady glide
-// at that pitch (0.135 against 0.1405 m/s): the firmware identifies a C_D0 off the file's and
-// flies it (DRAG_IDENTIFIED from about step 4000), so the step cost includes identification,
-// the polar rebuilds and the onboard tangent.
+// float operations on small integers. The vehicle sinks 15 % slower than the file's steady glide
+// at that pitch (0.120 against 0.1405 m/s) and CURRENT_HINTs say the water is still: the firmware
+// identifies a higher C_D0 and flies it (DRAG_IDENTIFIED from about step 3000), so the step cost
+// includes identification, the polar rebuilds and the onboard tangent.
 struct Sequence {
     std::uint32_t seed = 0xC0FFEEu;
     float noise() { seed = seed * 1664525u + 1013904223u; return static_cast<float>(static_cast<int>(seed >> 20) - 2048) / 204800.0f; }
@@ -49,7 +49,7 @@ struct Sequence {
     // and the whole sequence would be flown in ABORT.
     void fill(int k, const Outputs& last, Inputs& in) {
         const float t = static_cast<float>(k) * 0.1f;
-        constexpr float per_step = 0.0135f;  // m
+        constexpr float per_step = 0.0120f;  // m
         const float depth = k < 6000 ? static_cast<float>(k) * per_step : static_cast<float>(12000 - k) * per_step;
         in.t = t;
         in.depth = {depth + noise(), t, true};
@@ -58,7 +58,11 @@ struct Sequence {
         in.mass_position = {k == 0 ? 0.02f : last.mass_cmd, t, true};
         in.pump_volume = {k == 0 ? -2.434e-4f : last.pump_volume_cmd, t, true};
         in.gps_x = {0.0f, t, depth < 0.5f};
-        if (k == 1000) { in.hint_u_c = {-0.2f, t, true}; in.hint_w_c = {0.0f, t, true}; in.hint_sigma = 0.02f; }
+        if (k >= 1000 && k % 100 == 0) {  // a CURRENT_HINT every 10 s, as the SIL plant sends: still water
+            in.hint_u_c = {-0.2f, t, true};
+            in.hint_w_c = {0.0f, t, true};
+            in.hint_sigma = 0.02f;
+        }
         if (k == 3000) in.depth.value = NAN;  // a bad sample must not propagate
     }
 };
@@ -67,7 +71,7 @@ struct Sequence {
 Result run(Print print, Timer timer, int steps) {
     Result r{0, 0};
     Config cfg;
-    cfg.target_depth = 80.0f;
+    cfg.target_depth = 70.0f;  // the ramp turns at 72 m
     static GuidanceLoop loop(cfg);  // static: no large object on a small stack
     Sequence seq;
     Inputs in;
