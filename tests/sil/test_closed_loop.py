@@ -360,12 +360,16 @@ def test_two_runs_in_one_namespace_do_not_cross_talk(firmware, tmp_path):
     assert results["a"].plant_rx["bad_crc"] == results["b"].plant_rx["bad_crc"] == 0
 
 
-def _glider_fw_pids():
+def _glider_fw_pids(stderr_log):
+    """glider_fw processes writing their stderr to this run's firmware.log: another run on the
+    machine (a CI beside this one) is not this run's orphan."""
+    import os
     from pathlib import Path
     pids = []
     for p in Path("/proc").glob("[0-9]*"):
         try:
-            if b"glider_fw" in (p / "cmdline").read_bytes().split(b"\0")[0]:
+            if (b"glider_fw" in (p / "cmdline").read_bytes().split(b"\0")[0]
+                    and os.readlink(p / "fd" / "2") == str(stderr_log)):
                 pids.append(int(p.name))
         except OSError:
             continue
@@ -380,19 +384,19 @@ def test_a_signal_to_glider_sil_stops_the_firmware_and_keeps_the_logs(firmware, 
     import time
 
     from glider_tools.telemetry.logs import read_log
-    before = set(_glider_fw_pids())
     p = subprocess.Popen([sys.executable, "-m", "glider_sil.cli", "run", "default.toml", "--no-compare", "--out",
                           str(tmp_path)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     log = tmp_path / "run.lcmlog"
     deadline = time.monotonic() + 60
     while (not log.exists() or log.stat().st_size < 200_000) and time.monotonic() < deadline:  # flying
         time.sleep(0.05)
-    assert set(_glider_fw_pids()) - before, "glider_fw is running"
+    fw_log = tmp_path / "firmware.log"
+    assert _glider_fw_pids(fw_log), "glider_fw is running"
     p.send_signal(getattr(signal, sig))
     _, err = p.communicate(timeout=30)
     assert p.returncode == 130 and f"stopped by {sig}" in err, err
     time.sleep(0.2)
-    assert set(_glider_fw_pids()) - before == set()   # no orphan
+    assert _glider_fw_pids(fw_log) == []   # no orphan
     t = read_log(log)
     assert t.error is None and len(t.rows["TRUTH"]) > 100
 
