@@ -237,6 +237,7 @@ void GuidanceLoop::run_mode(Step& s, Outputs& out) {
         case Mode::SURFACE: on_surface(s); break;
         case Mode::ABORT:     // until someone recovers the vehicle
             float_up(s);
+            release_if_jammed_heavy(s);
             watch_abort_rise(s);
             break;
         case Mode::COMPLETE: float_up(s); break;
@@ -321,8 +322,12 @@ void GuidanceLoop::on_dive(Step& s, Outputs& out) {
         s.mass_target = glide_mass_command(s, s.W_m > 0.0f ? s.W_m : vp::W_m_nominal, false, out,
                                            steep_start_ ? -params::dive_start_extra_pitch : 0.0f);
     const bool nose_down = last_theta_ <= out.theta_target + params::pump_start_pitch_margin;
-    pump_target_ = nose_down || s.t - mode_since_ > params::dive_wait_max ? params::dive_volume : s.volume;
     const float leave_depth = steep_start_ ? params::dive_start_depth : params::underwater_depth;
+    // From rest the vehicle sinks before it moves forward, at a flow angle beyond stall: on a
+    // fraction of the dive weight that transient stays slow until the flow has turned.
+    const float volume = steep_start_ && last_depth_ < leave_depth ? params::dive_start_weight_fraction * params::dive_volume
+                                                                     : params::dive_volume;
+    pump_target_ = nose_down || s.t - mode_since_ > params::dive_wait_max ? volume : s.volume;
     if (std::fabs(s.volume - params::dive_volume) < params::volume_tolerance && last_depth_ > leave_depth)
         set_mode(Mode::GLIDE_DOWN, Reason::SPEED_SETTLED, s);
 }
@@ -378,6 +383,13 @@ void GuidanceLoop::on_surface(Step& s) {
 void GuidanceLoop::float_up(Step& s) {
     pump_target_ = vp::pump_volume_max;
     s.mass_target = vp::mm_r1x_min;
+}
+
+// A pump jammed heavy cannot make the vehicle light: waiting for the rise check only sinks it,
+// nose up and tail first, for a whole climb_check_period (measured: |alpha| to 180 deg at speed
+// until the weight went 60 s later). The drop weight goes at once.
+void GuidanceLoop::release_if_jammed_heavy(const Step& s) {
+    if (last_reason_ == Reason::PUMP_JAM && s.in.pump_volume.valid && s.in.pump_volume.value < 0.0f) drop_weight_ = true;
 }
 
 // An abort floats up on full buoyancy; one that has not risen climb_check_rise in a

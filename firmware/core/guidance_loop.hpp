@@ -64,6 +64,7 @@ private:
     void on_surface(Step& s);
     void float_up(Step& s);                    // SURFACE, ABORT, COMPLETE: full buoyancy, nose up
     void watch_abort_rise(const Step& s);      // ABORT that does not rise: release the drop weight
+    void release_if_jammed_heavy(const Step& s);  // ABORT for a pump jammed heavy: release the drop weight
 
     float glide_mass_command(Step& s, float W_m, bool climb, Outputs& out, float pitch_offset = 0.0f);
     PitchState measured_pitch_state(Step& s, const GlideTarget& g, float W_m);

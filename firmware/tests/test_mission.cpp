@@ -61,6 +61,29 @@ TEST(Mission, AClimbThatMakesNoWayAborts) {
     EXPECT_STREQ(gg::reason_name(gg::Reason::NO_CLIMB), "climb makes no way");
 }
 
+// The abort's rise watch: an abort that has not risen climb_check_rise in one climb_check_period
+// (a downdraft beyond even full buoyancy) releases the drop weight then, not before. (A pump
+// jammed heavy releases it at once: tests/sil/test_faults.py.)
+TEST(Mission, AnAbortThatCannotRiseReleasesTheDropWeightAfterOnePeriod) {
+    gg::Config cfg;
+    cfg.target_depth = 30.0f;
+    gg::GuidanceLoop loop(cfg);
+    test::Kinematic k;
+    gg::Outputs out;
+    float abort_t = -1.0f, drop_t = -1.0f;
+    for (int i = 0; i < 60000 && drop_t < 0.0f; ++i) {
+        loop.step(k.inputs(), out);
+        if (out.mode == gg::Mode::GLIDE_UP) k.w_c = 0.3f;
+        if (out.mode == gg::Mode::ABORT && abort_t < 0.0f) abort_t = k.t;
+        if (out.drop_weight && drop_t < 0.0f) drop_t = k.t;
+        k.advance(out, cfg.dt);
+    }
+    ASSERT_GT(abort_t, 0.0f);
+    ASSERT_GT(drop_t, 0.0f);
+    EXPECT_EQ(loop.log().at(loop.log().count() - 1).reason, gg::Reason::NO_CLIMB);
+    EXPECT_NEAR(drop_t - abort_t, cfg.climb_check_period, 0.15f);
+}
+
 TEST(Mission, AnOrdinaryClimbPassesEveryCheckpoint) {
     gg::Config cfg;
     cfg.target_depth = 200.0f;  // a climb of several checkpoints

@@ -64,17 +64,19 @@ def test_a_jammed_moving_mass_is_detected_within_seconds(firmware, tmp_path):
 
 def test_a_jammed_pump_is_detected_and_the_drop_weight_brings_it_up(firmware, tmp_path):
     """Was: the pump jam aborted only as a climb that makes no way (60 s later), sinking (to
-    177 m). Now the jam is named within seconds of the first pump command it cannot follow (the
-    pull-up's); jammed heavy the abort cannot rise, so after one climb_check_period (60 s) without
-    1 m of rise the firmware releases the drop weight (0.5 kg, vehicles/slocum.toml) and the
-    vehicle surfaces."""
+    177 m). Then: the jam named within seconds of the first pump command it cannot follow (the
+    pull-up's), and the drop weight released after one climb_check_period without 1 m of rise,
+    sinking nose up and tail first meanwhile (|alpha| to 180 deg at speed, the fault campaign's
+    pump_jam_glide). Now a pump jammed heavy releases the drop weight in the step it is named
+    (0.5 kg, vehicles/slocum.toml, against the pump's 0.31 kg of heavy authority): the vehicle
+    turns nose up into a climb without a stall and surfaces."""
     r = fly(tmp_path, [Fault("jam", actuator="pump", from_step=5000)])   # heavy, at 500 s: before the pull-up
     assert abort_reason(r) == ["pump jammed"]
     t_abort = next(e["t"] for e in r.transitions if e["to"] == "ABORT")
     assert pullup_t(r) < t_abort < pullup_t(r) + 5.0
-    assert r.weight_dropped_at is not None and t_abort + 59.0 < r.weight_dropped_at < t_abort + 62.0
-    assert r.surfaced and r.ended == "mission over"
-    assert max(r.trace.z) < 125.0   # the 60 s wait sinks it 18 m below the target at most (measured 117.9 m)
+    assert r.weight_dropped_at is not None and t_abort <= r.weight_dropped_at < t_abort + 0.25  # within 2 steps
+    assert r.surfaced and r.ended == "mission over" and not r.stalled
+    assert max(r.trace.z) < 102.0   # it turns within 2 m of the target (measured 100.8 m; was 117.9 m)
 
 
 def test_a_normal_mission_keeps_its_drop_weight(firmware, tmp_path):
