@@ -7,7 +7,7 @@ BUILD := build/host
 ARM_BUILD := build/arm
 JOBS  ?= 2
 
-.PHONY: setup test test-all bench generate check-generated firmware firmware-arm sil pil fuzz sanitize clean
+.PHONY: setup test test-all bench generate check-generated firmware firmware-arm sil pil faults fuzz sanitize clean
 FUZZ_SECONDS ?= 60
 
 ## setup: Debian packages (when root) and the pinned Python venv; fast when all is there
@@ -66,10 +66,15 @@ bench: setup firmware
 	$(PY) benchmarks/bench_host_tools.py
 	$(PY) benchmarks/bench_firmware.py
 	@bash scripts/netns.sh $(PY) benchmarks/bench_sil.py
+	@bash scripts/netns.sh $(PY) benchmarks/bench_campaign.py
 
 ## sil: the main job (lands with the SIL issue)
 sil: setup firmware
 	@bash scripts/netns.sh $(VENV)/bin/glider-sil run sil_harness/scenarios/default.toml --out runs/default
+
+## faults: the fault library flown on the default mission and judged case by case (runs/faults/faults.md)
+faults: setup firmware
+	@bash scripts/netns.sh $(VENV)/bin/glider-sil faults --out runs/faults
 
 ## pil: the default mission flown by the Cortex-M flight image under QEMU (processor in the loop)
 pil: setup firmware firmware-arm

@@ -1,8 +1,9 @@
 """`glider-sil`: run SIL missions. LCM uses UDP multicast: run inside a private network
 namespace (scripts/netns.sh, as `make sil` does) so nothing leaves the machine.
 
-Exit codes: 0 ok, 2 bad input (scenario, firmware binary), 3 the run failed (firmware crash or
-hang: the message says which, the logs so far are kept), 130 stopped by SIGINT or SIGTERM (the
+Exit codes: 0 ok (`faults`: every case passes, 1 when one does not), 2 bad input (scenario,
+campaign, firmware binary), 3 the run failed (firmware crash or hang: the message says which, the
+logs so far are kept; `campaign`: a member has no record), 130 stopped by SIGINT or SIGTERM (the
 firmware is stopped too and the logs so far are kept)."""
 from __future__ import annotations
 
@@ -15,9 +16,13 @@ from pathlib import Path
 from glider_tools.vehicle import REPO_ROOT, VehicleError, load_vehicle
 
 
-def _run_one(path, out, guidance, compare, lcm_url, target="host"):
+COMPARE = ("full", "optimum", "none")  # full: the (L/D)max baseline run and both optima; optimum: the optima only
+
+
+def _run_one(path, out, guidance, compare, lcm_url, target="host", optimum_cache=None):
     from . import report
     from .estimator_report import estimator_errors
+    from .optimum_cache import cached
     from .runner import run
     from .scenario import load_scenario, plant_vehicle
     sc = load_scenario(path)
@@ -25,17 +30,49 @@ def _run_one(path, out, guidance, compare, lcm_url, target="host"):
     main = run(sc, out, guidance=guidance, lcm_url=lcm_url, target=target)
     baseline = optimum = achievable = None
     v = plant_vehicle(sc)
-    if compare:
+    if compare == "full":
         baseline = run(sc, out / "baseline", guidance="ldmax", lcm_url=lcm_url)  # on the host build
-        optimum = report.offline_optimum(sc, v)
+    if compare in ("full", "optimum"):
+        optimum = cached("offline", report.offline_optimum, sc, v, optimum_cache)
         if sc.initial != "surface_rest":
-            achievable = report.achievable_optimum(sc, v)
+            achievable = cached("achievable", report.achievable_optimum, sc, v, optimum_cache)
     s = report.summary(main, baseline, optimum, achievable)
     s["alpha_stall"] = v.alpha_stall
     s["estimator"] = estimator_errors(out / "run.lcmlog", v.C_D0)
     report.write_summary(out / "summary.json", s)
     report.plot(out / "trajectory.png", main, v, baseline, optimum, achievable)
     return s, str(out)
+
+
+def _campaign(args) -> int:
+    from .campaign.execute import run_campaign
+    from .campaign.report import write_report
+    from .campaign.spec import load_campaign
+    c = load_campaign(args.campaign)
+    res = run_campaign(c, args.out, workers=args.workers, scheduler=args.scheduler,
+                       retry_failed=args.retry_failed, progress=not args.json)
+    report = write_report(c, args.out)
+    if args.json:
+        print(json.dumps(res))
+    else:
+        print(f"campaign {c.name}: {res['completed']} of {res['members']} members completed, {res['failed']} not, "
+              f"in {res['wall_time_s']:.0f} s; {report}")
+    return 0 if res["completed"] + res["failed"] == res["members"] else 3
+
+
+def _faults(args) -> int:
+    from .campaign.execute import run_campaign
+    from .campaign.faults import fault_campaign, write_fault_report
+    c = fault_campaign(quick=args.quick)
+    run_campaign(c, args.out, workers=args.workers, scheduler=args.scheduler, progress=not args.json)
+    rows = write_fault_report(c, Path(args.out))
+    failed = [r["case"] for r in rows if not r["pass"]]
+    if args.json:
+        print(json.dumps({"cases": len(rows), "passed": len(rows) - len(failed), "failed": failed, "out": args.out}))
+    else:
+        print(f"faults: {len(rows) - len(failed)} of {len(rows)} cases pass"
+              + (f"; not: {', '.join(failed)}" if failed else "") + f"; {Path(args.out) / 'faults.md'}")
+    return 1 if failed else 0
 
 
 def main(argv=None) -> int:
@@ -46,7 +83,12 @@ def main(argv=None) -> int:
     r.add_argument("--out", help="run folder (default runs/NAME-TIME)")
     r.add_argument("--json", action="store_true", help="print the summary as JSON")
     r.add_argument("--guidance", choices=("optimal", "ldmax"), help="override the scenario's guidance")
-    r.add_argument("--no-compare", action="store_true", help="skip the (L/D)max baseline and the offline optimum")
+    r.add_argument("--compare", choices=COMPARE, default="full",
+                   help="what the run is judged against: full (the (L/D)max baseline run, the offline and the "
+                        "achievable optimum; default), optimum (the two optima only), none")
+    r.add_argument("--no-compare", action="store_const", const="none", dest="compare", help="the same as --compare none")
+    r.add_argument("--optimum-cache", metavar="DIR",
+                   help="read and keep the optima in DIR (runs that share vehicle, current and start solve them once)")
     r.add_argument("--lcm-url", help="LCM URL (default LCM_DEFAULT_URL or udpm)")
     r.add_argument("--target", choices=("host", "qemu"), default="host",
                    help="qemu: processor in the loop, the Cortex-M flight image under QEMU over SLCAN "
@@ -55,7 +97,23 @@ def main(argv=None) -> int:
     w.add_argument("scenarios", nargs="+")
     w.add_argument("--out", help="parent folder of the run folders")
     w.add_argument("--lcm-url")
+    c = sub.add_parser("campaign", help="fly a campaign's members on Dask (a LocalCluster, or --scheduler)")
+    c.add_argument("campaign", help="campaign file (sil_harness/campaigns/*.toml)")
+    c.add_argument("--out", required=True, help="campaign folder: members/, results/, runs/, report.md (resumes)")
+    c.add_argument("--workers", type=int, help="LocalCluster worker processes (default: one per core)")
+    c.add_argument("--scheduler", help="an existing Dask scheduler, tcp://HOST:PORT, instead of a LocalCluster")
+    c.add_argument("--retry-failed", action="store_true", help="fly again the members whose record is not completed")
+    c.add_argument("--json", action="store_true", help="print {members, completed, failed, wall_time_s, out}")
+    f = sub.add_parser("faults", help="fly the fault library (sil_harness/faults/library.toml) and judge each case: "
+                                      "OUT/faults.md and faults.json; exit 1 when a case does not pass")
+    f.add_argument("--out", required=True, help="campaign folder (resumes)")
+    f.add_argument("--quick", action="store_true", help="only the cases marked quick")
+    f.add_argument("--workers", type=int, help="LocalCluster worker processes (default: one per core)")
+    f.add_argument("--scheduler", help="an existing Dask scheduler, tcp://HOST:PORT")
+    f.add_argument("--json", action="store_true", help="print {cases, passed, failed, out}")
     args = p.parse_args(argv)
+    if args.command in ("campaign", "faults") and args.workers is not None and not 1 <= args.workers <= 1024:
+        p.error(f"--workers must be in [1, 1024], got {args.workers}")
     from . import stopping
     from .plant.currents import ScenarioError
     from .report import table
@@ -63,7 +121,8 @@ def main(argv=None) -> int:
     stopping.install()  # SIGINT, SIGTERM: stop at the next step, stop the firmware, keep the logs
     try:
         if args.command == "run":
-            s, out = _run_one(args.scenario, args.out, args.guidance, not args.no_compare, args.lcm_url, args.target)
+            s, out = _run_one(args.scenario, args.out, args.guidance, args.compare, args.lcm_url, args.target,
+                              args.optimum_cache)
             if args.json:
                 keys = ("range_m", "time_s", "max_alpha", "stalled", "aborted", "mode_changes", "speed_factor",
                         "baseline", "optimum", "achievable")
@@ -71,11 +130,15 @@ def main(argv=None) -> int:
             else:
                 print(table(s, out))
             return 0
+        if args.command == "campaign":
+            return _campaign(args)
+        if args.command == "faults":
+            return _faults(args)
         from tqdm import tqdm
         rows = []
         for path in tqdm(args.scenarios, desc="scenarios", unit="run"):
             out = Path(args.out) / Path(path).stem if args.out else None
-            rows.append((path, *_run_one(path, out, None, True, args.lcm_url)))
+            rows.append((path, *_run_one(path, out, None, "full", args.lcm_url)))
         print(f"{'scenario':<28}{'range m':>9}{'baseline':>10}{'optimum':>9}{'achievable':>11}{'% opt':>7}"
               f"{'% gain':>8}{'% gain ach':>11}{'stall':>7}")
         nan = float("nan")

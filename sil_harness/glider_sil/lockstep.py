@@ -5,6 +5,7 @@ firmware sent on the way. Every frame crosses a real python-can bus in DBC frame
 on the frames as they cross."""
 from __future__ import annotations
 
+import math
 import signal
 import time
 
@@ -32,7 +33,7 @@ class PlantLockstep:
     tick, a lost or corrupted STEP_DONE and a firmware that starts late cost a retransmission."""
 
     def __init__(self, sc, out, guidance: str, firmware, lcm_url: str | None, step_timeout_s: float,
-                 target: str, rec: Recorder, faults: FaultInjector, initial_commands: dict):
+                 target: str, rec: Recorder, faults: FaultInjector, initial_commands: dict, limits: dict):
         self.sc, self.step_timeout_s, self.rec, self.faults = sc, step_timeout_s, rec, faults
         db = load_db()
         self.enc, self.checker = Encoder(db), Checker(db)
@@ -43,6 +44,11 @@ class PlantLockstep:
         self.sensors = Sensors(sc.sensors, sc.seed)
         self.status = {"mode": 0, "theta_target": 0.0, "u_c_est": 0.0, "w_c_est": 0.0}
         self.commands = dict(initial_commands)
+        # Every command is audited against the vehicle's actuator limits (limits[name] = (lo, hi)):
+        # the firmware must never command NaN or beyond them, whatever it is fed (issue 11).
+        self.limits = limits
+        self.command_audit = {"commands": 0, "non_finite": 0, "out_of_limits": 0}
+        self.frames_sent = 0  # frames put on the bus (after drop faults; retransmissions included)
         self.tx: list = []       # the frames of the step being sent, SIM_TICK last
         self.intended: list = []  # the frames of the step being sent, as meant (before faults)
         self.sent: list = []      # the frames of the step sent last, as meant (sent again if unanswered)
@@ -116,6 +122,7 @@ class PlantLockstep:
         self.split["bus"] += time.perf_counter() - tb
 
     def _put_on_bus(self, frames: list) -> None:
+        self.frames_sent += len(frames)
         if self.lc is not None:
             self.bus.send_batch(frames)
         else:  # SLCAN: frame by frame; the log gets the batch as it would be on CAN0
@@ -159,13 +166,23 @@ class PlantLockstep:
                 self.rx.append(msg)
             return msg
 
+    def _audited(self, actuator: str, value: float) -> float:
+        a = self.command_audit
+        a["commands"] += 1
+        lo, hi = self.limits[actuator]
+        if not math.isfinite(value):
+            a["non_finite"] += 1
+        elif not lo - 1e-9 <= value <= hi + 1e-9:  # 1e-9: below one LSB of either signal
+            a["out_of_limits"] += 1
+        return value
+
     def _apply(self, d) -> bool:
         """Keeps what a checked firmware frame says; True at STEP_DONE."""
         status, commands = self.status, self.commands
         if d.name == "CMD_MASS":
-            commands["mass"] = d.values["mass_position"]
+            commands["mass"] = self._audited("mass", d.values["mass_position"])
         elif d.name == "CMD_PUMP":
-            commands["pump"] = d.values["pump_volume"]
+            commands["pump"] = self._audited("pump", d.values["pump_volume"])
             commands["drop"] = commands.get("drop", False) or bool(d.values["drop_weight"])
         elif d.name == "GUIDANCE_STATUS":
             status["mode"], status["theta_target"] = int(d.values["mode"]), d.values["theta_target"]

@@ -44,20 +44,23 @@ def summary(run, baseline=None, optimum=None, achievable=None) -> dict:
          "aborted": run.aborted, "surfaced": run.surfaced, "weight_dropped_at_s": run.weight_dropped_at,
          "mode_changes": run.mode_changes,
          "speed_factor": run.speed_factor, "steps": run.steps, "sim_time_s": run.sim_time, "wall_time_s": run.wall_time,
-         "guidance": run.guidance, "target": run.target, "lcm_url": run.lcm_url, "plant_rx": run.plant_rx, "firmware_rx": run.firmware_rx, "faults": run.faults,
+         "guidance": run.guidance, "target": run.target, "lcm_url": run.lcm_url, "plant_rx": run.plant_rx, "firmware_rx": run.firmware_rx,
+         "plant_tx": run.plant_tx, "command_audit": run.command_audit, "faults": run.faults,
          "wall_split_s": run.wall_split, "transitions": run.transitions,
          "baseline": {"range_m": baseline.range_m, "time_s": baseline.time_s} if baseline else None,
          "optimum": {"range_m": optimum.range_m, "time_s": optimum.time_s} if optimum else None}
+    if optimum and run.range_m is not None:
+        s["fraction_of_optimum"] = run.range_m / optimum.range_m
     if baseline and optimum and run.range_m is not None and baseline.range_m is not None:
         gain = optimum.range_m - baseline.range_m
-        s["fraction_of_optimum"] = run.range_m / optimum.range_m
         s["gain_captured"] = (run.range_m - baseline.range_m) / gain if abs(gain) > 1e-6 else None
         s["gain_percent_vs_baseline"] = 100.0 * (run.range_m / baseline.range_m - 1.0)
     if achievable is not None:
         s["achievable"] = {"range_m": achievable.range_m, "time_s": achievable.time_s}
+        if run.range_m is not None:
+            s["fraction_of_achievable"] = run.range_m / achievable.range_m
         if baseline and run.range_m is not None and baseline.range_m is not None:
             gain = achievable.range_m - baseline.range_m
-            s["fraction_of_achievable"] = run.range_m / achievable.range_m
             s["gain_captured_of_achievable"] = (run.range_m - baseline.range_m) / gain if abs(gain) > 1e-6 else None
     return s
 

@@ -65,7 +65,9 @@ class _Run:
         self.metrics = Metrics(sc.target_depth, self.v.alpha_stall)
         self.over = False  # the mission ended (complete, or an abort that floats or makes no way)
         self.ls = PlantLockstep(sc, out, guidance, firmware, lcm_url, step_timeout_s, target, self.rec, self.faults,
-                                {"mass": s.r1x, "pump": s.pump_volume})
+                                {"mass": s.r1x, "pump": s.pump_volume},
+                                {"mass": (self.v.mm_r1x_min, self.v.mm_r1x_max),
+                                 "pump": (self.v.pump_volume_min, self.v.pump_volume_max)})
 
     def integrate(self, step: int) -> tuple[float, float]:
         """Commands -> actuators -> plant over one step; returns (x, z) before it."""
@@ -135,6 +137,7 @@ class _Run:
                          stalled=m.stalled, aborted=m.aborted, surfaced=m.surfaced,
                          weight_dropped_at=self.plant.weight_dropped_at, steps=steps,
                          sim_time=self.plant.s.t, wall_time=wall, plant_rx=ls.rx_counts(),
+                         plant_tx={"frames": ls.frames_sent}, command_audit=dict(ls.command_audit),
                          firmware_rx=self.rec.firmware_rx(), faults=dict(self.faults.injected), wall_split=ls.split)
 
 

@@ -1,0 +1,58 @@
+"""`glider-sil faults` (issue 11): the fault library flown and judged case by case. The judge's
+checks are re-derived here from each case's summary and run folder, so a wrong verdict fails."""
+import json
+import subprocess
+import sys
+
+import pytest
+
+from glider_sil.campaign.faults import fault_campaign
+from glider_sil.campaign.spec import fault_library
+
+QUICK = sorted(m.values["case"] for m in fault_campaign(quick=True).members)
+# Cases that do not pass yet, each a strict xfail (it fails the suite the day it passes):
+NOT_YET = {
+    # the mass stuck nose-down leaves only a tail-first rise on buoyancy: the plant's pump has no
+    # pitch moment (a Slocum's bladder sits in the nose and pitches it up when pumped light); a
+    # slower rise on 10 % of the climb buoyancy did not rise 1 m in 60 s, lost the drop weight
+    # and then rose tail-first faster (measured)
+    "mass_jam_glide": "rises tail-first at speed",
+}
+
+
+@pytest.fixture(scope="module")
+def quick_campaign(firmware, tmp_path_factory):
+    out = tmp_path_factory.mktemp("faults")
+    p = subprocess.run([sys.executable, "-m", "glider_sil.cli", "faults", "--quick", "--out", str(out), "--workers", "2",
+                        "--json"], capture_output=True, text=True, timeout=900)
+    assert p.returncode in (0, 1), p.stderr
+    res = json.loads(p.stdout)
+    rows = {r["case"]: r for r in json.loads((out / "faults.json").read_text())}
+    assert res["cases"] == len(rows) == len(QUICK) and sorted(res["failed"]) == sorted(c for c, r in rows.items()
+                                                                                    if not r["pass"])
+    return out, rows
+
+
+def test_quick_set_is_in_the_library_and_the_report_has_every_case(quick_campaign):
+    out, rows = quick_campaign
+    assert set(QUICK) <= set(fault_library()) and len(QUICK) >= 6
+    md = (out / "faults.md").read_text()
+    assert all(f"| `{c}` |" in md for c in QUICK)
+
+
+@pytest.mark.parametrize("case", [pytest.param(c, marks=pytest.mark.xfail(reason=NOT_YET[c], strict=True))
+                                  if c in NOT_YET else c for c in QUICK])
+def test_fault_case_passes(quick_campaign, case):
+    out, rows = quick_campaign
+    r = rows[case]
+    rec = json.loads((out / "results" / f"faults-{case}.json").read_text())
+    s = rec["summary"]
+    # never NaN, never beyond the actuator limits, whatever the fault (the plant audits every command)
+    assert s["command_audit"]["commands"] > 1000
+    assert s["command_audit"]["non_finite"] == 0 and s["command_audit"]["out_of_limits"] == 0
+    # every frame the plant sent was counted by the firmware, accepted or rejected with a reason
+    counted = sum(v for k, v in s["firmware_rx"].items() if k != "gap")
+    assert counted == s["plant_tx"]["frames"] and r["frames_ok"]
+    assert r["outcome"] == "COMPLETE" or (s["aborted"] and s["surfaced"])
+    assert not s["stalled"], f"max |alpha| at speed {r['max_alpha_deg']:.1f} deg"
+    assert r["pass"]
