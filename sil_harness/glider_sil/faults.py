@@ -50,6 +50,9 @@ class Fault:
         for k in d:
             if k not in _FIELDS:
                 raise FaultError(f"{where}.{k}: unknown key")
+        for k in ("kind", "frame", "sensor", "actuator"):
+            if k in d and not isinstance(d[k], str):
+                raise FaultError(f"{where}.{k}: must be a name, got {d[k]!r}")
         kind = d.get("kind")
         if kind not in KINDS:
             raise FaultError(f"{where}.kind: must be one of {sorted(KINDS)}, got {kind!r}")
