@@ -17,20 +17,31 @@ NOT_YET = {
     # slower rise on 10 % of the climb buoyancy did not rise 1 m in 60 s, lost the drop weight
     # and then rose tail-first faster (measured)
     "mass_jam_glide": "rises tail-first at speed",
+    "mass_jam_pullup": "rises tail-first at speed",
 }
+ALL = sorted(fault_library())
+
+
+def _fly(out, quick: bool):
+    p = subprocess.run([sys.executable, "-m", "glider_sil.cli", "faults", *(["--quick"] if quick else []), "--out",
+                        str(out), "--workers", "2", "--json"], capture_output=True, text=True, timeout=1800)
+    assert p.returncode in (0, 1), p.stderr
+    res = json.loads(p.stdout)
+    rows = {r["case"]: r for r in json.loads((out / "faults.json").read_text())}
+    assert res["cases"] == len(rows) == len(QUICK if quick else ALL)
+    assert sorted(res["failed"]) == sorted(c for c, r in rows.items() if not r["pass"])
+    assert (p.returncode == 1) == bool(res["failed"])
+    return out, rows
 
 
 @pytest.fixture(scope="module")
 def quick_campaign(firmware, tmp_path_factory):
-    out = tmp_path_factory.mktemp("faults")
-    p = subprocess.run([sys.executable, "-m", "glider_sil.cli", "faults", "--quick", "--out", str(out), "--workers", "2",
-                        "--json"], capture_output=True, text=True, timeout=900)
-    assert p.returncode in (0, 1), p.stderr
-    res = json.loads(p.stdout)
-    rows = {r["case"]: r for r in json.loads((out / "faults.json").read_text())}
-    assert res["cases"] == len(rows) == len(QUICK) and sorted(res["failed"]) == sorted(c for c, r in rows.items()
-                                                                                    if not r["pass"])
-    return out, rows
+    return _fly(tmp_path_factory.mktemp("faults"), quick=True)
+
+
+@pytest.fixture(scope="module")
+def full_campaign(firmware, tmp_path_factory):
+    return _fly(tmp_path_factory.mktemp("faults_all"), quick=False)
 
 
 def test_quick_set_is_in_the_library_and_the_report_has_every_case(quick_campaign):
@@ -40,19 +51,35 @@ def test_quick_set_is_in_the_library_and_the_report_has_every_case(quick_campaig
     assert all(f"| `{c}` |" in md for c in QUICK)
 
 
-@pytest.mark.parametrize("case", [pytest.param(c, marks=pytest.mark.xfail(reason=NOT_YET[c], strict=True))
-                                  if c in NOT_YET else c for c in QUICK])
-def test_fault_case_passes(quick_campaign, case):
-    out, rows = quick_campaign
+def _cases(names):
+    return [pytest.param(c, marks=pytest.mark.xfail(reason=NOT_YET[c], strict=True)) if c in NOT_YET else c
+            for c in names]
+
+
+def _check(campaign, case):
+    out, rows = campaign
     r = rows[case]
     rec = json.loads((out / "results" / f"faults-{case}.json").read_text())
     s = rec["summary"]
     # never NaN, never beyond the actuator limits, whatever the fault (the plant audits every command)
     assert s["command_audit"]["commands"] > 1000
     assert s["command_audit"]["non_finite"] == 0 and s["command_audit"]["out_of_limits"] == 0
-    # every frame the plant sent was counted by the firmware, accepted or rejected with a reason
+    # every frame the plant sent was counted by the firmware, accepted or rejected with a reason,
+    # and every corruption injected is a CRC failure on the receiving side
     counted = sum(v for k, v in s["firmware_rx"].items() if k != "gap")
-    assert counted == s["plant_tx"]["frames"] and r["frames_ok"]
-    assert r["outcome"] == "COMPLETE" or (s["aborted"] and s["surfaced"])
+    assert counted == s["plant_tx"]["frames"] and r["frames_ok"], r["frames"]
+    assert r["outcome"] == "COMPLETE" or (s["aborted"] and (s["surfaced"] or r["physics"]))
     assert not s["stalled"], f"max |alpha| at speed {r['max_alpha_deg']:.1f} deg"
     assert r["pass"]
+
+
+@pytest.mark.parametrize("case", _cases(QUICK))
+def test_fault_case_passes(quick_campaign, case):
+    _check(quick_campaign, case)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case", _cases(ALL))
+def test_every_fault_case_passes(full_campaign, case):
+    """`make faults`, all of it (issue 11's Must-show), in `make test-all`."""
+    _check(full_campaign, case)

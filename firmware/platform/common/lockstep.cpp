@@ -21,7 +21,9 @@ int Lockstep::on_frame(const bus::CanFrame& f, bus::CanFrame* out) {
     if (n_answer_ > 0 && same_frame(f, last_tick_)) {
         // The plant sent this step again (our answer was lost or late): the step already ran, so
         // its frames are repeats (counted by the receiver) and the same answer goes out again.
+        // The tick itself is a repeat too: counted, so every frame the plant sends is (faults.md).
         bus::Tick ignored;
+        rx_.accept(f, inputs_.t, inputs_, ignored);
         for (int i = 0; i < n_pending_; ++i) rx_.accept(pending_[i], inputs_.t, inputs_, ignored);
         n_pending_ = 0;
         ++retransmits_;
