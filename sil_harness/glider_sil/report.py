@@ -130,11 +130,17 @@ def plot(path: Path, run, v, baseline=None, optimum=None, achievable=None) -> No
     plt.close(fig)
 
 
+def abort_reason(s: dict) -> str | None:
+    """Why a summary's run aborted (the firmware's reason; ABORT is never left), None if it did not."""
+    if not s.get("aborted"):
+        return None
+    why = [e["reason"] for e in s.get("transitions") or [] if e.get("to") == "ABORT"]
+    return why[-1] if why else "unknown"
+
+
 def _abort(s: dict) -> str:
-    if not s["aborted"]:
-        return "no abort"
-    why = [e["reason"] for e in s.get("transitions") or [] if e["to"] == "ABORT"]
-    return f"ABORTED ({why[-1]})" if why else "ABORTED"
+    why = abort_reason(s)
+    return "no abort" if why is None else f"ABORTED ({why})"
 
 
 def table(s: dict, out_dir: str) -> str:

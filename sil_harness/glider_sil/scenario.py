@@ -88,7 +88,9 @@ class _Reader:
         return val
 
 
-def _read(path: Path) -> dict:
+def read_document(path: Path) -> tuple[dict, Path]:
+    """The TOML document of a scenario file (found as given or in SCENARIO_DIR) and its path;
+    ScenarioError says why it cannot be read."""
     if not path.exists() and (SCENARIO_DIR / path).exists():
         path = SCENARIO_DIR / path
     try:
@@ -106,7 +108,7 @@ def _read(path: Path) -> dict:
 
 
 def load_scenario(path: str | Path) -> Scenario:
-    doc, path = _read(Path(path))
+    doc, path = read_document(Path(path))
     r = _Reader(path)
     if not doc:
         raise ScenarioError(f"{path}: empty scenario (give at least a name; see sil_harness/scenarios/default.toml)")

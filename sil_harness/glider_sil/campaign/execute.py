@@ -24,10 +24,10 @@ CSV_COLUMNS = ("name", "status", "range_m", "fraction_of_optimum", "fraction_of_
                "aborted", "surfaced", "time_s", "sim_time_s", "wall_s", "worker", "reason")
 
 
-def csv_row(rec: dict, values: dict) -> dict:
+def csv_row(rec: dict) -> dict:
     s = rec.get("summary") or {}
     row = {k: rec[k] if k in rec else s.get(k) for k in CSV_COLUMNS}
-    row |= {f"dim:{k}": json.dumps(v) for k, v in values.items()}
+    row |= {f"dim:{k}": json.dumps(v) for k, v in rec["values"].items()}
     return row
 
 
@@ -50,15 +50,19 @@ def _claim(out: Path, c: Campaign) -> None:
     _write_json(mark, me)
 
 
-def pending_members(c: Campaign, out: Path, retry_failed: bool) -> list:
-    todo = []
+def load_records(c: Campaign, out: Path) -> dict[str, dict]:
+    """The members' records in OUT/results/, by member name, in member order (those that have one)."""
+    recs = {}
     for m in c.members:
         p = out / "results" / f"{m.name}.json"
-        if not p.exists():
-            todo.append(m)
-        elif retry_failed and json.loads(p.read_text()).get("status") != "completed":
-            todo.append(m)
-    return todo
+        if p.exists():
+            recs[m.name] = json.loads(p.read_text()) | {"values": m.values}
+    return recs
+
+
+def pending_members(c: Campaign, out: Path, retry_failed: bool) -> list:
+    recs = load_records(c, out)
+    return [m for m in c.members if m.name not in recs or (retry_failed and recs[m.name]["status"] != "completed")]
 
 
 def open_client(workers: int | None, scheduler: str | None):
@@ -73,11 +77,7 @@ def open_client(workers: int | None, scheduler: str | None):
 
 def rewrite_csv(c: Campaign, out: Path) -> None:
     """OUT/results.csv in member order, from the records (the per-member JSON is the truth)."""
-    rows = []
-    for m in c.members:
-        p = out / "results" / f"{m.name}.json"
-        if p.exists():
-            rows.append(csv_row(json.loads(p.read_text()), m.values))
+    rows = [csv_row(r) for r in load_records(c, out).values()]
     cols = list(CSV_COLUMNS) + [f"dim:{k}" for k in c.dimensions]
     tmp = out / f"results.csv.tmp{os.getpid()}"
     with tmp.open("w", newline="") as f:
@@ -129,8 +129,7 @@ def run_campaign(c: Campaign, out: str | Path, workers: int | None = None, sched
             if cluster is not None:
                 cluster.close()
     rewrite_csv(c, out)
-    recs = [json.loads((out / "results" / f"{m.name}.json").read_text()) for m in c.members
-            if (out / "results" / f"{m.name}.json").exists()]
+    recs = list(load_records(c, out).values())
     done = sum(r["status"] == "completed" for r in recs)
     return {"members": len(c.members), "completed": done, "failed": len(recs) - done,
             "wall_time_s": time.perf_counter() - t0, "out": str(out)}

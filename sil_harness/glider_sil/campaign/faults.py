@@ -18,8 +18,10 @@ import math
 import tomllib
 from pathlib import Path
 
-from .spec import FAULT_LIBRARY, Campaign, Member, apply_faults, fault_library
+from ..report import abort_reason
 from ..scenario import SCENARIO_DIR
+from .execute import load_records
+from .spec import FAULT_LIBRARY, Campaign, Member, apply_faults, fault_library
 
 LOGS = ("summary.json", "run.lcmlog", "can.log", "firmware.log")
 
@@ -40,11 +42,9 @@ def fault_campaign(quick: bool = False, base: Path = SCENARIO_DIR / "default.tom
 
 
 def _outcome(s: dict) -> str:
-    last = s["mode_changes"][-1]["mode"] if s.get("mode_changes") else "?"
     if s.get("aborted"):
-        why = [e["reason"] for e in s.get("transitions") or [] if e.get("to") == "ABORT"]
-        return f"ABORT ({why[0]})" if why else "ABORT"
-    return last
+        return f"ABORT ({abort_reason(s)})"
+    return s["mode_changes"][-1]["mode"] if s.get("mode_changes") else "?"
 
 
 def frames_add_up(s: dict) -> tuple[bool, str]:
@@ -86,13 +86,7 @@ def judge(rec: dict, entry: dict) -> dict:
 
 def write_fault_report(c: Campaign, out: Path) -> list[dict]:
     lib = fault_library()
-    rows = []
-    for m in c.members:
-        p = out / "results" / f"{m.name}.json"
-        if p.exists():
-            rec = json.loads(p.read_text())
-            rec["values"] = m.values
-            rows.append(judge(rec, lib[m.values["case"]]))
+    rows = [judge(rec, lib[rec["values"]["case"]]) for rec in load_records(c, out).values()]
     (out / "faults.json").write_text(json.dumps(rows, indent=2))
     passed = sum(r["pass"] for r in rows)
     lines = [f"# Fault campaign `{c.name}`", "",

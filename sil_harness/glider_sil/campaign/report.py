@@ -13,6 +13,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from ..report import abort_reason  # noqa: E402
+from .execute import load_records  # noqa: E402
 from .spec import Campaign  # noqa: E402
 
 WORST = 10
@@ -28,30 +30,12 @@ def figure_of_merit(s: dict) -> tuple[str, float | None]:
     return "range (m)", None
 
 
-def abort_reason(s: dict) -> str | None:
-    if not s.get("aborted"):
-        return None
-    why = [e["reason"] for e in s.get("transitions") or [] if e.get("to") == "ABORT"]
-    return why[-1] if why else "unknown"
-
-
 def _numeric(v) -> float | None:
     return float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else None
 
 
 def _label(v) -> str:
     return v if isinstance(v, str) else json.dumps(v, separators=(",", ":"))
-
-
-def load_records(c: Campaign, out: Path) -> list[dict]:
-    recs = []
-    for m in c.members:
-        p = out / "results" / f"{m.name}.json"
-        if p.exists():
-            r = json.loads(p.read_text())
-            r["values"] = m.values
-            recs.append(r)
-    return recs
 
 
 def _plots(c: Campaign, recs: list[dict], out: Path) -> list[str]:
@@ -118,7 +102,7 @@ def _sensitivity(c: Campaign, done: list[dict]) -> list[str]:
 
 def write_report(c: Campaign, out: str | Path) -> Path:
     out = Path(out)
-    recs = load_records(c, out)
+    recs = list(load_records(c, out).values())
     done = [r for r in recs if r["status"] == "completed"]
     not_done = [r for r in recs if r["status"] != "completed"]
     files = _plots(c, recs, out)

@@ -41,7 +41,7 @@ from glider_tools.vehicle import REPO_ROOT
 
 from ..cli import COMPARE
 from ..plant.currents import ScenarioError
-from ..scenario import SCENARIO_DIR, load_scenario
+from ..scenario import load_scenario, read_document
 
 CAMPAIGN_DIR = REPO_ROOT / "sil_harness" / "campaigns"
 FAULT_LIBRARY = REPO_ROOT / "sil_harness" / "faults" / "library.toml"
@@ -191,8 +191,11 @@ def load_campaign(path: str | Path, members_dir: Path | None = None) -> Campaign
         raise CampaignError(f"{path}: name: letters, digits, _ and - only, got {name!r}")
     if not isinstance(doc.get("base"), str):
         raise CampaignError(f"{path}: base: the base scenario's path is required")
-    base_path = _find(Path(doc["base"]), [path.parent, SCENARIO_DIR])
-    base_doc = _absolute_paths(tomllib.loads(_read_scenario_text(base_path, path)), base_path)
+    try:  # the scenario loader's own reading: its messages for a missing, unreadable or bad file
+        base_doc, base_path = read_document(_find(Path(doc["base"]), [path.parent]))
+    except ScenarioError as e:
+        raise CampaignError(f"{path}: base: {e}") from None
+    base_doc = _absolute_paths(base_doc, base_path)
     seed = doc.get("seed", 0)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise CampaignError(f"{path}: seed: must be an integer >= 0, got {seed!r}")
@@ -232,13 +235,6 @@ def load_campaign(path: str | Path, members_dir: Path | None = None) -> Campaign
     if members_dir is not None:
         write_members(c, members_dir)
     return c
-
-
-def _read_scenario_text(base_path: Path, campaign_path: Path) -> str:
-    try:
-        return base_path.read_bytes().decode("utf-8")
-    except (OSError, UnicodeDecodeError) as e:
-        raise CampaignError(f"{campaign_path}: base: cannot read the base scenario {base_path}: {e}") from None
 
 
 def member_header(c: Campaign, m: Member) -> str:
