@@ -19,7 +19,22 @@ from glider_tools.vehicle import REPO_ROOT, VehicleError, load_vehicle
 COMPARE = ("full", "optimum", "none")  # full: the (L/D)max baseline run and both optima; optimum: the optima only
 
 
-def _run_one(path, out, guidance, compare, lcm_url, target="host", optimum_cache=None):
+def _cpu(text: str) -> str | int:
+    """--cpu: auto, none, or a CPU number."""
+    if text in ("auto", "none"):
+        return text
+    import os
+    allowed = sorted(os.sched_getaffinity(0))
+    try:
+        cpu = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"auto, none or a CPU number, not {text!r}") from None
+    if cpu not in allowed:
+        raise argparse.ArgumentTypeError(f"CPU {cpu} is not one this process may run on ({allowed})")
+    return cpu
+
+
+def _run_one(path, out, guidance, compare, lcm_url, target="host", optimum_cache=None, cpu="auto"):
     from . import report
     from .estimator_report import estimator_errors
     from .optimum_cache import cached
@@ -27,11 +42,11 @@ def _run_one(path, out, guidance, compare, lcm_url, target="host", optimum_cache
     from .scenario import load_scenario, plant_vehicle
     sc = load_scenario(path)
     out = Path(out or REPO_ROOT / "runs" / f"{sc.name}-{time.strftime('%Y%m%d-%H%M%S')}")
-    main = run(sc, out, guidance=guidance, lcm_url=lcm_url, target=target)
+    main = run(sc, out, guidance=guidance, lcm_url=lcm_url, target=target, cpu=cpu)
     baseline = optimum = achievable = None
     v = plant_vehicle(sc)
     if compare == "full":
-        baseline = run(sc, out / "baseline", guidance="ldmax", lcm_url=lcm_url)  # on the host build
+        baseline = run(sc, out / "baseline", guidance="ldmax", lcm_url=lcm_url, cpu=cpu)  # on the host build
     if compare in ("full", "optimum"):
         optimum = cached("offline", report.offline_optimum, sc, v, optimum_cache)
         if sc.initial != "surface_rest":
@@ -93,6 +108,10 @@ def main(argv=None) -> int:
     r.add_argument("--target", choices=("host", "qemu"), default="host",
                    help="qemu: processor in the loop, the Cortex-M flight image under QEMU over SLCAN "
                         "(its built-in mission; the baseline still flies on the host build)")
+    r.add_argument("--cpu", type=_cpu, default="auto",
+                   help="where the plant and the firmware fly, together: auto (a CPU no other run holds, the "
+                        "idlest first; default), none (the kernel places them), or a CPU number. Speed only: "
+                        "the results are the same")
     w = sub.add_parser("sweep", help="run several scenarios, then print a table")
     w.add_argument("scenarios", nargs="+")
     w.add_argument("--out", help="parent folder of the run folders")
@@ -124,7 +143,7 @@ def main(argv=None) -> int:
     try:
         if args.command == "run":
             s, out = _run_one(args.scenario, args.out, args.guidance, args.compare, args.lcm_url, args.target,
-                              args.optimum_cache)
+                              args.optimum_cache, args.cpu)
             if args.json:
                 keys = ("range_m", "time_s", "max_alpha", "stalled", "aborted", "mode_changes", "speed_factor",
                         "baseline", "optimum", "achievable")

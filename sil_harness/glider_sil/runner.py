@@ -15,6 +15,7 @@ from pathlib import Path
 from .scenario import plant_vehicle
 
 from . import actuators, stopping
+from .cpu_pair import CpuClaim
 from .faults import FaultInjector
 from .lockstep import PlantLockstep
 from .metrics import Metrics
@@ -160,10 +161,12 @@ class _Run:
 
 def run(sc: Scenario, out_dir: str | Path, guidance: str | None = None, firmware: Path | None = None,
         lcm_url: str | None = None, step_timeout_s: float = 5.0, max_steps: int | None = None,
-        pace_s: float = 0.0, target: str = "host") -> RunResult:
+        pace_s: float = 0.0, target: str = "host", cpu: str | int = "auto") -> RunResult:
     """pace_s: minimum wall time per step (to show that a slower run gives the same result).
     target: "host" (glider_fw on LCM) or "qemu" (processor in the loop: the Cortex-M flight image
-    under QEMU over SLCAN; it flies the spec's default mission, targets.flight_image_mission())."""
+    under QEMU over SLCAN; it flies the spec's default mission, targets.flight_image_mission()).
+    cpu: where the plant and the firmware fly (cpu_pair.py): "auto" (one free CPU for the
+    pair), "none" (let the kernel place them), or a CPU number. Results never depend on it."""
     guidance = guidance or sc.guidance
     if target not in TARGETS:
         raise SilError(f"unknown target {target!r} (host or qemu)")
@@ -178,6 +181,9 @@ def run(sc: Scenario, out_dir: str | Path, guidance: str | None = None, firmware
     held = None
     if target == "host" and lcm_url is None:  # every run on its own LCM port: runs never cross-talk
         held, lcm_url = private_lcm_url()
+    # Before the firmware starts: it inherits the CPU (glider_fw, or QEMU with all its threads:
+    # PIL, 3000 steps, measured 30-33x on one CPU against 14-28x placed by the kernel).
+    claim = CpuClaim(cpu)
     try:
         r = _Run(sc, out, guidance, firmware, lcm_url, step_timeout_s, target)
         steps, wall0 = 0, time.perf_counter()
@@ -190,6 +196,7 @@ def run(sc: Scenario, out_dir: str | Path, guidance: str | None = None, firmware
             wall = time.perf_counter() - wall0
             r.close()
     finally:
+        claim.release()
         if held is not None:
             held.close()
     ended = "mission over" if r.over else (
