@@ -39,15 +39,25 @@ DepthMonitor::Verdict DepthMonitor::check(float depth, float t, float predicted,
     return Verdict::OK;
 }
 
-bool JamMonitor::check(float measured, float commanded, float t, float error, float time) {
-    const bool off = std::isfinite(measured) && std::isfinite(commanded) && std::fabs(measured - commanded) > error;
-    // Away from the command and not moving toward it; a slower actuator still moves (not a jam).
-    if (off && (!off_ || std::fabs(measured - ref_) > 0.25f * error)) {
-        since_ = t;
-        ref_ = measured;
+bool JamMonitor::check(float measured, float commanded, float t, float error, float time, float max_offset) {
+    if (!std::isfinite(measured) || !std::isfinite(commanded)) return false;
+    const float still = 0.25f * error;  // a slower actuator still moves by this much: not a jam
+    if (!started_ || std::fabs(measured - ref_) > still) { since_ = t; ref_ = measured; }
+    if (!started_ || std::fabs(commanded - cmd_ref_) > still) { cmd_since_ = t; cmd_ref_ = commanded; }
+    started_ = true;
+    const float residual = measured - commanded;
+    const bool settled = t - since_ >= time && t - cmd_since_ >= time;
+    if (settled && !learned_ && std::fabs(residual) <= max_offset) {
+        // Once: a mis-zero is constant, and anything learned later could be a jam. Within the
+        // still band it is the servo's own error and the feedback's noise: 0, the feedback is used
+        // as it is (a learned 0.1 cc of noise moved every pinned range by up to 2 cm).
+        offset_ = std::fabs(residual) > still ? residual : 0.0f;
+        learned_ = true;
     }
+    const bool off = std::fabs(residual - offset_) > error;
+    if (!off || !off_) off_since_ = t;
     off_ = off;
-    return off && t - since_ >= time;
+    return off && t - since_ >= time && t - off_since_ >= time;  // off, and not moving, for `time`
 }
 
 }  // namespace gg

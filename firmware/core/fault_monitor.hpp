@@ -2,7 +2,8 @@
 //  - depth: a sample far from the depth filter's prediction is a spike (rejected; after
 //    depth_reacquire_samples consistent ones in a row the filter restarts on them, a real jump);
 //    a depth that does not change while the steady glide says the vehicle moves is frozen;
-//  - actuators: a moving mass or pump that stays away from its last command is jammed.
+//  - actuators: a moving mass or pump that stays away from its last command is jammed; a steady
+//    offset of its feedback (a mis-zeroed sensor, the servo following) is learned, bounded, not.
 // Fixed size, no heap; thresholds in the mission spec (gg::params).
 #pragma once
 
@@ -27,11 +28,21 @@ private:
 class JamMonitor {
 public:
     // measured: the actuator's feedback; commanded: the command sent the step before. Returns
-    // true once the error has exceeded `error` for `time` seconds without a break.
-    bool check(float measured, float commanded, float t, float error, float time);
+    // true once measured - offset() has been more than `error` from the command for `time`
+    // seconds, all that time without moving by a quarter of it.
+    // The offset: the first time feedback and command have both held still for `time`, their
+    // difference is the feedback's offset if it is within max_offset (a larger one stays a
+    // jam), once: a mis-zeroed sensor stays so, and whatever is learned later (a command that
+    // creeps by less than the still band, an actuator that stops following it) could be a jam.
+    bool check(float measured, float commanded, float t, float error, float time, float max_offset);
+    float offset() const { return offset_; }  // feedback minus command, learned (0 until then)
+    bool learned() const { return learned_; }
 private:
-    float since_ = 0.0f, ref_ = 0.0f;  // since when it is off, and where it was then
-    bool off_ = false;
+    float since_ = 0.0f, ref_ = 0.0f;          // since when the feedback holds still, and where
+    float cmd_since_ = 0.0f, cmd_ref_ = 0.0f;  // since when the command holds still, and where
+    float off_since_ = 0.0f;                   // since when it is off its command
+    float offset_ = 0.0f;
+    bool started_ = false, learned_ = false, off_ = false;
 };
 
 }  // namespace gg

@@ -89,7 +89,9 @@ void GuidanceLoop::validate(Step& s) {
     else s.flags = set(s.flags, FLAG_ATTITUDE_STALE);
     if (s.act_ok) last_act_ok_ = t; else s.flags = set(s.flags, FLAG_ACTUATOR_STALE);
     s.holding = !s.depth_ok || !s.att_ok;
-    s.volume = s.act_ok ? in.pump_volume.value : pump_cmd_;
+    // The pump's volume in the frame of its commands: the feedback less its learned offset (the
+    // buoyancy the vehicle has is the one its servo made, which follows the command).
+    s.volume = s.act_ok ? in.pump_volume.value - pump_jam_.offset() : pump_cmd_;
     s.W_m = net_weight(s.volume);
 }
 
@@ -110,8 +112,10 @@ bool GuidanceLoop::plausible_depth(float depth, Step& s) {
 // jammed (a jammed mass flew the vehicle stalled and tail-first for 420 s, issue 11).
 void GuidanceLoop::watch_actuators(Step& s) {
     if (!s.act_ok) return;
-    s.mass_jam = mass_jam_.check(s.in.mass_position.value, mass_.value(), s.t, params::mass_jam_error, params::mass_jam_time);
-    s.pump_jam = pump_jam_.check(s.in.pump_volume.value, pump_cmd_, s.t, params::pump_jam_error, params::pump_jam_time);
+    s.mass_jam = mass_jam_.check(s.in.mass_position.value, mass_.value(), s.t, params::mass_jam_error, params::mass_jam_time,
+                                 params::mass_offset_max);
+    s.pump_jam = pump_jam_.check(s.in.pump_volume.value, pump_cmd_, s.t, params::pump_jam_error, params::pump_jam_time,
+                                 params::pump_offset_max);
     if (s.mass_jam || s.pump_jam) s.flags = set(s.flags, FLAG_ACTUATOR_JAM);
 }
 
@@ -226,6 +230,19 @@ void GuidanceLoop::degrade(Step& s) {
 void GuidanceLoop::run_mode(Step& s, Outputs& out) {
     switch (mode_) {
         case Mode::INIT:
+            // Never dive blind: the first plausible depth decides. Until it comes the actuators
+            // hold (degrade() aborts after hold_time without one). Deeper than restart_depth the
+            // firmware was restarted under water: nothing of the mission survived the restart (no
+            // state is kept across it), so it surfaces, as a Slocum does after a reset in water.
+            if (!s.depth_ok) {
+                pump_target_ = pump_cmd_;
+                break;
+            }
+            if (last_depth_ > params::restart_depth) {
+                set_mode(Mode::ABORT, Reason::RESTART_UNDER_WATER, s);
+                float_up(s);
+                break;
+            }
             set_mode(Mode::DIVE, Reason::START, s);
             on_dive(s, out);  // the first step already flies
             break;
@@ -288,8 +305,10 @@ void GuidanceLoop::enter(Mode m, Step& s) {
     climb_check_depth_ = last_depth_;
     switch (m) {
         case Mode::DIVE:
-            // Leaving the surface light (from rest): a steeper pitch first (see on_dive).
-            steep_start_ = s.volume > params::dive_volume + params::volume_tolerance && last_depth_ < params::underwater_depth;
+            // Leaving the surface light (from rest, floating: buoyant): a steeper pitch first (see
+            // on_dive). Buoyant, not "above the dive volume": a pump feedback 30 cc high, not yet
+            // learned, made the seed's gliding start a start from rest (93.0 % of the optimum).
+            steep_start_ = s.W_m < 0.0f && last_depth_ < params::underwater_depth;
             est_.start_dive(fresh(s.in.gps_x, s.t, params::start_fix_max_age) ? s.in.gps_x.value : 0.0f, s.t);
             break;
         case Mode::PULLUP:
@@ -327,7 +346,9 @@ void GuidanceLoop::on_dive(Step& s, Outputs& out) {
     // fraction of the dive weight that transient stays slow until the flow has turned.
     const float volume = steep_start_ && last_depth_ < leave_depth ? params::dive_start_weight_fraction * params::dive_volume
                                                                      : params::dive_volume;
-    pump_target_ = nose_down || s.t - mode_since_ > params::dive_wait_max ? volume : s.volume;
+    // Waiting holds the command where it is, not the feedback: a pump reading 30 cc high, held at
+    // its reading each step, ran to full buoyancy in 8 s (the servo follows the command).
+    pump_target_ = nose_down || s.t - mode_since_ > params::dive_wait_max ? volume : pump_cmd_;
     if (std::fabs(s.volume - params::dive_volume) < params::volume_tolerance && last_depth_ > leave_depth)
         set_mode(Mode::GLIDE_DOWN, Reason::SPEED_SETTLED, s);
 }
@@ -389,7 +410,8 @@ void GuidanceLoop::float_up(Step& s) {
 // nose up and tail first, for a whole climb_check_period (measured: |alpha| to 180 deg at speed
 // until the weight went 60 s later). The drop weight goes at once.
 void GuidanceLoop::release_if_jammed_heavy(const Step& s) {
-    if (last_reason_ == Reason::PUMP_JAM && s.in.pump_volume.valid && s.in.pump_volume.value < 0.0f) drop_weight_ = true;
+    if (last_reason_ == Reason::PUMP_JAM && s.in.pump_volume.valid && s.in.pump_volume.value - pump_jam_.offset() < 0.0f)
+        drop_weight_ = true;
 }
 
 // An abort floats up on full buoyancy; one that has not risen climb_check_rise in a

@@ -1,4 +1,5 @@
 // The plausibility checks of fault_monitor.*: depth spikes, re-acquisition, frozen depth, jams.
+#include <cmath>
 #include <gtest/gtest.h>
 
 #include "fault_monitor.hpp"
@@ -51,10 +52,57 @@ TEST(JamMonitor, AStuckActuatorIsJammedASlowOneIsNot) {
     for (int i = 0; i < 100; ++i) {
         const float t = 0.1f * static_cast<float>(i);
         const float cmd = 0.004f * t;                   // the command slews at the servo's speed
-        jam_stuck = jam_stuck || stuck.check(0.0f, cmd, t, 0.003f, 3.0f);
-        jam_slow = jam_slow || slow.check(0.0025f * t, cmd, t, 0.003f, 3.0f);  // 0.25 cm/s: lags, moves
+        jam_stuck = jam_stuck || stuck.check(0.0f, cmd, t, 0.003f, 3.0f, 0.005f);
+        jam_slow = jam_slow || slow.check(0.0025f * t, cmd, t, 0.003f, 3.0f, 0.005f);  // 0.25 cm/s: lags, moves
         if (t < 0.75f + 3.0f) { EXPECT_FALSE(jam_stuck) << t; }  // 3 mm off at 0.75 s, then 3 s
     }
     EXPECT_TRUE(jam_stuck);
     EXPECT_FALSE(jam_slow);
+}
+
+// A pump whose feedback reads 30 cc above its true volume, the servo following the command
+// (sensors.pump_bias in the SIL): aborted as jammed at 2 s before (issue 11). The steady offset is
+// learned once feedback and command hold still; after that a pump that stops following a
+// commanded change is still a jam, within the jam time.
+TEST(JamMonitor, ASteadyFeedbackOffsetIsLearnedAJamAfterItIsNot) {
+    constexpr float err = 1e-5f, time = 2.0f, max_offset = 4e-5f, bias = 3e-5f, dive = -2.5e-4f;
+    gg::JamMonitor m;
+    float t = 0.0f;
+    for (; t < 10.0f; t += 0.1f) ASSERT_FALSE(m.check(dive + bias, dive, t, err, time, max_offset)) << t;
+    EXPECT_TRUE(m.learned());
+    EXPECT_NEAR(m.offset(), bias, 1e-9f);
+    // a commanded change of 50 cc that the pump follows (at 10 cc/s): no jam, the offset holds
+    float cmd = dive, truth = dive;
+    for (; t < 20.0f; t += 0.1f) {
+        cmd = std::fmin(cmd + 1e-6f, dive + 5e-5f);
+        truth += std::fmax(-1e-6f, std::fmin(1e-6f, cmd - truth));
+        ASSERT_FALSE(m.check(truth + bias, cmd, t, err, time, max_offset)) << t;
+    }
+    EXPECT_NEAR(m.offset(), bias, 2e-6f);
+    // now it jams: the command moves on, the feedback stays
+    bool jam = false;
+    const float jam_from = t;
+    for (; t < jam_from + 10.0f && !jam; t += 0.1f) {
+        cmd -= 1e-6f;
+        jam = m.check(truth + bias, cmd, t, err, time, max_offset);
+    }
+    EXPECT_TRUE(jam);
+    EXPECT_LT(t - jam_from, 1.0f + time + 0.3f);  // 10 cc off after 1 s, then the jam time
+    EXPECT_NEAR(m.offset(), bias, 2e-6f);         // and the jam was not learned away
+}
+
+TEST(JamMonitor, AnOffsetBeyondTheBoundIsAJamAndAJamFromTheStartIsFound) {
+    constexpr float err = 1e-5f, time = 2.0f, max_offset = 4e-5f, dive = -2.5e-4f;
+    gg::JamMonitor far, stuck;
+    bool jam_far = false, jam_stuck = false;
+    float cmd = dive;
+    for (float t = 0.0f; t < 10.0f; t += 0.1f) {
+        jam_far = jam_far || far.check(dive + 6e-5f, dive, t, err, time, max_offset);  // 60 cc off, steady
+        cmd -= 1e-6f;  // the command ramps away from a pump that never moves
+        jam_stuck = jam_stuck || stuck.check(dive, cmd, t, err, time, max_offset);
+    }
+    EXPECT_TRUE(jam_far);
+    EXPECT_FALSE(far.learned());
+    EXPECT_TRUE(jam_stuck);
+    EXPECT_FALSE(stuck.learned());
 }

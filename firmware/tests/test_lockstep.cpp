@@ -66,7 +66,7 @@ TEST(Lockstep, GuidanceEventOnlyInStepsThatChangeMode) {
     gg::bus::Transmitter plant;
     std::uint16_t transitions = 0;
     int events = 0;
-    for (std::uint32_t k = 0; k < 50; ++k) {
+    for (std::uint32_t k = 0; k < 150; ++k) {  // ticks only: no depth, so INIT holds, then aborts
         const Answer a = tick(ls, plant.sim_tick(k * 100u, static_cast<std::uint16_t>(k)));
         const bool changed = ls.outputs().transitions != transitions;
         EXPECT_EQ(a.count(GLIDER_GUIDANCE_EVENT_FRAME_ID), changed ? 1 : 0) << "step " << k;
@@ -81,5 +81,7 @@ TEST(Lockstep, GuidanceEventOnlyInStepsThatChangeMode) {
         }
         transitions = ls.outputs().transitions;
     }
-    EXPECT_GE(events, 1);  // INIT -> DIVE at the first step at least
+    EXPECT_EQ(events, 1);  // INIT -> ABORT (depth stale) after hold_time: it never dives blind
+    EXPECT_EQ(ls.outputs().mode, gg::Mode::ABORT);
+    EXPECT_EQ(ls.outputs().last_reason, gg::Reason::STALE_DEPTH);
 }

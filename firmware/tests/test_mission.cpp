@@ -37,6 +37,46 @@ TEST(Mission, OneDiveVisitsEveryModeInOrderWithReasons) {
     EXPECT_NEAR(done.t - pull.t, ps::t_f, 0.15f);  // plays the whole schedule
 }
 
+// A firmware restarted mid-mission comes back with nothing of the mission (no state survives a
+// reset): at depth it must not dive on as if it had just left the surface, and with no depth at all
+// it must not dive blind (issue 11: "what state it comes back with, and that it never dives blind").
+TEST(Mission, ARestartUnderWaterSurfacesARestartWithoutDepthNeverDives) {
+    gg::Config cfg;
+    gg::GuidanceLoop deep(cfg), blind(cfg);
+    test::Kinematic k;
+    k.depth = 55.0f;  // restarted in the down glide
+    k.t = 300.0f;
+    gg::Outputs out;
+    deep.step(k.inputs(), out);
+    ASSERT_EQ(deep.log().count(), 1);
+    EXPECT_EQ(deep.log().at(0).to, gg::Mode::ABORT);
+    EXPECT_EQ(deep.log().at(0).reason, gg::Reason::RESTART_UNDER_WATER);
+    for (int i = 0; i < 600; ++i) {  // 60 s: floats up on full buoyancy, mass aft
+        deep.step(k.inputs(), out);
+        k.advance(out, cfg.dt);
+    }
+    EXPECT_FLOAT_EQ(out.pump_volume_cmd, vp::pump_volume_max);
+    EXPECT_LT(k.depth, 55.0f);
+    // No depth frame at all after a restart at the surface: the pump holds, then ABORT (stale).
+    gg::Inputs in = test::Kinematic{}.inputs();
+    in.depth.valid = false;
+    const float held = in.pump_volume.value;
+    for (int i = 0; i < 99; ++i) {
+        in.t = in.pitch.stamp = in.pitch_rate.stamp = in.mass_position.stamp = in.pump_volume.stamp =
+            0.1f * static_cast<float>(i);
+        blind.step(in, out);
+        ASSERT_EQ(blind.mode(), gg::Mode::INIT) << i;
+        ASSERT_FLOAT_EQ(out.pump_volume_cmd, held) << i;  // never goes heavy without a depth
+    }
+    for (int i = 99; i < 120; ++i) {
+        in.t = in.pitch.stamp = in.pitch_rate.stamp = in.mass_position.stamp = in.pump_volume.stamp =
+            0.1f * static_cast<float>(i);
+        blind.step(in, out);
+    }
+    EXPECT_EQ(blind.mode(), gg::Mode::ABORT);
+    EXPECT_EQ(blind.log().at(0).reason, gg::Reason::STALE_DEPTH);
+}
+
 TEST(Mission, AClimbThatMakesNoWayAborts) {
     gg::Config cfg;
     cfg.target_depth = 30.0f;

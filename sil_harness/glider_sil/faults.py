@@ -6,7 +6,11 @@
   kind = "nan"     sensor = depth|pitch|pitch_rate, from_step, to_step: the reading is NaN
   kind = "stuck"   sensor = ..., from_step, to_step: the reading freezes
   kind = "spike"   sensor = ..., at_step, value: a one-step offset
+  kind = "drift"   sensor = ..., from_step, to_step, value: the reading drifts by `value` per
+                   second from from_step on (and keeps what it drifted after to_step)
   kind = "jam"     actuator = mass|pump, from_step, to_step: the actuator freezes
+  kind = "restart" at_step: the firmware is killed (a reset: no state survives) and started
+                   again before step K (host target)
 Frame faults with a probability act inside [from_step, to_step]. Every field is checked
 (Fault.from_toml): a fault that names no real frame, sensor or actuator, or could never fire, is
 refused with its key.
@@ -16,10 +20,10 @@ from __future__ import annotations
 import random
 from dataclasses import dataclass, field
 
-KINDS = {"drop", "corrupt", "delay", "corrupt_rx", "nan", "stuck", "spike", "jam"}
+KINDS = {"drop", "corrupt", "delay", "corrupt_rx", "nan", "stuck", "spike", "drift", "jam", "restart"}
 SENSORS = {"depth", "pitch", "pitch_rate"}
 ACTUATORS = {"mass", "pump"}
-TX_KINDS, RX_KINDS, SENSOR_KINDS = {"drop", "corrupt", "delay"}, {"corrupt_rx"}, {"nan", "stuck", "spike"}
+TX_KINDS, RX_KINDS, SENSOR_KINDS = {"drop", "corrupt", "delay"}, {"corrupt_rx"}, {"nan", "stuck", "spike", "drift"}
 _FIELDS = {"kind", "frame", "sensor", "actuator", "at_step", "from_step", "to_step", "probability", "value"}
 
 
@@ -79,6 +83,10 @@ class Fault:
             raise FaultError(f"{where}.sensor: must be one of {sorted(SENSORS)}, got {f.sensor!r}")
         if kind == "spike" and f.at_step is None:
             raise FaultError(f"{where}.at_step: a spike needs the step it happens at")
+        if kind == "restart" and f.at_step is None:
+            raise FaultError(f"{where}.at_step: a restart needs the step it happens before")
+        if kind == "drift" and f.value == 0.0:
+            raise FaultError(f"{where}.value: a drift needs its rate per second (it would never drift)")
         if kind == "jam" and f.actuator not in ACTUATORS:
             raise FaultError(f"{where}.actuator: must be one of {sorted(ACTUATORS)}, got {f.actuator!r}")
         return f
@@ -88,6 +96,7 @@ class Fault:
 class FaultInjector:
     faults: list[Fault] = field(default_factory=list)
     seed: int = 0
+    dt: float = 0.1  # s per step (a drift's value is per second)
     injected: dict = field(default_factory=dict)
     _stuck: dict = field(default_factory=dict)
     _fired: set = field(default_factory=set)
@@ -145,7 +154,19 @@ class FaultInjector:
             if f.kind == "spike" and step == f.at_step:
                 self._count(f"spike:{name}")
                 return value + f.value
+            if f.kind == "drift" and step >= f.from_step:
+                if step <= f.to_step:
+                    self._count(f"drift:{name}")
+                return value + f.value * (min(step, f.to_step) - f.from_step) * self.dt
         return value
+
+    def restart_due(self, step: int) -> bool:
+        """True once, before the step a restart fault names."""
+        for f in self.faults:
+            if f.kind == "restart" and self._hits(f, step):
+                self._count("restart:firmware")
+                return True
+        return False
 
     def jammed(self, actuator: str, step: int) -> bool:
         jam = any(f.kind == "jam" and f.actuator == actuator and f.from_step <= step <= f.to_step for f in self.faults)

@@ -55,6 +55,9 @@ class PlantLockstep:
         self.intended: list = []  # the frames of the step being sent, as meant (before faults)
         self.sent: list = []      # the frames of the step sent last, as meant (sent again if unanswered)
         self.retransmits = 0
+        self.restarts = 0
+        self.answered = False        # the firmware (process) running now has answered a step
+        self.frames_unanswered = 0   # frames sent while it had not: it may not have been listening yet
         self.delayed: list = []  # held back one step by a "delay" fault
         self.rx: list = []       # the firmware's frames of this step (logged as one batch, PIL)
         self.split = {"plant": 0.0, "codec": 0.0, "bus": 0.0, "firmware": 0.0, "record": 0.0}
@@ -65,8 +68,11 @@ class PlantLockstep:
             self.bus = can.Bus(interface="lcm", channel="CAN0", lcm_instance=self.lc, node_id=PLANT_NODE)
             self.lc.subscribe("GUIDANCE", rec.guidance)
             self.lc.subscribe("CAN0", rec.event)  # the bus as it is, both directions (our own batches loop back)
-            self.fw = start_host(sc, guidance, firmware, lcm_url, out / "firmware.log")
+            self._start_host = lambda append: start_host(sc, guidance, firmware, lcm_url, out / "firmware.log", append)
+            self.fw = self._start_host(False)
         else:  # processor in the loop: the flight image under QEMU, SLCAN on its UART, no LCM
+            if any(f.kind == "restart" for f in faults.faults):
+                raise SilError("a restart fault needs the host target")
             self.lc = None
             self.fw, self.bus = start_qemu(firmware, out / "firmware.log")
 
@@ -91,8 +97,25 @@ class PlantLockstep:
         msg = can.Message(timestamp=t, arbitration_id=fid, data=data, is_extended_id=False)
         (self.delayed if action == "delay" else self.tx).append(msg)
 
+    def restart_firmware(self) -> None:
+        """A reset: the firmware process is killed (nothing of its state survives) and started
+        again; the step is then sent as any first step is. The plant forgets the old process's
+        frame counters (the harness did the restart: a real receiver resynchronises on the next
+        cycle's frame, which a lockstep step does not wait for) and the recorder keeps its counts."""
+        self.fw.kill()
+        self.fw.wait()
+        self.drain()  # its last GUIDANCE, if it was still in the socket
+        self.rec.firmware_restarted()
+        self.checker.last.clear()
+        self.fw = self._start_host(True)
+        self.restarts += 1
+        self.answered = False
+        time.sleep(0.05)  # let it subscribe, as at the start of a run (a late one costs a retransmission)
+
     def send_sensors(self, step: int, s) -> None:
         sc, faults, send, clamp = self.sc, self.faults, self._frame, self.clamp
+        if faults.restart_due(step):
+            self.restart_firmware()
         t = step * sc.dt
         self.rec.sim_us = int(round(t * 1e6))
         r = self.sensors.read(s)
@@ -126,6 +149,8 @@ class PlantLockstep:
 
     def _put_on_bus(self, frames: list) -> None:
         self.frames_sent += len(frames)
+        if not self.answered:
+            self.frames_unanswered += len(frames)
         if self.lc is not None:
             self.bus.send_batch(frames)
         else:  # SLCAN: frame by frame; the log gets the batch as it would be on CAN0
@@ -215,6 +240,7 @@ class PlantLockstep:
             self.split["codec"] += time.perf_counter() - tc
             if d.status == "ok" and self._apply(d) and int(d.values["step"]) == (step & 0xFFFF):
                 self.split["firmware"] += d.values["cost"] * 1e-9
+                self.answered = True
                 break
         if self.lc is None:
             self.rec.event("CAN0", encode_batch(self.rx, FIRMWARE_NODE))

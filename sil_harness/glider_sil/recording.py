@@ -31,6 +31,7 @@ class Recorder:
         self.transitions: list[dict] = []
         self.undecodable = 0
         self._last_guidance: guidance_state_t | None = None
+        self._rx_before_restart: dict = {}  # the frame counts of firmware processes restarted since
         self._event_count = 0  # GUIDANCE_EVENT's transition count last seen
 
     # --- events as they arrive --------------------------------------------------------------
@@ -74,12 +75,19 @@ class Recorder:
         self._event_count = count
         self.transitions.append(entry)
 
+    def firmware_restarted(self) -> None:
+        """The firmware was restarted: its counters and transition count start again from zero."""
+        self._rx_before_restart = self.firmware_rx()
+        self._last_guidance = None
+
     def firmware_rx(self) -> dict:
-        m = self._last_guidance
+        """The firmware's counts of the plant's frames, over every process the run started."""
+        m, before = self._last_guidance, self._rx_before_restart
         if m is None:
-            return {}
-        return {"ok": m.rx_ok, "bad_crc": m.rx_bad_crc, "repeat": m.rx_repeat, "gap": m.rx_gap,
-                "out_of_sequence": m.rx_out_of_sequence, "unknown_id": m.rx_unknown, "bad_length": m.rx_bad_length}
+            return dict(before)
+        now = {"ok": m.rx_ok, "bad_crc": m.rx_bad_crc, "repeat": m.rx_repeat, "gap": m.rx_gap,
+               "out_of_sequence": m.rx_out_of_sequence, "unknown_id": m.rx_unknown, "bad_length": m.rx_bad_length}
+        return {k: v + before.get(k, 0) for k, v in now.items()}
 
     # --- the step's record -------------------------------------------------------------------
     def truth(self, step: int, t: float, plant, u_c: float, w_c: float, stall_alpha: float, energy_J: float,

@@ -56,7 +56,8 @@ def summary(run, baseline=None, optimum=None, achievable=None) -> dict:
          "mode_changes": run.mode_changes,
          "speed_factor": run.speed_factor, "steps": run.steps, "sim_time_s": run.sim_time, "wall_time_s": run.wall_time,
          "guidance": run.guidance, "target": run.target, "lcm_url": run.lcm_url, "plant_rx": run.plant_rx, "firmware_rx": run.firmware_rx,
-         "plant_tx": run.plant_tx, "command_audit": run.command_audit, "faults": run.faults,
+         "plant_tx": run.plant_tx, "firmware_restarts": run.firmware_restarts, "command_audit": run.command_audit,
+         "faults": run.faults,
          "wall_split_s": run.wall_split, "transitions": run.transitions, "energy": run.energy,
          "baseline": {"range_m": baseline.range_m, "time_s": baseline.time_s} if baseline else None,
          "optimum": {"range_m": optimum.range_m, "time_s": optimum.time_s} if optimum else None}

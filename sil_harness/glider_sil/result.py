@@ -50,7 +50,10 @@ class RunResult:
     wall_time: float
     plant_rx: dict              # the plant's checker counts of the firmware's frames
     firmware_rx: dict           # the firmware's counts of the plant's frames (last GUIDANCE message)
-    plant_tx: dict              # {"frames"}: frames the plant put on the bus (what firmware_rx must add up to)
+    plant_tx: dict              # {"frames"}: frames the plant put on the bus (what firmware_rx must add up to);
+                                # {"before_first_answer"}: of them, those sent before a (re)started firmware
+                                # first answered (only these may have gone unheard: it was not listening yet)
+    firmware_restarts: int      # times a restart fault killed and restarted the firmware
     command_audit: dict         # {"commands", "non_finite", "out_of_limits"}: the firmware's commands, audited
     faults: dict                # injected, by kind:name
     wall_split: dict            # s of wall time per part of the loop

@@ -62,7 +62,7 @@ class _Run:
         s = self.plant.s
         self.mass = actuators.moving_mass(self.v, s.r1x)
         self.pump = actuators.pump(self.v, s.pump_volume)
-        self.faults = FaultInjector(sc.faults, sc.seed)
+        self.faults = FaultInjector(sc.faults, sc.seed, sc.dt)
         self.rec = Recorder(out, sc.epoch_s)
         self.energy = EnergyBudget(self.v)
         self._last_mode = "INIT"
@@ -154,7 +154,8 @@ class _Run:
                          stalled=m.stalled, aborted=m.aborted, surfaced=m.surfaced,
                          weight_dropped_at=self.plant.weight_dropped_at, steps=steps,
                          sim_time=self.plant.s.t, wall_time=wall, plant_rx=ls.rx_counts(),
-                         plant_tx={"frames": ls.frames_sent}, command_audit=dict(ls.command_audit),
+                         plant_tx={"frames": ls.frames_sent, "before_first_answer": ls.frames_unanswered},
+                         firmware_restarts=ls.restarts, command_audit=dict(ls.command_audit),
                          firmware_rx=self.rec.firmware_rx(), faults=dict(self.faults.injected), wall_split=ls.split,
                          energy=self.energy.summary(self.plant.s.x - self.x0, self.plant.s.t))
 

@@ -37,13 +37,15 @@ def check_flight_image_mission(sc, guidance: str) -> None:
                        f"the scenario asks for {asked}")
 
 
-def start_host(sc, guidance: str, firmware: Path, lcm_url: str | None, log_path: Path) -> subprocess.Popen:
-    """glider_fw on the LCM bus CAN0, its stderr (mode transitions, counters) in log_path."""
+def start_host(sc, guidance: str, firmware: Path, lcm_url: str | None, log_path: Path,
+               append: bool = False) -> subprocess.Popen:
+    """glider_fw on the LCM bus CAN0, its stderr (mode transitions, counters) in log_path
+    (appended to when the firmware is started again: a restart fault)."""
     args = [str(firmware), "--can", "lcm:CAN0", "--target-depth", str(sc.target_depth), "--dives", str(sc.dives),
             "--guidance", guidance, "--node-id", str(FIRMWARE_NODE), "--idle-exit", "20"]
     if lcm_url:
         args += ["--lcm-url", lcm_url]
-    with log_path.open("w") as log:  # the child keeps its own copy of the descriptor
+    with log_path.open("a" if append else "w") as log:  # the child keeps its own copy of the descriptor
         return subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=log)
 
 

@@ -6,8 +6,9 @@ volume offset within 5 cc. K and C_L_alpha stay the vehicle file's (they are the
 hull is rigid in the plant (compressibility 0). Measured: C_D0 0.06625 against 0.0672 (-1.4 %),
 offset 27.4 cc against 30 cc, on 16809 samples of two dives.
 
-A pump that reads 30 cc off (sensors.pump_bias) cannot be flown this way: the firmware takes the
-reading that never meets its command for a jammed pump and aborts 10 s into the dive (issue 11)."""
+A pump whose feedback reads 30 cc off (sensors.pump_bias) is another fault: the firmware learns
+that offset between its command and the feedback (JamMonitor) and flies as without it
+(tests/sil/test_faults.py); it is not a ballasting error and calibrate does not see it."""
 import json
 import subprocess
 import sys

@@ -18,6 +18,9 @@ NOT_YET = {
     # and then rose tail-first faster (measured)
     "mass_jam_glide": "rises tail-first at speed",
     "mass_jam_pullup": "rises tail-first at speed",
+    # the pitch loop holds the drifting reading: 7.6 deg off by the surface, the true glide up
+    # reaches |alpha| 12.9 deg at speed (measured); nothing yet checks pitch against the depth rate
+    "pitch_drift": "stalls in the climb on a pitch reading 7 deg off",
 }
 ALL = sorted(fault_library())
 

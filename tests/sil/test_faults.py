@@ -79,6 +79,44 @@ def test_a_jammed_pump_is_detected_and_the_drop_weight_brings_it_up(firmware, tm
     assert max(r.trace.z) < 102.0   # it turns within 2 m of the target (measured 100.8 m; was 117.9 m)
 
 
-def test_a_normal_mission_keeps_its_drop_weight(firmware, tmp_path):
-    r = fly(tmp_path)
-    assert r.weight_dropped_at is None and r.surfaced and not r.aborted
+@pytest.fixture(scope="module")
+def clean(firmware, tmp_path_factory):
+    """The default mission without a fault (flown once for the tests that compare with it)."""
+    return fly(tmp_path_factory.mktemp("clean"))
+
+
+def test_a_normal_mission_keeps_its_drop_weight(clean):
+    assert clean.weight_dropped_at is None and clean.surfaced and not clean.aborted
+
+
+@pytest.mark.parametrize("bias_cc", [30.0, -30.0])
+def test_a_pump_reading_off_zero_is_learned_not_taken_for_a_jam(clean, tmp_path, bias_cc):
+    """Was (main of 2026-12-16): a pump feedback 30 cc above the true volume (sensors.pump_bias,
+    the servo following the command) was named a jam 2 s in and aborted; with the jam check off,
+    the DIVE handler held the pump at its reading each step and ran it to full buoyancy in 8 s.
+    Now the steady offset is learned once feedback and command hold still (JamMonitor), the
+    volume the guidance uses is the feedback less it, and the mission flies as without the bias.
+    Measured: 106.9 m (99.8 % of the achievable optimum) with +30 cc, against 106.9 m without.
+    Tolerance: 1 % of the unbiased range (the offset is learned with one sample's noise, 0.1 cc)."""
+    sc = load_scenario("default.toml")
+    r = fly(tmp_path, sensors=dataclasses.replace(sc.sensors, pump_bias=bias_cc * 1e-6))
+    assert not r.aborted and r.surfaced and not r.stalled and r.ended == "mission over"
+    assert r.range_m == pytest.approx(clean.range_m, rel=0.01)
+    # No runaway: the first command is the biased reading (nothing can tell it from the truth at
+    # t = 0), so the pump is off by the bias until the offset is learned; after 30 s it stays
+    # within 1 cc of where it is without the bias, up to the pull-up.
+    k30, k_pullup = int(30.0 / sc.dt), clean.trace.mode.index("PULLUP")
+    off = [abs(a - b) for a, b in zip(r.trace.pump[:k_pullup], clean.trace.pump[:k_pullup])]
+    assert max(off) <= abs(bias_cc) * 1e-6 + 1e-6 and max(off[k30:]) <= 1e-6
+
+
+def test_a_pump_reading_beyond_the_learnable_offset_is_still_a_jam(firmware, tmp_path):
+    """60 cc off, beyond pump_offset_max (40 cc): the pump is not where it is told and the
+    mission aborts as jammed 2.5 s in, at the surface, and floats there (it never dives on a
+    pump it cannot trust). Measured: the abort, seen as jammed heavy, also drops the weight, and
+    the vehicle rising light nose-down reaches |alpha| 33 deg within 0.6 m of the surface (open:
+    issue 11's note)."""
+    sc = load_scenario("default.toml")
+    r = fly(tmp_path, sensors=dataclasses.replace(sc.sensors, pump_bias=60e-6))
+    assert abort_reason(r) == ["pump jammed"] and r.ended == "mission over"
+    assert max(r.trace.z) < 1.0 and r.command_audit["non_finite"] == r.command_audit["out_of_limits"] == 0

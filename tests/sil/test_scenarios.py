@@ -67,6 +67,9 @@ def test_missing_scenario():
     ("[[faults]]\nkind = 'spike'\nsensor = 'depth'\nvalue = 50.0\n", "faults[0].at_step"),
     ("[[faults]]\nkind = 'nan'\nsensor = 'depth'\nfrom_step = 9\nto_step = 3\n", "faults[0]"),
     ("[[faults]]\nkind = 'nan'\nsensor = 'depth'\nwhen = 3\n", "faults[0].when"),
+    ("[[faults]]\nkind = 'restart'\n", "faults[0].at_step"),
+    ("[[faults]]\nkind = 'drift'\nsensor = 'depth'\nfrom_step = 3\n", "faults[0].value"),
+    ("[[faults]]\nkind = 'drift'\nsensor = 'speed'\nvalue = 0.1\n", "faults[0].sensor"),
     ("", "empty scenario"),
 ])
 def test_hostile_scenarios_are_refused_naming_the_key(tmp_path, text, key):
@@ -92,6 +95,19 @@ def test_a_frame_fault_window_is_honoured():
                         "faults[0]")
     inj = FaultInjector([f], seed=1)
     assert [inj.frame_action("NAV_DEPTH", k) for k in range(8, 15)] == ["send"] * 2 + ["drop"] * 3 + ["send"] * 2
+
+
+def test_a_drift_grows_at_its_rate_in_its_window_and_a_restart_fires_once():
+    from glider_sil.faults import Fault, FaultInjector
+    d = Fault.from_toml({"kind": "drift", "sensor": "depth", "from_step": 10, "to_step": 20, "value": 0.5}, "faults[0]")
+    r = Fault.from_toml({"kind": "restart", "at_step": 12}, "faults[1]")
+    inj = FaultInjector([d, r], seed=1, dt=0.1)
+    got = [inj.sensor("depth", 5.0, k) for k in (9, 10, 14, 20, 30)]
+    assert got == pytest.approx([5.0, 5.0, 5.2, 5.5, 5.5])  # 0.5 per s at 10 steps per s; kept after to_step
+    assert inj.sensor("pitch", 0.1, 14) == 0.1
+    assert [inj.restart_due(k) for k in range(10, 15)] == [False, False, True, False, False]
+    assert not inj.restart_due(12)  # a retransmitted step is not restarted again
+    assert inj.injected["restart:firmware"] == 1 and inj.injected["drift:depth"] == 3  # steps 10, 14 and 20 drifted
 
 
 def test_the_cli_says_it_once_with_exit_2(tmp_path):

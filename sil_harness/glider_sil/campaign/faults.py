@@ -7,8 +7,9 @@ OUT/faults.json:
 - no stall at speed (|alpha| beyond stall above 0.15 m/s, metrics.py);
 - 0 NaN and 0 out-of-limit commands (every CMD_MASS and CMD_PUMP audited on the plant's side);
 - the frames add up: every frame the plant put on the bus is counted by the firmware (accepted or
-  rejected with a reason), every corruption injected on either side is a CRC failure counted by
-  the receiver;
+  rejected with a reason), except at most those sent before a (re)started firmware first answered
+  (it may not have been listening yet); every corruption injected on either side is a CRC failure
+  counted by the receiver;
 - the logs are complete (summary.json, run.lcmlog, can.log and firmware.log, none empty)."""
 from __future__ import annotations
 
@@ -51,12 +52,15 @@ def frames_add_up(s: dict) -> tuple[bool, str]:
     fw, plant = s["firmware_rx"], s["plant_rx"]
     counted = sum(v for k, v in fw.items() if k != "gap")
     sent = s["plant_tx"]["frames"]
+    unheard = s["plant_tx"].get("before_first_answer", 0)  # a process not yet listening
     inj = s.get("faults") or {}
     corrupt = sum(n for k, n in inj.items() if k.startswith("corrupt:"))
     corrupt_rx = sum(n for k, n in inj.items() if k.startswith("corrupt_rx:"))
     dropped = sum(n for k, n in inj.items() if k.startswith("drop:"))
-    ok = counted == sent and fw["bad_crc"] == corrupt and plant["bad_crc"] == corrupt_rx
-    text = (f"plant sent {sent}, firmware counted {counted} ({fw['gap']} gaps for {dropped} dropped); "
+    ok = sent - unheard <= counted <= sent and fw["bad_crc"] == corrupt and plant["bad_crc"] == corrupt_rx
+    text = (f"plant sent {sent}, firmware counted {counted} ({fw['gap']} gaps for {dropped} dropped"
+            + (f"; {sent - counted} of the {unheard} sent before a firmware answered unheard" if counted != sent else "")
+            + "); "
             f"corrupted {corrupt} -> firmware CRC {fw['bad_crc']}; corrupted {corrupt_rx} -> plant CRC {plant['bad_crc']}")
     return ok, text
 
