@@ -9,6 +9,7 @@ JOBS  ?= 2
 
 .PHONY: setup test test-all bench generate check-generated firmware firmware-arm sil pil faults fuzz sanitize clean
 FUZZ_SECONDS ?= 60
+FUZZ_RUNS ?=
 
 ## setup: Debian packages (when root) and the pinned Python venv; fast when all is there
 setup: $(STAMP)
@@ -59,9 +60,10 @@ test-all: setup check-generated firmware firmware-arm
 sanitize: setup
 	@bash scripts/sanitize.sh
 
-## fuzz: libFuzzer with ASan and UBSan on the frame path, SLCAN and can_batch_t (FUZZ_SECONDS per target)
+## fuzz: libFuzzer with ASan and UBSan on the frame path, SLCAN and can_batch_t (FUZZ_SECONDS per
+## target, or FUZZ_RUNS inputs per target when set)
 fuzz: setup
-	@bash scripts/fuzz.sh $(FUZZ_SECONDS)
+	@FUZZ_RUNS=$(FUZZ_RUNS) bash scripts/fuzz.sh $(FUZZ_SECONDS)
 
 ## bench: performance figures (printed, never asserted)
 bench: setup firmware

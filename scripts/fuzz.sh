@@ -2,6 +2,8 @@
 # libFuzzer (clang, with ASan and UBSan) on the firmware's input paths: the lockstep frame path
 # (decoder, CRC, counters, tick, guidance), the SLCAN parser and the can_batch_t decoder.
 #   scripts/fuzz.sh SECONDS_PER_TARGET [TARGET ...]   (default: all three)
+#   FUZZ_RUNS=N scripts/fuzz.sh ...   runs N inputs per target instead (no time limit): the issue's
+#   10 M executions per target are `make fuzz FUZZ_RUNS=10000000` (about 20 min on this machine)
 # Seeds are committed in firmware/fuzz/corpus/TARGET; what a run finds stays in build/fuzz/.
 # Prints "TARGET: N execs, K crashes" per target; exits 1 on any crash (its input is kept).
 set -euo pipefail
@@ -39,7 +41,8 @@ for t in "${targets[@]}"; do
   mkdir -p "$work"
   cp -n $fw/fuzz/corpus/$t/* "$work"/ 2>/dev/null || true
   log=$out/$t.log
-  if (cd "$out" && "./$t" -max_total_time="$secs" -print_final_stats=1 "corpus_$t" > "$t.log" 2>&1); then crashes=0; else crashes=1; status=1; fi
+  if [ -n "${FUZZ_RUNS:-}" ]; then limit=(-runs="$FUZZ_RUNS"); else limit=(-max_total_time="$secs"); fi
+  if (cd "$out" && "./$t" "${limit[@]}" -print_final_stats=1 "corpus_$t" > "$t.log" 2>&1); then crashes=0; else crashes=1; status=1; fi
   execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo 0)
   echo "$t: ${execs:-0} execs, $crashes crashes"
   [ $crashes -eq 0 ] || { grep -m3 -E "ERROR|SUMMARY|crash-" "$log" >&2 || true; }
