@@ -39,6 +39,28 @@ DepthMonitor::Verdict DepthMonitor::check(float depth, float t, float predicted,
     return Verdict::OK;
 }
 
+bool SurfaceDepthZero::on_fix(float raw_depth, float stamp) {
+    static_assert(params::depth_zero_fixes <= capacity, "depth_zero_fixes beyond the ring");
+    if (!std::isfinite(raw_depth)) return false;
+    if (stamp - last_stamp_ > params::depth_fix_gap) n_ = 0;  // another surfacing: start again
+    last_stamp_ = stamp;
+    depths_[n_ % params::depth_zero_fixes] = raw_depth;
+    ++n_;
+    if (n_ < params::depth_zero_fixes) return false;
+    float lo = depths_[0], hi = depths_[0], sum = 0.0f;
+    for (int i = 0; i < params::depth_zero_fixes; ++i) {
+        lo = std::fmin(lo, depths_[i]);
+        hi = std::fmax(hi, depths_[i]);
+        sum += depths_[i];
+    }
+    const float mean = sum / static_cast<float>(params::depth_zero_fixes);
+    if (hi - lo > params::depth_zero_spread || std::fabs(mean) > params::depth_zero_max) return false;
+    const float zero = std::fabs(mean) > params::depth_zero_deadband ? mean : 0.0f;
+    if (std::fabs(zero - zero_) <= depth_lsb) return false;
+    zero_ = zero;
+    return true;
+}
+
 bool JamMonitor::check(float measured, float commanded, float t, float error, float time, float max_offset) {
     if (!std::isfinite(measured) || !std::isfinite(commanded)) return false;
     const float still = 0.25f * error;  // a slower actuator still moves by this much: not a jam

@@ -2,6 +2,8 @@
 //  - depth: a sample far from the depth filter's prediction is a spike (rejected; after
 //    depth_reacquire_samples consistent ones in a row the filter restarts on them, a real jump);
 //    a depth that does not change while the steady glide says the vehicle moves is frozen;
+//  - depth zero: a pressure sensor that reads deep (or shallow) at the surface, where GPS fixes
+//    come, has its zero learned there (SurfaceDepthZero);
 //  - actuators: a moving mass or pump that stays away from its last command is jammed; a steady
 //    offset of its feedback (a mis-zeroed sensor, the servo following) is learned, bounded, not.
 // Fixed size, no heap; thresholds in the mission spec (gg::params).
@@ -23,6 +25,20 @@ private:
     float last_rejected_ = 0.0f;
     float ref_depth_ = 0.0f, ref_t_ = 0.0f;  // where the depth last changed
     bool have_ref_ = false;
+};
+
+class SurfaceDepthZero {
+public:
+    // A new GPS fix at time `stamp`, with the raw depth reading of that step. Returns true when
+    // the zero changed (the caller restarts its depth filter on the corrected depth).
+    bool on_fix(float raw_depth, float stamp);
+    float zero() const { return zero_; }  // m, subtracted from every raw depth reading
+private:
+    static constexpr int capacity = 16;
+    float depths_[capacity] = {};
+    int n_ = 0;
+    float last_stamp_ = -1e9f;
+    float zero_ = 0.0f;
 };
 
 class JamMonitor {

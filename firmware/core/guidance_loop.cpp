@@ -49,7 +49,7 @@ GuidanceLoop::GuidanceLoop(const Config& cfg)
 // --- the loop's outline ---------------------------------------------------------------------
 
 void GuidanceLoop::step(const Inputs& in, Outputs& out) {
-    Step s{in, in.t, false, false, false, false, false, false, 0.0f, 0.0f, 0, mass_.value()};
+    Step s{in, in.t, false, false, false, false, false, false, 0.0f, 0.0f, 0.0f, 0, mass_.value()};
     validate(s);     // 1. finite, in range, fresh: invalid inputs are never used
     estimate(s);     // 2. the current, from the depth rate, hints and surface fixes
     degrade(s);      // 3. inputs missing too long: abort
@@ -83,7 +83,15 @@ void GuidanceLoop::validate(Step& s) {
         }
     }
     watch_actuators(s);
-    if (s.depth_ok) s.depth_ok = plausible_depth(in.depth.value, s);
+    // A fix means the antenna is out of the water: the zero of a pressure sensor that reads off
+    // there is learned (a depth drifting 5 mm/s read 4 m at the surface and the climb aborted,
+    // never seeing the surface; issue 11).
+    if (s.depth_ok && in.gps_x.valid && in.gps_x.stamp != last_fix_stamp_ && fresh(in.gps_x, t, params::surface_fix_max_age)) {
+        last_fix_stamp_ = in.gps_x.stamp;
+        if (depth_zero_.on_fix(in.depth.value, in.gps_x.stamp)) est_.reset_depth(in.depth.value - depth_zero_.zero());
+    }
+    s.depth = in.depth.value - depth_zero_.zero();
+    if (s.depth_ok) s.depth_ok = plausible_depth(s.depth, s);
     if (s.depth_ok) last_depth_ok_ = t; else s.flags = set(s.flags, FLAG_DEPTH_STALE);
     if (s.att_ok) { last_theta_ = in.pitch.value; last_q_ = in.pitch_rate.value; last_att_ok_ = t; }
     else s.flags = set(s.flags, FLAG_ATTITUDE_STALE);
@@ -133,7 +141,7 @@ void GuidanceLoop::estimate(Step& s) {
     }
     est_.predict(dt);
     if (s.depth_ok) {  // the mission decides on the filtered depth (1 m of noise fired the pull-up at 98 m)
-        est_.filter_depth(in.depth.value, dt);
+        est_.filter_depth(s.depth, dt);
         last_depth_ = est_.depth();
     }
     const bool underwater = last_depth_ > params::underwater_depth;
@@ -231,14 +239,15 @@ void GuidanceLoop::run_mode(Step& s, Outputs& out) {
     switch (mode_) {
         case Mode::INIT:
             // Never dive blind: the first plausible depth decides. Until it comes the actuators
-            // hold (degrade() aborts after hold_time without one). Deeper than restart_depth the
-            // firmware was restarted under water: nothing of the mission survived the restart (no
+            // hold (degrade() aborts after hold_time without one). Deeper than restart_depth, and
+            // without a GPS fix, the firmware was restarted under water: nothing of the mission survived the restart (no
             // state is kept across it), so it surfaces, as a Slocum does after a reset in water.
             if (!s.depth_ok) {
                 pump_target_ = pump_cmd_;
                 break;
             }
-            if (last_depth_ > params::restart_depth) {
+            // A fresh GPS fix says surface whatever the depth reads (a sensor 2 m off at the surface).
+            if (last_depth_ > params::restart_depth && !fresh(s.in.gps_x, s.t, params::surface_fix_max_age)) {
                 set_mode(Mode::ABORT, Reason::RESTART_UNDER_WATER, s);
                 float_up(s);
                 break;

@@ -106,3 +106,28 @@ TEST(JamMonitor, AnOffsetBeyondTheBoundIsAJamAndAJamFromTheStartIsFound) {
     EXPECT_TRUE(jam_stuck);
     EXPECT_FALSE(stuck.learned());
 }
+
+// The pressure sensor's zero, learned from GPS fixes at the surface (the antenna is out of the
+// water): a reading 4 m deep while floating is a 4 m offset; noise, a sinking vehicle, fixes of two
+// surfacings and an absurd offset are not learned; within the deadband the zero stays 0.
+TEST(SurfaceDepthZero, LearnsAFloatingOffsetAndNothingElse) {
+    const int n = gg::params::depth_zero_fixes;
+    gg::SurfaceDepthZero drifted, noisy, shallow, sinking, broken, apart;
+    bool changed = false;
+    for (int i = 0; i < n; ++i) changed = drifted.on_fix(4.0f + 0.005f * static_cast<float>(i), static_cast<float>(i));
+    EXPECT_TRUE(changed);
+    EXPECT_NEAR(drifted.zero(), 4.01f, 1e-3f);  // the mean of the fixes in a row
+    for (int i = 0; i < 3 * n; ++i) {
+        const float t = static_cast<float>(i);
+        noisy.on_fix(4.0f + ((i % 2) ? 0.5f : -0.5f), t);           // 1 m of noise: cannot tell
+        shallow.on_fix(0.2f, t);                                      // the antenna's own depth
+        sinking.on_fix(0.1f * t, t);                                  // leaving the surface
+        broken.on_fix(40.0f, t);                                      // beyond depth_zero_max
+        apart.on_fix(4.0f, t * (gg::params::depth_fix_gap + 1.0f));   // one fix per surfacing
+    }
+    EXPECT_EQ(noisy.zero(), 0.0f);
+    EXPECT_EQ(shallow.zero(), 0.0f);
+    EXPECT_EQ(sinking.zero(), 0.0f);
+    EXPECT_EQ(broken.zero(), 0.0f);
+    EXPECT_EQ(apart.zero(), 0.0f);
+}

@@ -166,8 +166,9 @@ def run(sc: Scenario, out_dir: str | Path, guidance: str | None = None, firmware
     """pace_s: minimum wall time per step (to show that a slower run gives the same result).
     target: "host" (glider_fw on LCM) or "qemu" (processor in the loop: the Cortex-M flight image
     under QEMU over SLCAN; it flies the spec's default mission, targets.flight_image_mission()).
-    cpu: where the plant and the firmware fly (cpu_pair.py): "auto" (one free CPU for the
-    pair), "none" (let the kernel place them), or a CPU number. Results never depend on it."""
+    cpu: where the plant and the firmware fly (cpu_pair.py): "auto" (one free CPU for the pair;
+    the host target only), "none" (let the kernel place them), or a CPU number. Results never
+    depend on it."""
     guidance = guidance or sc.guidance
     if target not in TARGETS:
         raise SilError(f"unknown target {target!r} (host or qemu)")
@@ -182,9 +183,10 @@ def run(sc: Scenario, out_dir: str | Path, guidance: str | None = None, firmware
     held = None
     if target == "host" and lcm_url is None:  # every run on its own LCM port: runs never cross-talk
         held, lcm_url = private_lcm_url()
-    # Before the firmware starts: it inherits the CPU (glider_fw, or QEMU with all its threads:
-    # PIL, 3000 steps, measured 30-33x on one CPU against 14-28x placed by the kernel).
-    claim = CpuClaim(cpu)
+    # Before the firmware starts: it inherits the CPU. QEMU only when asked (cpu=N): with all its
+    # threads on one CPU it flew 3000 PIL steps at 30-33x against 14-28x placed by the kernel, but
+    # beside a CPU hog a step's answer came late (3 retransmissions in a default PIL mission).
+    claim = CpuClaim("none" if target == "qemu" and cpu == "auto" else cpu)
     try:
         r = _Run(sc, out, guidance, firmware, lcm_url, step_timeout_s, target)
         steps, wall0 = 0, time.perf_counter()

@@ -120,3 +120,31 @@ def test_a_pump_reading_beyond_the_learnable_offset_is_still_a_jam(firmware, tmp
     r = fly(tmp_path, sensors=dataclasses.replace(sc.sensors, pump_bias=60e-6))
     assert abort_reason(r) == ["pump jammed"] and r.ended == "mission over"
     assert max(r.trace.z) < 1.0 and r.command_audit["non_finite"] == r.command_audit["out_of_limits"] == 0
+
+
+def test_a_firmware_restarted_under_water_surfaces_and_never_resumes_blind(firmware, tmp_path):
+    """A reset at 300 s, 55 m deep (the firmware process killed and started again): it comes back
+    with nothing of the mission and, deeper than restart_depth without a GPS fix, surfaces at
+    once (before: INIT went to DIVE on the first step whatever the depth). Every frame the plant
+    sent is counted by one of the two processes (measured 17231 of 17231)."""
+    from glider_sil import report
+    from glider_sil.campaign.faults import frames_add_up
+    r = fly(tmp_path, [Fault("restart", at_step=3000)])
+    assert r.firmware_restarts == 1 and r.faults == {"restart:firmware": 1}
+    after = [e for e in r.transitions if e["t"] >= 300.0]
+    assert [(e["from"], e["to"], e["reason"]) for e in after] == [("INIT", "ABORT", "restarted under water")]
+    assert after[0]["t"] == pytest.approx(300.0, abs=0.05)
+    assert r.surfaced and not r.stalled and r.ended == "mission over"
+    ok, text = frames_add_up(report.summary(r))
+    assert ok, text
+    log = (tmp_path / "firmware.log").read_text()
+    assert log.count("glider_fw: on lcm:CAN0") == 2  # both processes' logs kept
+
+
+def test_a_depth_sensor_drifting_deep_is_zeroed_at_the_surface(firmware, tmp_path):
+    """Depth drifting +5 mm/s from 300 s on (4 m by the surface): before, the climb never saw the
+    surface and aborted there (climb makes no way, 1191 s). Now the GPS fixes at the surface
+    give the sensor's zero (SurfaceDepthZero) and the mission completes (measured: 1087.9 s)."""
+    r = fly(tmp_path, [Fault("drift", sensor="depth", from_step=3000, value=0.005)])
+    assert not r.aborted and r.surfaced and not r.stalled
+    assert [e["to"] for e in r.transitions][-2:] == ["SURFACE", "COMPLETE"]
