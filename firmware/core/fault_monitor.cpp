@@ -41,7 +41,7 @@ DepthMonitor::Verdict DepthMonitor::check(float depth, float t, float predicted,
 
 bool SurfaceDepthZero::on_fix(float raw_depth, float stamp) {
     static_assert(params::depth_zero_fixes <= capacity, "depth_zero_fixes beyond the ring");
-    if (!std::isfinite(raw_depth)) return false;
+    if (!std::isfinite(raw_depth) || stamp == last_stamp_) return false;  // each fix once
     if (stamp - last_stamp_ > params::depth_fix_gap) n_ = 0;  // another surfacing: start again
     last_stamp_ = stamp;
     depths_[n_ % params::depth_zero_fixes] = raw_depth;

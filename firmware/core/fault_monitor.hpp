@@ -29,8 +29,9 @@ private:
 
 class SurfaceDepthZero {
 public:
-    // A new GPS fix at time `stamp`, with the raw depth reading of that step. Returns true when
-    // the zero changed (the caller restarts its depth filter on the corrected depth).
+    // A GPS fix at time `stamp` (one already seen is ignored), with the raw depth reading of the
+    // step. Returns true when the zero changed (the caller restarts its depth filter on the
+    // corrected depth).
     bool on_fix(float raw_depth, float stamp);
     float zero() const { return zero_; }  // m, subtracted from every raw depth reading
 private:

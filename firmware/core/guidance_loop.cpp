@@ -49,7 +49,7 @@ GuidanceLoop::GuidanceLoop(const Config& cfg)
 // --- the loop's outline ---------------------------------------------------------------------
 
 void GuidanceLoop::step(const Inputs& in, Outputs& out) {
-    Step s{in, in.t, false, false, false, false, false, false, 0.0f, 0.0f, 0.0f, 0, mass_.value()};
+    Step s{in, in.t, false, false, false, false, false, false, false, 0.0f, 0.0f, 0.0f, 0, mass_.value()};
     validate(s);     // 1. finite, in range, fresh: invalid inputs are never used
     estimate(s);     // 2. the current, from the depth rate, hints and surface fixes
     degrade(s);      // 3. inputs missing too long: abort
@@ -86,10 +86,9 @@ void GuidanceLoop::validate(Step& s) {
     // A fix means the antenna is out of the water: the zero of a pressure sensor that reads off
     // there is learned (a depth drifting 5 mm/s read 4 m at the surface and the climb aborted,
     // never seeing the surface; issue 11).
-    if (s.depth_ok && in.gps_x.valid && in.gps_x.stamp != last_fix_stamp_ && fresh(in.gps_x, t, params::surface_fix_max_age)) {
-        last_fix_stamp_ = in.gps_x.stamp;
-        if (depth_zero_.on_fix(in.depth.value, in.gps_x.stamp)) est_.reset_depth(in.depth.value - depth_zero_.zero());
-    }
+    s.fix = fresh(in.gps_x, t, params::surface_fix_max_age);
+    if (s.depth_ok && s.fix && depth_zero_.on_fix(in.depth.value, in.gps_x.stamp))
+        est_.reset_depth(in.depth.value - depth_zero_.zero());
     s.depth = in.depth.value - depth_zero_.zero();
     if (s.depth_ok) s.depth_ok = plausible_depth(s.depth, s);
     if (s.depth_ok) last_depth_ok_ = t; else s.flags = set(s.flags, FLAG_DEPTH_STALE);
@@ -247,7 +246,7 @@ void GuidanceLoop::run_mode(Step& s, Outputs& out) {
                 break;
             }
             // A fresh GPS fix says surface whatever the depth reads (a sensor 2 m off at the surface).
-            if (last_depth_ > params::restart_depth && !fresh(s.in.gps_x, s.t, params::surface_fix_max_age)) {
+            if (last_depth_ > params::restart_depth && !s.fix) {
                 set_mode(Mode::ABORT, Reason::RESTART_UNDER_WATER, s);
                 float_up(s);
                 break;
@@ -403,10 +402,9 @@ void GuidanceLoop::on_glide_up(Step& s, Outputs& out) {
 
 void GuidanceLoop::on_surface(Step& s) {
     float_up(s);
-    const bool fix = fresh(s.in.gps_x, s.t, params::surface_fix_max_age);
-    if (fix) est_.surface_fix(s.in.gps_x.value, s.t, cfg_.gps_sigma);
-    if (!fix && s.t - surface_since_ <= cfg_.surface_wait_max) return;
-    if (dives_done_ < cfg_.dives) set_mode(Mode::DIVE, fix ? Reason::AT_SURFACE_FIX : Reason::SURFACE_TIMEOUT, s);
+    if (s.fix) est_.surface_fix(s.in.gps_x.value, s.t, cfg_.gps_sigma);
+    if (!s.fix && s.t - surface_since_ <= cfg_.surface_wait_max) return;
+    if (dives_done_ < cfg_.dives) set_mode(Mode::DIVE, s.fix ? Reason::AT_SURFACE_FIX : Reason::SURFACE_TIMEOUT, s);
     else set_mode(Mode::COMPLETE, Reason::MISSION_DONE, s);
 }
 

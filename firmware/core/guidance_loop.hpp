@@ -36,6 +36,7 @@ private:
         bool depth_ok, att_ok, act_ok;
         bool mass_jam, pump_jam;  // an actuator stays away from its command, not moving
         bool holding;         // depth or attitude missing: the commands are held
+        bool fix;             // a GPS fix within surface_fix_max_age: the antenna is out of the water
         float depth;          // m, the depth reading less the zero learned at the surface
         float volume;         // m^3, measured pump volume (or the last command)
         float W_m;            // m/s^2, net weight at that volume (> 0 heavy)
@@ -101,7 +102,6 @@ private:
     bool steep_start_ = false;  // this dive left the surface light: steeper pitch at first
     DepthMonitor depth_mon_;
     SurfaceDepthZero depth_zero_;
-    float last_fix_stamp_ = -1e9f;
     JamMonitor mass_jam_, pump_jam_;
     float depth_rejected_at_ = -1e9f;  // s, last implausible depth sample
     bool depth_moving_ = false;        // the steady glide says the depth changes

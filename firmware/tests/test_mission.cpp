@@ -61,18 +61,17 @@ TEST(Mission, ARestartUnderWaterSurfacesARestartWithoutDepthNeverDives) {
     gg::Inputs in = test::Kinematic{}.inputs();
     in.depth.valid = false;
     const float held = in.pump_volume.value;
-    for (int i = 0; i < 99; ++i) {
+    const auto at = [&in](int i) {  // every input but the depth fresh at step i
         in.t = in.pitch.stamp = in.pitch_rate.stamp = in.mass_position.stamp = in.pump_volume.stamp =
             0.1f * static_cast<float>(i);
-        blind.step(in, out);
+        return in;
+    };
+    for (int i = 0; i < 99; ++i) {
+        blind.step(at(i), out);
         ASSERT_EQ(blind.mode(), gg::Mode::INIT) << i;
         ASSERT_FLOAT_EQ(out.pump_volume_cmd, held) << i;  // never goes heavy without a depth
     }
-    for (int i = 99; i < 120; ++i) {
-        in.t = in.pitch.stamp = in.pitch_rate.stamp = in.mass_position.stamp = in.pump_volume.stamp =
-            0.1f * static_cast<float>(i);
-        blind.step(in, out);
-    }
+    for (int i = 99; i < 120; ++i) blind.step(at(i), out);
     EXPECT_EQ(blind.mode(), gg::Mode::ABORT);
     EXPECT_EQ(blind.log().at(0).reason, gg::Reason::STALE_DEPTH);
 }
