@@ -8,6 +8,7 @@
 namespace gg {
 
 namespace {
+namespace vp = gg::generated::vehicle;
 constexpr float depth_lsb = gg::generated::dbc::nav_depth_depth_lsb;  // smaller changes are no change
 }  // namespace
 
@@ -80,6 +81,26 @@ bool JamMonitor::check(float measured, float commanded, float t, float error, fl
     if (!off || !off_) off_since_ = t;
     off_ = off;
     return off && t - since_ >= time && t - off_since_ >= time;  // off, and not moving, for `time`
+}
+
+bool PitchMonitor::check(float theta, float r1x, float eps, float dt) {
+    const float c = std::cos(theta);
+    if (!(c > 0.1f)) return false;  // a glide is never this steep: no balance to read
+    const float residual = (eps - vp::mm_r1z * std::sin(theta)) / c - r1x;
+    if (!std::isfinite(residual)) return false;
+    // The average starts on the first sample, then follows with time constant pitch_residual_tau
+    // (weights from dt, so it means the same at any step).
+    const float k = sampled_ == 0.0f ? 1.0f : dt / (params::pitch_residual_tau + dt);
+    mean_ += k * (residual - mean_);
+    sampled_ += dt;
+    if (!learned_) {
+        if (sampled_ >= params::pitch_trim_time) {
+            trim_ = mean_;
+            learned_ = true;
+        }
+        return false;
+    }
+    return std::fabs(mean_ - trim_) > params::pitch_residual_max;
 }
 
 }  // namespace gg

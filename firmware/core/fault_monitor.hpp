@@ -5,7 +5,9 @@
 //  - depth zero: a pressure sensor that reads deep (or shallow) at the surface, where GPS fixes
 //    come, has its zero learned there (SurfaceDepthZero);
 //  - actuators: a moving mass or pump that stays away from its last command is jammed; a steady
-//    offset of its feedback (a mis-zeroed sensor, the servo following) is learned, bounded, not.
+//    offset of its feedback (a mis-zeroed sensor, the servo following) is learned, bounded, not;
+//  - pitch: a reading that leaves the steady glide's pitch-moment balance with the moving mass
+//    (PitchMonitor).
 // Fixed size, no heap; thresholds in the mission spec (gg::params).
 #pragma once
 
@@ -60,6 +62,32 @@ private:
     float off_since_ = 0.0f;                   // since when it is off its command
     float offset_ = 0.0f;
     bool started_ = false, learned_ = false, off_ = false;
+};
+
+// Pitch against the moving mass. In a steady glide (q = q' = 0) the pitch moment of eq. 2.41
+// balances the mass's (seed 5.3: Mom = -m_1 g x_1h, x_1h = r1x cos(theta) + r1z sin(theta)):
+//     r1x cos(theta) + r1z sin(theta) = eps,   eps = C_m qbar S c / (m_1 g)
+// so the mass position the measured pitch needs, (eps - r1z sin(theta)) / cos(theta), less the one
+// measured is a residual that a vehicle keeps constant: a centre-of-gravity or C_m0 trim, a
+// mis-zeroed mass sensor. It is learned as the trim over the first pitch_trim_time of steady
+// glide; a residual that leaves the trim by pitch_residual_max later is a pitch reading gone off
+// (a drift of 0.1 mrad/s stalled the climb at 7 deg off, issue 11). eps is small (0.3 mm at the
+// best glide), so the model's errors hardly enter: the residual held within 0.12 mm across dive
+// and climb on the nominal vehicle and on one 30 % heavier with C_m_alpha -20 % (measured).
+class PitchMonitor {
+public:
+    // One steady-glide sample (the caller decides what is steady): the measured pitch (rad), the
+    // measured mass position (m, raw: its constant offset is part of the trim), eps (m), dt (s).
+    // Returns true once the averaged residual is off the learned trim by more than the limit.
+    bool check(float theta, float r1x, float eps, float dt);
+    bool learned() const { return learned_; }
+    float trim() const { return trim_; }              // m
+    float residual() const { return mean_ - trim_; }  // m, averaged, from the trim
+private:
+    float mean_ = 0.0f;      // m, residual averaged over pitch_residual_tau
+    float sampled_ = 0.0f;   // s of steady glide seen
+    float trim_ = 0.0f;
+    bool learned_ = false;
 };
 
 }  // namespace gg

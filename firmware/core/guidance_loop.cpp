@@ -157,7 +157,18 @@ void GuidanceLoop::estimate(Step& s) {
         update_from_depth_rate(s, ss);
         next_w_update_ = t + params::w_update_period;
     }
+    if (gliding && s.att_ok && s.act_ok && !s.holding && ss.ok && t - mode_since_ > params::settle_time &&
+        std::fabs(last_q_) < params::level_pitch_rate)
+        watch_pitch(s, ss);
     follow_identified_polar(s);
+}
+
+// The steady glide's aerodynamic moment arm (eq. 2.41's C_m qbar S c over the mass's weight m_1 g,
+// q = 0) for the pitch-moment balance the PitchMonitor checks.
+void GuidanceLoop::watch_pitch(const Step& s, const SteadyState& ss) {
+    const float eps = (vp::C_m0 + vp::C_m_alpha * ss.alpha) * 0.5f * vp::rho * ss.V_r * ss.V_r * vp::S * vp::chord /
+                      (vp::mm_mass * vp::g);
+    if (pitch_mon_.check(last_theta_, s.in.mass_position.value, eps, cfg_.dt)) pitch_off_ = true;
 }
 
 // The depth-rate residual against the steady glide of the measured pitch (z' = -V_r sin + w_c),
@@ -232,6 +243,7 @@ void GuidanceLoop::degrade(Step& s) {
     else if (s.t - last_act_ok_ > params::hold_time) set_mode(Mode::ABORT, Reason::STALE_ACTUATOR, s);
     else if (s.mass_jam) set_mode(Mode::ABORT, Reason::MASS_JAM, s);
     else if (s.pump_jam) set_mode(Mode::ABORT, Reason::PUMP_JAM, s);
+    else if (pitch_off_) set_mode(Mode::ABORT, Reason::PITCH_IMPLAUSIBLE, s);
 }
 
 void GuidanceLoop::run_mode(Step& s, Outputs& out) {
@@ -261,7 +273,8 @@ void GuidanceLoop::run_mode(Step& s, Outputs& out) {
         case Mode::GLIDE_UP: on_glide_up(s, out); break;
         case Mode::SURFACE: on_surface(s); break;
         case Mode::ABORT:     // until someone recovers the vehicle
-            float_up(s);
+            if (last_reason_ == Reason::MASS_JAM) rise_without_pitch(s);
+            else float_up(s);
             release_if_jammed_heavy(s);
             watch_abort_rise(s);
             break;
@@ -413,6 +426,28 @@ void GuidanceLoop::float_up(Step& s) {
     s.mass_target = vp::mm_r1x_min;
 }
 
+// A jammed moving mass leaves no pitch control, and the seed's vehicle has its bladder at the centre
+// of buoyancy (section 5.3): pumping does not pitch it. On full buoyancy a mass stuck nose-down
+// (32 mm forward in the down glide) rose tail-first at 0.43 m/s, |alpha| 158 deg (measured). It
+// rises slowly instead, the flow too slow to load the wing: a PI servo of the pump holds the depth
+// rate at -jam_rise_rate, its integral from jam_rise_start above neutral with the error bounded,
+// so that it never outruns the vehicle's speed response (30 s and more near rest). The drop
+// weight goes only when the pump is full and it still does not rise (watch_abort_rise).
+void GuidanceLoop::rise_without_pitch(Step& s) {
+    s.mass_target = mass_.value();  // it does not follow; a jam that frees keeps the mass still
+    if (!rise_started_) {
+        rise_volume_ = clampf(params::jam_rise_start, vp::pump_volume_min, vp::pump_volume_max);
+        rise_started_ = true;
+    }
+    float error = 0.0f;
+    if (s.depth_ok) {
+        error = est_.depth_rate() + params::jam_rise_rate;  // > 0: rising slower than jam_rise_rate
+        const float bounded = clampf(error, -params::jam_rise_rate, params::jam_rise_rate);
+        rise_volume_ = clampf(rise_volume_ + params::jam_rise_gain * bounded * cfg_.dt, vp::pump_volume_min, vp::pump_volume_max);
+    }
+    pump_target_ = rise_volume_ + params::jam_rise_kp * error;
+}
+
 // A pump jammed heavy cannot make the vehicle light: waiting for the rise check only sinks it,
 // nose up and tail first, for a whole climb_check_period (measured: |alpha| to 180 deg at speed
 // until the weight went 60 s later). The drop weight goes at once.
@@ -427,6 +462,11 @@ void GuidanceLoop::release_if_jammed_heavy(const Step& s) {
 // mode (enter()), so the abort gets its own full period first.
 void GuidanceLoop::watch_abort_rise(const Step& s) {
     if (drop_weight_ || !s.depth_ok || last_depth_ <= cfg_.surface_depth) return;
+    if (last_reason_ == Reason::MASS_JAM && rise_volume_ < vp::pump_volume_max) {  // buoyancy left to use
+        climb_check_t_ = s.t;
+        climb_check_depth_ = last_depth_;
+        return;
+    }
     if (s.t - climb_check_t_ < cfg_.climb_check_period) return;
     drop_weight_ = last_depth_ > climb_check_depth_ - cfg_.climb_check_rise;
     climb_check_t_ = s.t;

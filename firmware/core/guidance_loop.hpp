@@ -51,6 +51,7 @@ private:
     void update_from_depth_rate(Step& s, const SteadyState& ss);
     void follow_identified_polar(Step& s);
     void watch_depth_rate_steadiness(float t);
+    void watch_pitch(const Step& s, const SteadyState& ss);
     void degrade(Step& s);
     void run_mode(Step& s, Outputs& out);
     void command(const Step& s, Outputs& out);
@@ -65,6 +66,7 @@ private:
     void on_glide_up(Step& s, Outputs& out);
     void on_surface(Step& s);
     void float_up(Step& s);                    // SURFACE, ABORT, COMPLETE: full buoyancy, nose up
+    void rise_without_pitch(Step& s);          // ABORT for a jammed mass: a slow rise on the pump
     void watch_abort_rise(const Step& s);      // ABORT that does not rise: release the drop weight
     void release_if_jammed_heavy(const Step& s);  // ABORT for a pump jammed heavy: release the drop weight
 
@@ -103,6 +105,10 @@ private:
     DepthMonitor depth_mon_;
     SurfaceDepthZero depth_zero_;
     JamMonitor mass_jam_, pump_jam_;
+    PitchMonitor pitch_mon_;
+    bool pitch_off_ = false;           // the pitch reading has left the mass balance
+    float rise_volume_ = 0.0f;         // m^3, the jammed-mass rise's pump servo (command frame)
+    bool rise_started_ = false;
     float depth_rejected_at_ = -1e9f;  // s, last implausible depth sample
     bool depth_moving_ = false;        // the steady glide says the depth changes
 };

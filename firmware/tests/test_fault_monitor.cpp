@@ -131,3 +131,49 @@ TEST(SurfaceDepthZero, LearnsAFloatingOffsetAndNothingElse) {
     EXPECT_EQ(broken.zero(), 0.0f);
     EXPECT_EQ(apart.zero(), 0.0f);
 }
+
+namespace {
+namespace vp = gg::generated::vehicle;
+// The mass position that balances pitch theta in a steady glide with moment arm eps (eq. 2.41, q = 0).
+float balanced_mass(float theta, float eps) { return (eps - vp::mm_r1z * std::sin(theta)) / std::cos(theta); }
+}  // namespace
+
+// A trim (the mass 3 mm off, and a small aerodynamic arm) is the vehicle's, in the dive and in the
+// climb, with the pitch sensor's noise: never a fault. The trim is learned only after pitch_trim_time.
+TEST(PitchMonitor, LearnsATrimAndKeepsItAcrossDiveAndClimb) {
+    gg::PitchMonitor m;
+    const float dt = 0.1f, trim = 0.003f;
+    int i = 0;
+    for (const float theta : {-0.40f, -0.25f, 0.35f, 0.20f}) {
+        const float eps = theta < 0.0f ? -0.0003f : 0.0003f;
+        for (int j = 0; j < 3000; ++j, ++i) {
+            const float noise = 0.002f * std::sin(0.7f * static_cast<float>(i));  // rad, 0.1 deg
+            ASSERT_FALSE(m.check(theta + noise, balanced_mass(theta, eps) - trim, eps, dt)) << theta << " " << j;
+            if (i == static_cast<int>(gg::params::pitch_trim_time / dt) - 2) {
+                EXPECT_FALSE(m.learned());
+            }
+        }
+    }
+    EXPECT_TRUE(m.learned());
+    EXPECT_NEAR(m.trim(), trim, 2e-4f);
+    EXPECT_LT(std::fabs(m.residual()), 0.2f * gg::params::pitch_residual_max);
+}
+
+// The library's pitch_drift, 0.1 mrad/s from a learned trim (issue 11: the climb stalled 7 deg
+// off): found once the reading is off by about pitch_residual_max / (r1z / cos^2) plus the
+// average's lag, 0.9-2 deg at 25 deg pitch; never before 0.5 deg.
+TEST(PitchMonitor, FindsADriftingPitchReadingWithinTwoDegrees) {
+    gg::PitchMonitor m;
+    const float dt = 0.1f, theta = -0.40f;
+    for (int j = 0; j < 1200; ++j) ASSERT_FALSE(m.check(theta, balanced_mass(theta, 0.0f), 0.0f, dt));
+    ASSERT_TRUE(m.learned());
+    float off = 0.0f;
+    bool found = false;
+    for (int j = 0; j < 100000 && !found; ++j) {
+        off += 1e-4f * dt;
+        found = m.check(theta + off, balanced_mass(theta, 0.0f), 0.0f, dt);
+    }
+    ASSERT_TRUE(found);
+    EXPECT_GT(off, 0.5f * gg::params::pi / 180.0f);
+    EXPECT_LT(off, 2.0f * gg::params::pi / 180.0f);
+}

@@ -123,6 +123,57 @@ TEST(Mission, AnAbortThatCannotRiseReleasesTheDropWeightAfterOnePeriod) {
     EXPECT_NEAR(drop_t - abort_t, cfg.climb_check_period, 0.15f);
 }
 
+// A jammed moving mass (issue 11: on full buoyancy the vehicle rose tail-first at speed, |alpha|
+// 158 deg) aborts with its reason and rises slowly on a pump servo: lighter while it still sinks,
+// heavier while it rises faster than jam_rise_rate, and the drop weight only once the pump is
+// full and the vehicle still does not rise.
+TEST(Mission, AJammedMassRisesSlowlyOnThePumpAndDropsTheWeightOnlyWhenThePumpIsFull) {
+    gg::Config cfg;
+    cfg.target_depth = 60.0f;
+    gg::GuidanceLoop loop(cfg);
+    test::Kinematic k;
+    gg::Outputs out;
+    float jam = -1.0f;
+    for (int i = 0; i < 20000 && loop.mode() != gg::Mode::ABORT; ++i) {
+        loop.step(k.inputs(), out);
+        k.advance(out, cfg.dt);
+        if (jam < 0.0f && out.mode == gg::Mode::GLIDE_DOWN && k.t > 100.0f) jam = k.mass;
+        if (jam >= 0.0f) k.mass = jam;  // it stays where it was, whatever the command
+    }
+    ASSERT_EQ(loop.mode(), gg::Mode::ABORT);
+    EXPECT_EQ(loop.log().at(loop.log().count() - 1).reason, gg::Reason::MASS_JAM);
+    // The vehicle's depth is driven here: 60 s sinking at 0.1 m/s, 60 s rising at 0.2 m/s, then held.
+    float z = k.depth, prev = out.pump_volume_cmd, sinking_max = -1.0f;
+    for (int i = 0; i < 40000 && !out.drop_weight; ++i) {
+        const float t = k.t + static_cast<float>(i) * cfg.dt;
+        const float rate = t - k.t < 60.0f ? 0.1f : (t - k.t < 120.0f ? -0.2f : 0.0f);
+        z += rate * cfg.dt;
+        gg::Inputs in = k.inputs();
+        in.t = t;
+        in.depth = {z, t, true};
+        in.pitch = {k.theta, t, true};
+        in.pitch_rate = {0.0f, t, true};
+        in.mass_position = {jam, t, true};
+        in.pump_volume = {out.pump_volume_cmd, t, true};
+        loop.step(in, out);
+        ASSERT_TRUE(std::isfinite(out.pump_volume_cmd));
+        const float elapsed = t - k.t;
+        if (elapsed > 20.0f && elapsed < 60.0f) {  // sinking: lighter
+            EXPECT_GE(out.pump_volume_cmd, prev - 1e-9f) << elapsed;
+        }
+        if (elapsed > 80.0f && elapsed < 120.0f) {  // rising too fast: heavier
+            EXPECT_LE(out.pump_volume_cmd, prev + 1e-9f) << elapsed;
+        }
+        if (elapsed < 120.0f) sinking_max = std::fmax(sinking_max, out.pump_volume_cmd);
+        if (out.drop_weight) {
+            EXPECT_GE(prev, vp::pump_volume_max - 1e-7f) << "dropped with buoyancy left";
+        }
+        prev = out.pump_volume_cmd;
+    }
+    EXPECT_LT(sinking_max, 0.5f * vp::pump_volume_max);  // slow: far from full buoyancy while it moves
+    EXPECT_TRUE(out.drop_weight);                        // held still: the pump runs full, then the weight goes
+}
+
 TEST(Mission, AnOrdinaryClimbPassesEveryCheckpoint) {
     gg::Config cfg;
     cfg.target_depth = 200.0f;  // a climb of several checkpoints

@@ -5,7 +5,9 @@ from __future__ import annotations
 
 STALL_MIN_SPEED = 0.15  # m/s: below it the flow angle says nothing about the wing
 UNDER_WAY_DEPTH = 1.0   # m: deeper than this the vehicle has left the surface
-ABORT_WATCH_S = 120.0   # s of sim time an abort may go without rising ABORT_RISE_M before the run ends
+ABORT_WATCH_S = 300.0   # s of sim time an abort may go without rising ABORT_RISE_M before the run ends: a
+                        # jammed mass's slow rise (firmware rise_without_pitch) first coasts down from
+                        # its dive, 166 s before it rose 1 m with a 30 cc ballast error (plant sweep)
 ABORT_RISE_M = 1.0
 
 

@@ -10,18 +10,10 @@ from glider_sil.campaign.faults import fault_campaign
 from glider_sil.campaign.spec import fault_library
 
 QUICK = sorted(m.values["case"] for m in fault_campaign(quick=True).members)
-# Cases that do not pass yet, each a strict xfail (it fails the suite the day it passes):
-NOT_YET = {
-    # the mass stuck nose-down leaves only a tail-first rise on buoyancy: the plant's pump has no
-    # pitch moment (a Slocum's bladder sits in the nose and pitches it up when pumped light); a
-    # slower rise on 10 % of the climb buoyancy did not rise 1 m in 60 s, lost the drop weight
-    # and then rose tail-first faster (measured)
-    "mass_jam_glide": "rises tail-first at speed",
-    "mass_jam_pullup": "rises tail-first at speed",
-    # the pitch loop holds the drifting reading: 7.6 deg off by the surface, the true glide up
-    # reaches |alpha| 12.9 deg at speed (measured); nothing yet checks pitch against the depth rate
-    "pitch_drift": "stalls in the climb on a pitch reading 7 deg off",
-}
+# Cases that do not pass yet, each a strict xfail (it fails the suite the day it passes). None today:
+# the jammed mass now rises slowly on the pump (it rose tail-first at speed) and a drifting pitch
+# reading is found against the mass balance (the climb stalled 7 deg off).
+NOT_YET: dict[str, str] = {}
 ALL = sorted(fault_library())
 
 

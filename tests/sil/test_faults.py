@@ -50,16 +50,25 @@ def pullup_t(r):
     return next(e["t"] for e in r.transitions if e["to"] == "PULLUP")
 
 
-def test_a_jammed_moving_mass_is_detected_within_seconds(firmware, tmp_path):
+def test_a_jammed_moving_mass_is_detected_within_seconds_and_rises_slowly_without_a_stall(firmware, tmp_path):
     """Was: never detected; the glider flew stalled and tail-first for about 420 s (|alpha| to
-    3.0 rad) and then reported COMPLETE. A mass jammed at 200 s sits where the glide wants it; the
-    jam shows when the pull-up first moves the command away (measured: 3.2 s after), and the abort
-    rises on buoyancy to the surface (still tail-first: the mass is stuck forward)."""
+    3.0 rad) and then reported COMPLETE. Then: detected, but the abort rose on full buoyancy,
+    tail-first at 0.43 m/s (|alpha| 158 deg at speed: the mass is stuck forward and the pump does
+    not pitch this vehicle). A mass jammed at 200 s sits where the glide wants it; the jam shows
+    when the pull-up first moves the command away (measured: 3.2 s after). Now the abort's pump
+    servo rises at jam_rise_rate (0.05 m/s): no 60 s stretch of the rise goes faster than 0.1 m/s
+    (twice that, for the servo's overshoot), nothing at speed stalls, and it surfaces, the drop
+    weight kept."""
     r = fly(tmp_path, [Fault("jam", actuator="mass", from_step=2000)])
     assert abort_reason(r) == ["moving mass jammed"]
     t_abort = next(e["t"] for e in r.transitions if e["to"] == "ABORT")
     assert pullup_t(r) < t_abort < pullup_t(r) + 5.0
-    assert r.faults.get("jam:mass", 0) > 0 and r.surfaced
+    assert r.faults.get("jam:mass", 0) > 0 and r.surfaced and not r.stalled
+    assert r.weight_dropped_at is None
+    k0, k60 = r.trace.t.index(next(t for t in r.trace.t if t >= t_abort)), int(60.0 / (r.trace.t[1] - r.trace.t[0]))
+    z = r.trace.z[k0:]
+    fastest = max((z[i] - z[i + k60]) / 60.0 for i in range(len(z) - k60) if z[i + k60] > 1.0)
+    assert fastest < 0.10, f"rose at {fastest:.3f} m/s over 60 s"
 
 
 def test_a_jammed_pump_is_detected_and_the_drop_weight_brings_it_up(firmware, tmp_path):
