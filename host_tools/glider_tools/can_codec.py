@@ -51,8 +51,20 @@ def crc8_j1850(data: bytes) -> int:
     return crc ^ 0xFF
 
 
+_ID_CRC: dict[int, int] = {}  # frame id -> the CRC register after its two ID bytes (the same for every frame)
+
+
 def frame_crc(frame_id: int, data: bytes) -> int:
-    return crc8_j1850(frame_id.to_bytes(2, "little") + bytes(data[:7]))
+    """crc8_j1850(frame_id as two little-endian bytes + data[:7]), the ID bytes' part computed once per id."""
+    crc = _ID_CRC.get(frame_id)
+    if crc is None:
+        crc = 0xFF
+        for b in frame_id.to_bytes(2, "little"):
+            crc = _CRC8_TABLE[crc ^ b]
+        _ID_CRC[frame_id] = crc
+    for b in data[:7]:
+        crc = _CRC8_TABLE[crc ^ b]
+    return crc ^ 0xFF
 
 
 @functools.lru_cache(maxsize=4)
@@ -161,10 +173,15 @@ class Encoder:
     def __init__(self, db=None):
         self.db = db or load_db()
         self.counters: dict[int, int] = {}
+        self._by_name: dict[str, tuple] = {}  # name -> (codec, every signal at 0): looked up once
 
     def encode(self, name: str, values: dict, counter: int | None = None) -> tuple[int, bytes]:
-        msg = codec_by_name(self.db, name)
-        vals = dict.fromkeys(msg.msg.signal_tree, 0)
+        known = self._by_name.get(name)
+        if known is None:
+            codec = codec_by_name(self.db, name)
+            known = self._by_name[name] = (codec, dict.fromkeys(codec.msg.signal_tree, 0))
+        msg, zeros = known
+        vals = zeros.copy()
         vals.update(values)
         if msg.safety:
             if counter is None:

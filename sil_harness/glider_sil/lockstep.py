@@ -91,8 +91,12 @@ class PlantLockstep:
         action, data = self.faults.outgoing(name, clean, step)
         self.split["codec"] += time.perf_counter() - tc
         # a retransmission sends the frames as they were meant (the fault hit one transmission)
-        self.intended.append(can.Message(timestamp=t, arbitration_id=fid, data=clean, is_extended_id=False))
+        meant = can.Message(timestamp=t, arbitration_id=fid, data=clean, is_extended_id=False)
+        self.intended.append(meant)
         if action == "drop":
+            return
+        if action == "send" and data is clean:  # as meant: the same frame (only a delayed one is restamped)
+            self.tx.append(meant)
             return
         msg = can.Message(timestamp=t, arbitration_id=fid, data=data, is_extended_id=False)
         (self.delayed if action == "delay" else self.tx).append(msg)

@@ -18,12 +18,26 @@ from .result import Trace
 CAN_CHANNEL = "can0"  # the one bus, named as SocketCAN would (log2asc maps it to ASC channel 1)
 
 
+class CandumpWriter(can.CanutilsLogWriter):
+    """python-can's candump writer, with a fast path for the bus's only kind of frame (classic,
+    11-bit, data): the line on_message_received would write, without building a Message for it
+    (10 a step; tests/sil/test_recording.py compares the two on every kind of frame)."""
+
+    def write_frame(self, timestamp: float, arbitration_id: int, data, is_rx: bool) -> None:
+        if self.last_timestamp is None:
+            self.last_timestamp = timestamp or 0.0
+        if timestamp < self.last_timestamp:  # as on_message_received: never back in time
+            timestamp = self.last_timestamp
+        self.file.write(f"({timestamp:f}) {CAN_CHANNEL} {arbitration_id:03X}#{bytes(data).hex().upper()}"
+                        f"{' R' if is_rx else ' T'}\n")
+
+
 class Recorder:
     def __init__(self, out: Path, epoch_s: float = 0.0):
         self.event_log = lcm.EventLog(str(out / "run.lcmlog"), "w", overwrite=True)
         # candump format: one channel name for the bus, direction from the firmware's view (R: it
         # receives, the plant's frames; T: it sends), absolute time (the scenario's epoch + sim time).
-        self.candump = can.Logger(str(out / "can.log"))
+        self.candump = CandumpWriter(str(out / "can.log"), channel=CAN_CHANNEL)
         self.epoch_s = epoch_s
         self.trace = Trace()
         self.sim_us = 0  # stamp of the events logged as they arrive
@@ -39,9 +53,7 @@ class Recorder:
         self.event_log.write_event(self.sim_us, channel, data)
 
     def frame(self, msg: can.Message, from_firmware: bool) -> None:
-        self.candump.on_message_received(can.Message(
-            timestamp=self.epoch_s + msg.timestamp, arbitration_id=msg.arbitration_id, data=msg.data,
-            is_extended_id=False, channel=CAN_CHANNEL, is_rx=not from_firmware, check=False))
+        self.candump.write_frame(self.epoch_s + msg.timestamp, msg.arbitration_id, msg.data, not from_firmware)
 
     def guidance(self, channel: str, data: bytes) -> None:
         """A GUIDANCE message: logged, and read for the firmware's transitions (mode, last_reason

@@ -64,6 +64,8 @@ def test_crc_table_equals_the_bitwise_definition():
     for _ in range(2000):
         data = bytes(rng.randrange(256) for _ in range(rng.randrange(0, 12)))
         assert crc8_j1850(data) == crc8_j1850_bitwise(data)
+        fid = rng.randrange(0x800)  # the frame CRC (its ID part cached per id) is the definition's too
+        assert frame_crc(fid, data) == crc8_j1850_bitwise(fid.to_bytes(2, "little") + data[:7])
 
 
 def test_encoder_and_checker_round_trip_with_counter_and_crc():

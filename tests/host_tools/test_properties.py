@@ -166,3 +166,45 @@ def test_any_campaign_document_loads_or_names_its_problem(tmp_path, doc):
         assert "\n" not in str(e)
         return
     assert c.members and all((tmp_path / "m" / f"{m.name}.toml").exists() for m in c.members)
+
+
+# The lockstep's fast can_batch_t coding (glider_sil/bus/lcm_can.py) against the generated one, the
+# definition: the same bytes out for any frames, and the same frames (or the same failure) back for
+# any datagram, well-formed or not.
+_frames = st.lists(st.tuples(st.floats(0, 1e6, allow_nan=False), st.integers(0, 0x7FF), st.binary(max_size=8),
+                             st.booleans()), max_size=64)
+
+
+@given(_frames, st.integers(-2**63, 2**63 - 1))
+def test_the_fast_batch_encoder_writes_what_lcm_gen_writes(frames, sender):
+    import can
+    from glider_sil.bus.lcm_can import encode_batch, encode_batch_lcm_gen
+    msgs = [can.Message(timestamp=t, arbitration_id=i, data=d, is_extended_id=False, is_error_frame=e)
+            for t, i, d, e in frames]
+    assert encode_batch(msgs, sender) == encode_batch_lcm_gen(msgs, sender)
+
+
+def _batch_datagrams():
+    """can_batch_t's fingerprint and header with n_frames from -5 to 64 and a body of about n frames
+    of 30 bytes (a few short or long), or any bytes at all."""
+    from gg_lcm import can_batch_t
+    head = can_batch_t._get_packed_fingerprint() + bytes(16)
+    shaped = st.integers(-5, 64).flatmap(lambda n: st.binary(min_size=max(0, 30 * n - 3), max_size=max(0, 30 * n) + 5).map(
+        lambda body: head + n.to_bytes(2, "big", signed=True) + body))
+    return st.one_of(st.binary(max_size=200), shaped)
+
+
+@given(_batch_datagrams())
+def test_the_fast_batch_decoder_reads_what_lcm_gen_reads_or_fails_as_it_does(data):
+    import struct
+    from gg_lcm import can_batch_t
+    from glider_sil.bus.lcm_can import decode_batch
+    try:
+        ref = can_batch_t.decode(data)
+    except (ValueError, struct.error) as e:
+        with pytest.raises(type(e)):
+            decode_batch(data)
+        return
+    sender, frames = decode_batch(data)
+    assert sender == ref.sender
+    assert frames == [(f.utime, f.sender, f.id, f.dlc, bytes(f.data), f.is_error) for f in ref.frames]

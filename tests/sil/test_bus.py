@@ -37,6 +37,31 @@ def test_candump_log_round_trip(tmp_path):
     assert vals[7].values["pitch"] == pytest.approx(-0.23, abs=1e-4)
 
 
+def test_the_recorders_candump_fast_path_writes_what_python_can_writes(tmp_path):
+    """Recorder's CandumpWriter.write_frame skips building a Message per frame (10 a step); its
+    lines must be python-can's own (on_message_received) for every frame the bus carries: both
+    directions, every length, ids up to 0x7FF, a timestamp that goes back (held, as python-can
+    does), and the epoch's large absolute times."""
+    import random
+    from glider_sil.recording import CAN_CHANNEL, CandumpWriter
+    rng = random.Random(3)
+    frames = []
+    t = 1.8e9
+    for i in range(300):
+        t += rng.choice([0.0, 0.1, 1e-6, -0.05])
+        frames.append((t, rng.randrange(0x800), bytes(rng.randrange(256) for _ in range(rng.randrange(9))), rng.random() < 0.5))
+    fast, ref = tmp_path / "fast.log", tmp_path / "ref.log"
+    with CandumpWriter(str(fast), channel=CAN_CHANNEL) as w:
+        for f in frames:
+            w.write_frame(*f)
+    with can.CanutilsLogWriter(str(ref), channel="vcan0") as w:
+        for ts, fid, data, rx in frames:
+            w.on_message_received(can.Message(timestamp=ts, arbitration_id=fid, data=data, is_extended_id=False,
+                                              channel=CAN_CHANNEL, is_rx=rx, check=False))
+    assert fast.read_text() == ref.read_text()
+    assert len(fast.read_text().splitlines()) == 300
+
+
 def test_a_batch_arrives_as_its_frames_in_order_and_a_shared_lcm_keeps_other_channels(netns):
     import lcm
     from glider_sil.bus.lcm_can import MAX_BATCH

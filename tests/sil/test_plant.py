@@ -16,7 +16,8 @@ def trimmed(slocum, alpha, munk=False):
     s = p.s
     s.theta, s.u, s.w = g.gamma + alpha, g.V * math.cos(alpha), g.V * math.sin(alpha)
     s.pump_volume = -slocum.m_net / slocum.rho
-    s.r1x = brentq(lambda r: p._rhs(0, 10, s.theta, s.u, s.w, 0, r, s.pump_volume)[5], -0.08, 0.08)
+    mg = p.m_net(s.pump_volume) * slocum.g
+    s.r1x = brentq(lambda r: p._rhs(0, 10, s.theta, s.u, s.w, 0, r, mg)[5], -0.08, 0.08)
     return p
 
 

@@ -25,6 +25,13 @@ from gg_lcm import can_batch_t, can_frame_t
 MAX_BATCH = 64
 _SENDER = struct.Struct(">q")  # can_batch_t: 8-byte fingerprint, int64 utime, int64 sender, ...
 _SENDER_OFFSET = 16
+# The wire layout of can_batch_t and can_frame_t (interfaces/lcm/*.lcm) for the lockstep's hot path:
+# a step's batch packed and unpacked in one struct call each, instead of lcm-gen's object and BytesIO
+# per frame. The generated code stays the definition: the fingerprint is its own, and
+# _check_fast_layout() compares both codings at import (a changed .lcm fails loudly here).
+_HEAD = struct.Struct(">8sqqh")    # fingerprint, utime, sender, n_frames
+_FRAME = struct.Struct(">qqib8s?")  # utime, sender, id, dlc, data[8], is_error
+_FINGERPRINT = can_batch_t._get_packed_fingerprint()
 
 
 def _frame_t(msg: can.Message, sender: int) -> can_frame_t:
@@ -41,16 +48,57 @@ def _frame_t(msg: can.Message, sender: int) -> can_frame_t:
     return m
 
 
-def encode_batch(msgs, sender: int) -> bytes:
-    """The can_batch_t datagram of frames put on the bus at one instant (also what a log records)."""
-    if len(msgs) > MAX_BATCH:
-        raise can.CanOperationError(f"a batch holds at most {MAX_BATCH} frames, not {len(msgs)}")
+def encode_batch_lcm_gen(msgs, sender: int) -> bytes:
+    """encode_batch through the generated can_batch_t (the definition the fast path is checked against)."""
     b = can_batch_t()
     b.frames = [_frame_t(m, sender) for m in msgs]
     b.n_frames = len(b.frames)
     b.sender = sender
     b.utime = b.frames[-1].utime if b.frames else 0
     return b.encode()
+
+
+def encode_batch(msgs, sender: int) -> bytes:
+    """The can_batch_t datagram of frames put on the bus at one instant (also what a log records)."""
+    if len(msgs) > MAX_BATCH:
+        raise can.CanOperationError(f"a batch holds at most {MAX_BATCH} frames, not {len(msgs)}")
+    parts, utime = [], 0
+    for m in msgs:
+        if m.is_extended_id or m.dlc > 8:
+            raise can.CanOperationError("the gliderguide bus is classic CAN with 11-bit IDs")
+        utime = int(round((m.timestamp or 0.0) * 1e6))
+        parts.append(_FRAME.pack(utime, sender, m.arbitration_id, m.dlc, bytes(m.data), bool(m.is_error_frame)))
+    return _HEAD.pack(_FINGERPRINT, utime, sender, len(parts)) + b"".join(parts)
+
+
+def decode_batch(data: bytes) -> tuple[int, list]:
+    """(sender, [(utime, sender, id, dlc, data8, is_error), ...]) of a can_batch_t datagram, as the
+    generated decode reads it: ValueError for another type's fingerprint, struct.error for a body
+    shorter than its n_frames (a negative n_frames is no frames, trailing bytes are ignored)."""
+    if data[:8] != _FINGERPRINT:
+        raise ValueError("Decode error")
+    _fingerprint, _utime, sender, n = _HEAD.unpack_from(data, 0)
+    n = max(n, 0)
+    end = _HEAD.size + n * _FRAME.size
+    if len(data) < end:
+        raise struct.error(f"can_batch_t: {n} frames need {end} bytes, the datagram has {len(data)}")
+    return sender, list(_FRAME.iter_unpack(data[_HEAD.size:end]))
+
+
+def _check_fast_layout() -> None:
+    msgs = [can.Message(timestamp=12.3456789, arbitration_id=0x7A5, data=b"\x01\x02\x03", is_extended_id=False),
+            can.Message(timestamp=0.1, arbitration_id=0x100, data=bytes(range(8)), is_extended_id=False,
+                        is_error_frame=True)]
+    data = encode_batch(msgs, -42)
+    ref = can_batch_t.decode(data)
+    sender, frames = decode_batch(data)
+    if data != encode_batch_lcm_gen(msgs, -42) or sender != ref.sender or frames != [
+            (f.utime, f.sender, f.id, f.dlc, bytes(f.data), f.is_error) for f in ref.frames]:
+        raise RuntimeError("lcm_can: the fast can_batch_t layout no longer matches interfaces/lcm (regenerate and "
+                           "update _HEAD/_FRAME)")
+
+
+_check_fast_layout()
 
 
 class LcmBus(can.BusABC):
@@ -77,19 +125,18 @@ class LcmBus(can.BusABC):
         if len(data) >= _SENDER_OFFSET + 8 and _SENDER.unpack_from(data, _SENDER_OFFSET)[0] == self.node_id:
             return  # our own batch, looped back: not worth decoding
         try:  # a wrong fingerprint raises ValueError, a short body struct.error
-            b = can_batch_t.decode(data)
+            sender, frames = decode_batch(data)
         except (ValueError, struct.error):
             self.undecodable += 1
             return
-        if b.sender == self.node_id:
+        if sender == self.node_id:
             return
-        if any(not 0 <= m.dlc <= 8 for m in b.frames):
+        if any(not 0 <= f[3] <= 8 for f in frames):
             self.undecodable += 1
             return
-        for m in b.frames:
-            n = max(0, min(m.dlc, 8))
-            self._queue.append(can.Message(timestamp=m.utime / 1e6, arbitration_id=m.id, is_extended_id=False,
-                                           dlc=n, data=bytes(m.data[:n]), is_error_frame=m.is_error,
+        for utime, _sender, fid, dlc, payload, is_error in frames:
+            self._queue.append(can.Message(timestamp=utime / 1e6, arbitration_id=fid, is_extended_id=False,
+                                           dlc=dlc, data=payload[:dlc], is_error_frame=is_error,
                                            channel=self.channel, is_rx=True))
 
     def _recv_internal(self, timeout):

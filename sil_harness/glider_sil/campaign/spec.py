@@ -210,6 +210,10 @@ def load_campaign(path: str | Path, members_dir: Path | None = None) -> Campaign
         if not isinstance(t, dict):
             raise CampaignError(f"{path}: {k}: must be a table ([{k}]), got {t!r}")
     rand = dict(rand)
+    for table, t in (("grid", grid), ("random", rand)):
+        for k in t:  # a dimension names a scenario key (its message must stay one line, whatever it is)
+            if not all(part.isidentifier() for part in k.split(".")):
+                raise CampaignError(f"{path}: {table}: {k!r} is not a scenario key (dotted names, e.g. current.u_c)")
     for k, vals in grid.items():
         if not isinstance(vals, list) or not vals:
             raise CampaignError(f"{path}: grid.{k}: must be a non-empty list of values, got {vals!r}")

@@ -89,6 +89,12 @@ class Plant:
         self.ballast_offset = ballast_offset
         self.s = PlantState()
         self.weight_dropped_at: float | None = None  # s; once released it stays released
+        # The right-hand side runs 8 times a step (RK4, 2 substeps): the vehicle's constants are
+        # read once here. Each is the same product the equations form (0.5 rho, m_1 g, ...), so
+        # the arithmetic, and the result, is bit for bit that of the equations as written above.
+        self._k = (v.C_L_alpha, v.C_L_max, v.alpha_stall, v.C_D0, v.K, v.C_m0, v.C_m_alpha, v.C_m_q,
+                   0.5 * v.rho, v.S, v.chord, v.m_u, v.m_w, v.I_q, v.mm_mass * v.g, v.mm_r1z,
+                   -0.5 * v.rho * v.S * CROSSFLOW_CD, math.sin(v.alpha_stall) ** 2, v.m_w - v.m_u)
 
     def drop_weight(self) -> None:
         if self.weight_dropped_at is None:
@@ -98,22 +104,28 @@ class Plant:
         dropped = self.v.drop_weight_mass if self.weight_dropped_at is not None else 0.0
         return self.v.net_mass(pump_volume + self.ballast_offset) - dropped
 
-    def _rhs(self, x, z, th, u, w, q, r1x, vol):
-        v = self.v
+    def _rhs(self, x, z, th, u, w, q, r1x, mg):
+        """The state's derivative; mg = m_net g (N), constant over a step (the pump holds)."""
+        (C_L_alpha, C_L_max, a_s, C_D0, K, C_m0, C_m_alpha, C_m_q, half_rho, S, chord, m_u, m_w, I_q, m1g, r1z,
+         cf_gain, sin2_as, munk_gain) = self._k
         Vr2 = u * u + w * w
         alpha = math.atan2(w, u) if Vr2 > 1e-18 else 0.0
-        qbarS = 0.5 * v.rho * Vr2 * v.S
-        C_L, C_D = lift_drag(v, alpha)
-        C_m = v.C_m0 + v.C_m_alpha * alpha + v.C_m_q * q
+        qbarS = half_rho * Vr2 * S
+        # lift_drag(): the seed's polar inside the stall angle, decaying lift beyond
+        C_L = C_L_alpha * alpha if abs(alpha) <= a_s else math.copysign(C_L_max * math.exp(-(abs(alpha) - a_s) / 0.2), alpha)
+        C_D = C_D0 + K * C_L * C_L
+        C_m = C_m0 + C_m_alpha * alpha + C_m_q * q
         sa, ca = math.sin(alpha), math.cos(alpha)
         st, ct = math.sin(th), math.cos(th)
-        mg = self.m_net(vol) * v.g
-        du = ((C_L * sa - C_D * ca) * qbarS - mg * st - v.m_w * q * w) / v.m_u
-        dw = ((-C_L * ca - C_D * sa) * qbarS + mg * ct + v.m_u * q * u + crossflow_force(v, u, w)) / v.m_w
-        moment = C_m * qbarS * v.chord - v.mm_mass * v.g * (r1x * ct + v.mm_r1z * st)
+        # crossflow_force(): the hull's broadside drag beyond the stall angle
+        excess = w * w - Vr2 * sin2_as
+        cross = cf_gain * excess * math.copysign(1.0, w) if excess > 0 else 0.0
+        du = ((C_L * sa - C_D * ca) * qbarS - mg * st - m_w * q * w) / m_u
+        dw = ((-C_L * ca - C_D * sa) * qbarS + mg * ct + m_u * q * u + cross) / m_w
+        moment = C_m * qbarS * chord - m1g * (r1x * ct + r1z * st)
         if self.munk:
-            moment += (v.m_w - v.m_u) * u * w
-        dq = moment / v.I_q
+            moment += munk_gain * u * w
+        dq = moment / I_q
         u_c, w_c = self.current.at(z)
         return (u * ct + w * st + u_c, -u * st + w * ct + w_c, q, du, dw, dq)
 
@@ -123,14 +135,21 @@ class Plant:
         if s.floating:
             self._float(dt)
             return
-        y = (s.x, s.z, s.theta, s.u, s.w, s.q)
-        a = (s.r1x, s.pump_volume)
-        k1 = self._rhs(*y, *a)
-        k2 = self._rhs(*(yi + 0.5 * dt * ki for yi, ki in zip(y, k1)), *a)
-        k3 = self._rhs(*(yi + 0.5 * dt * ki for yi, ki in zip(y, k2)), *a)
-        k4 = self._rhs(*(yi + dt * ki for yi, ki in zip(y, k3)), *a)
-        s.x, s.z, s.theta, s.u, s.w, s.q = (yi + dt / 6.0 * (p + 2 * q + 2 * r + t)
-                                            for yi, p, q, r, t in zip(y, k1, k2, k3, k4))
+        x, z, th, u, w, q = s.x, s.z, s.theta, s.u, s.w, s.q
+        r1x, mg = s.r1x, self.m_net(s.pump_volume) * self.v.g
+        rhs, h = self._rhs, 0.5 * dt
+        a1, b1, c1, d1, e1, f1 = rhs(x, z, th, u, w, q, r1x, mg)
+        a2, b2, c2, d2, e2, f2 = rhs(x + h * a1, z + h * b1, th + h * c1, u + h * d1, w + h * e1, q + h * f1, r1x, mg)
+        a3, b3, c3, d3, e3, f3 = rhs(x + h * a2, z + h * b2, th + h * c2, u + h * d2, w + h * e2, q + h * f2, r1x, mg)
+        a4, b4, c4, d4, e4, f4 = rhs(x + dt * a3, z + dt * b3, th + dt * c3, u + dt * d3, w + dt * e3, q + dt * f3,
+                                     r1x, mg)
+        k = dt / 6.0
+        s.x = x + k * (a1 + 2 * a2 + 2 * a3 + a4)
+        s.z = z + k * (b1 + 2 * b2 + 2 * b3 + b4)
+        s.theta = th + k * (c1 + 2 * c2 + 2 * c3 + c4)
+        s.u = u + k * (d1 + 2 * d2 + 2 * d3 + d4)
+        s.w = w + k * (e1 + 2 * e2 + 2 * e3 + e4)
+        s.q = q + k * (f1 + 2 * f2 + 2 * f3 + f4)
         s.t += dt
         if s.z < 0.0 and self.m_net(s.pump_volume) <= 0.0:
             s.z, s.floating = 0.0, True  # broke the surface while buoyant: floats
@@ -157,7 +176,7 @@ class Plant:
     def inertial_velocity(self) -> tuple[float, float]:
         """(V, gamma) over ground: gamma > 0 climbing."""
         s = self.s
-        xd, zd, *_ = self._rhs(s.x, s.z, s.theta, s.u, s.w, s.q, s.r1x, s.pump_volume)
+        xd, zd, *_ = self._rhs(s.x, s.z, s.theta, s.u, s.w, s.q, s.r1x, self.m_net(s.pump_volume) * self.v.g)
         if s.floating:
             xd, zd = self.current.at(0.0)[0], 0.0
         return math.hypot(xd, zd), math.atan2(-zd, xd)
