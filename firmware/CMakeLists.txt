@@ -16,7 +16,8 @@ find_path(EIGEN3_INCLUDE_DIR Eigen/Core PATHS /usr/include/eigen3 /usr/local/inc
 
 set(GG_CORE_SOURCES
   core/polar_table.cpp core/moving_mass.cpp core/singular_arc.cpp core/flight_model.cpp
-  core/flight_estimator.cpp core/pullup.cpp core/pitch_reference.cpp core/fault_monitor.cpp core/mission.cpp core/guidance_loop.cpp)
+  core/flight_estimator.cpp core/pullup.cpp core/pitch_reference.cpp core/fault_monitor.cpp core/mission.cpp
+  core/navigation.cpp core/guidance_loop.cpp)
 set(GG_BUS_SOURCES bus/frames.cpp bus/crc8.cpp bus/slcan.cpp generated/glider.c)
 
 # Embedded rules for everything that flies: no exceptions, no RTTI, Eigen never allocates.

@@ -20,6 +20,8 @@ int rx_slot(std::uint32_t id) {
         case GLIDER_NAV_GPS_FRAME_ID: return 4;
         case GLIDER_ACT_FEEDBACK_FRAME_ID: return 5;
         case GLIDER_CURRENT_HINT_FRAME_ID: return 6;
+        case GLIDER_NAV_HEADING_FRAME_ID: return 7;
+        case GLIDER_NAV_GPS_NORTH_FRAME_ID: return 8;
         default: return -1;
     }
 }
@@ -37,7 +39,12 @@ unsigned tx_slot(std::uint32_t id) {
         case GLIDER_CMD_PUMP_FRAME_ID: return 8;
         case GLIDER_STEP_DONE_FRAME_ID: return 9;
         case GLIDER_GUIDANCE_EVENT_FRAME_ID: return 10;
-        default: return 15;
+        case GLIDER_CMD_RUDDER_FRAME_ID: return 11;
+        case GLIDER_GUIDANCE_NAV_FRAME_ID: return 12;
+        case GLIDER_GUIDANCE_DAC_FRAME_ID: return 13;
+        case GLIDER_NAV_HEADING_FRAME_ID: return 14;
+        case GLIDER_NAV_GPS_NORTH_FRAME_ID: return 15;
+        default: return 19;
     }
 }
 void stamp(Sample& s, float value, bool valid, float t) {
@@ -113,6 +120,18 @@ bool Receiver::accept(const CanFrame& f, float t, Inputs& in, Tick& tick) {
             glider_nav_gps_t m;
             glider_nav_gps_unpack(&m, f.data, 8);
             stamp(in.gps_x, glider_nav_gps_x_decode(m.x), m.valid != 0, t);
+            break;
+        }
+        case GLIDER_NAV_HEADING_FRAME_ID: {
+            glider_nav_heading_t m;
+            glider_nav_heading_unpack(&m, f.data, 8);
+            stamp(in.heading, glider_nav_heading_heading_decode(m.heading), m.valid != 0, t);
+            break;
+        }
+        case GLIDER_NAV_GPS_NORTH_FRAME_ID: {
+            glider_nav_gps_north_t m;
+            glider_nav_gps_north_unpack(&m, f.data, 8);
+            stamp(in.gps_y, glider_nav_gps_north_y_decode(m.y), m.valid != 0, t);
             break;
         }
         case GLIDER_ACT_FEEDBACK_FRAME_ID: {
@@ -202,6 +221,20 @@ CanFrame Transmitter::nav_gps(float x, bool valid) {
     return sealed(GLIDER_NAV_GPS_FRAME_ID, m, glider_nav_gps_pack);
 }
 
+CanFrame Transmitter::nav_heading(float heading, bool valid) {
+    glider_nav_heading_t m{};
+    m.heading = GG_ENC(m, nav_heading, heading, heading);
+    m.valid = valid ? 1u : 0u;
+    return sealed(GLIDER_NAV_HEADING_FRAME_ID, m, glider_nav_heading_pack);
+}
+
+CanFrame Transmitter::nav_gps_north(float y, bool valid) {
+    glider_nav_gps_north_t m{};
+    m.y = GG_ENC(m, nav_gps_north, y, y);
+    m.valid = valid ? 1u : 0u;
+    return sealed(GLIDER_NAV_GPS_NORTH_FRAME_ID, m, glider_nav_gps_north_pack);
+}
+
 CanFrame Transmitter::act_feedback(float mass_position, float pump_volume, bool valid) {
     glider_act_feedback_t m{};
     m.mass_position = GG_ENC(m, act_feedback, mass_position, mass_position);
@@ -265,7 +298,26 @@ int Transmitter::encode_outputs(const Outputs& out, std::uint16_t step, CanFrame
     e.alpha_est = GG_ENC(e, guidance_est, alpha_est, out.alpha_est);
     GG_PACK(guidance_est, GLIDER_GUIDANCE_EST_FRAME_ID, frames[3], e);
     frames[3].dlc = 8;
-    if (out.transitions == last_transitions_ || max < 5) return 4;
+    int n = 4;
+    if (out.navigating && max >= n + 3) {  // a waypoint mission: the rudder and the navigation state
+        glider_cmd_rudder_t r{};
+        r.rudder = GG_ENC(r, cmd_rudder, rudder, out.rudder_cmd);
+        r.step = step;
+        frames[n++] = sealed(GLIDER_CMD_RUDDER_FRAME_ID, r, glider_cmd_rudder_pack);
+        glider_guidance_nav_t g{};
+        g.waypoint = static_cast<std::uint8_t>(out.waypoint & 0x0F);
+        g.reached = static_cast<std::uint8_t>(out.waypoints_reached & 0x0F);
+        g.heading_target = GG_ENC(g, guidance_nav, heading_target, out.heading_target);
+        constexpr float xt_max = gg::generated::dbc::guidance_nav_cross_track_max;  // reported saturated
+        g.cross_track = GG_ENC(g, guidance_nav, cross_track, out.cross_track > xt_max ? xt_max : (out.cross_track < -xt_max ? -xt_max : out.cross_track));
+        frames[n++] = sealed(GLIDER_GUIDANCE_NAV_FRAME_ID, g, glider_guidance_nav_pack);
+        glider_guidance_dac_t d{};
+        d.dac_east = GG_ENC(d, guidance_dac, dac_east, out.dac_east);
+        d.dac_north = GG_ENC(d, guidance_dac, dac_north, out.dac_north);
+        d.surfacings = static_cast<std::uint8_t>(out.dac_count & 0xFF);
+        frames[n++] = sealed(GLIDER_GUIDANCE_DAC_FRAME_ID, d, glider_guidance_dac_pack);
+    }
+    if (out.transitions == last_transitions_ || max < n + 1) return n;
     // The mode changed in this step: say from what, to what and why (GUIDANCE_EVENT, an event
     // frame). Several changes in one step show as a jump of the transition count.
     glider_guidance_event_t ev{};
@@ -274,10 +326,10 @@ int Transmitter::encode_outputs(const Outputs& out, std::uint16_t step, CanFrame
     ev.to_mode = static_cast<std::uint8_t>(static_cast<std::uint8_t>(out.mode) & 0x0Fu);
     ev.reason = static_cast<std::uint8_t>(out.last_reason);
     ev.dive_index = out.dive_index;
-    frames[4] = sealed(GLIDER_GUIDANCE_EVENT_FRAME_ID, ev, glider_guidance_event_pack);
+    frames[n] = sealed(GLIDER_GUIDANCE_EVENT_FRAME_ID, ev, glider_guidance_event_pack);
     last_transitions_ = out.transitions;
     last_mode_ = out.mode;
-    return 5;
+    return n + 1;
 }
 
 }  // namespace gg::bus

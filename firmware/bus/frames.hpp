@@ -38,12 +38,13 @@ public:
     const RxStats& stats() const { return stats_; }
 private:
     bool sequence_ok(int slot, std::uint8_t counter);
-    std::int8_t last_[8] = {-1, -1, -1, -1, -1, -1, -1, -1};
+    std::int8_t last_[9] = {-1, -1, -1, -1, -1, -1, -1, -1, -1};
     RxStats stats_{};
 };
 
 // Encodes frames, each safety frame with the next rolling counter and its CRC. The firmware
-// sends CMD_MASS, CMD_PUMP, GUIDANCE_STATUS, GUIDANCE_EST and STEP_DONE; the plant-side
+// sends CMD_MASS, CMD_PUMP, GUIDANCE_STATUS, GUIDANCE_EST and STEP_DONE (and in a waypoint
+// mission CMD_RUDDER, GUIDANCE_NAV and GUIDANCE_DAC); the plant-side
 // encoders serve tests and the on-target self-test.
 class Transmitter {
 public:
@@ -54,6 +55,8 @@ public:
     CanFrame nav_attitude(float pitch, float pitch_rate, bool valid);
     CanFrame nav_flow(float speed, float aoa, bool valid);
     CanFrame nav_gps(float x, bool valid);
+    CanFrame nav_heading(float heading, bool valid);
+    CanFrame nav_gps_north(float y, bool valid);
     CanFrame act_feedback(float mass_position, float pump_volume, bool valid);
     CanFrame current_hint(float u_c, float w_c, float sigma, bool valid_u, bool valid_w);
     CanFrame cmd_mass(float mass_position, std::uint16_t step);
@@ -65,7 +68,7 @@ private:
     void seal(CanFrame& f);  // writes the CRC into byte 7
     template <class M, class Pack>
     CanFrame sealed(std::uint32_t id, const M& m, Pack pack);
-    std::uint8_t counters_[16] = {};
+    std::uint8_t counters_[20] = {};
     std::uint32_t out_of_range_ = 0;
     std::uint16_t last_transitions_ = 0;  // GUIDANCE_EVENT: the mode change already reported
     Mode last_mode_ = Mode::INIT;

@@ -29,9 +29,9 @@ bool fresh(const Sample& s, float t, float timeout) {
 
 // The glide to fly: the polar-tangent optimum for the estimated current (or (L/D)max), capped
 // where pitch control can no longer hold it (closer to stall, or to the top of theta(alpha)).
-GlideTarget glide_target(const FlightEstimator& est, Guidance guidance, const Polar& polar, float W_m, bool climb,
-                         std::uint16_t& flags) {
-    GlideTarget g = polar_target(est.u_c(), est.w_c(), std::fabs(W_m), climb, est.finite() ? guidance : Guidance::LDMAX, polar);
+GlideTarget glide_target(float u_c, const FlightEstimator& est, Guidance guidance, const Polar& polar, float W_m,
+                         bool climb, std::uint16_t& flags) {
+    GlideTarget g = polar_target(u_c, est.w_c(), std::fabs(W_m), climb, est.finite() ? guidance : Guidance::LDMAX, polar);
     if (g.clamped) flags = set(flags, FLAG_TABLE_CLAMPED);
     const float C_L_cap = std::fmin(params::glide_C_L_max, vp::C_L_alpha * polar.alpha_pitch_limit);
     if (std::fabs(g.C_L) > C_L_cap) {
@@ -44,12 +44,14 @@ GlideTarget glide_target(const FlightEstimator& est, Guidance guidance, const Po
 }  // namespace
 
 GuidanceLoop::GuidanceLoop(const Config& cfg)
-    : cfg_(cfg), polar_(Polar::compiled()), mass_(0.0f), pump_cmd_(params::dive_volume), pump_target_(params::dive_volume) {}
+    : cfg_(cfg), polar_(Polar::compiled()), mass_(0.0f), pump_cmd_(params::dive_volume), pump_target_(params::dive_volume) {
+    nav_.configure(cfg.nav);
+}
 
 // --- the loop's outline ---------------------------------------------------------------------
 
 void GuidanceLoop::step(const Inputs& in, Outputs& out) {
-    Step s{in, in.t, false, false, false, false, false, false, false, 0.0f, 0.0f, 0.0f, 0, mass_.value()};
+    Step s{in, in.t, false, false, false, false, false, false, false, 0.0f, 0.0f, 0.0f, false, 0, mass_.value()};
     validate(s);     // 1. finite, in range, fresh: invalid inputs are never used
     estimate(s);     // 2. the current, from the depth rate, hints and surface fixes
     degrade(s);      // 3. inputs missing too long: abort
@@ -87,6 +89,15 @@ void GuidanceLoop::validate(Step& s) {
     // there is learned (a depth drifting 5 mm/s read 4 m at the surface and the climb aborted,
     // never seeing the surface; issue 11).
     s.fix = fresh(in.gps_x, t, params::surface_fix_max_age);
+    s.heading_ok = fresh(in.heading, t, params::attitude_timeout) &&
+                   in_signal_range(in.heading.value, dbc::nav_heading_heading_min, dbc::nav_heading_heading_max,
+                                   dbc::nav_heading_heading_lsb);
+    if (s.heading_ok) last_heading_ = in.heading.value;
+    // A waypoint mission's fix has north too: each new one to the navigator (it closes a dive).
+    if (nav_.active() && s.fix && in.gps_x.stamp != gps_stamp_ && fresh(in.gps_y, t, params::surface_fix_max_age)) {
+        nav_.fix(in.gps_x.value, in.gps_y.value, t);
+        gps_stamp_ = in.gps_x.stamp;
+    }
     if (s.depth_ok && s.fix && depth_zero_.on_fix(in.depth.value, in.gps_x.stamp))
         est_.reset_depth(in.depth.value - depth_zero_.zero());
     s.depth = in.depth.value - depth_zero_.zero();
@@ -150,7 +161,11 @@ void GuidanceLoop::estimate(Step& s) {
     // reckon with their schedule's expected flight (the steady model has no solution there).
     const bool manoeuvre = mode_ == Mode::PULLUP || mode_ == Mode::PUSHOVER;
     depth_moving_ = gliding && std::fabs(s.W_m) > params::depth_moving_weight * vp::W_m_nominal;
-    if (s.att_ok && ss.ok && underwater && !manoeuvre) est_.dead_reckon(ss.V_r, ss.gamma_r, dt);
+    if (s.att_ok && ss.ok && underwater && !manoeuvre) {
+        est_.dead_reckon(ss.V_r, ss.gamma_r, dt);
+        reckon_position(s, ss.V_r, ss.gamma_r);
+    }
+    if (nav_.active() && underwater) nav_.submerged();
     watch_depth_rate_steadiness(t);
     if (gliding && s.depth_ok && s.att_ok && ss.ok && t - mode_since_ > params::settle_time && t >= next_w_update_ &&
         std::fabs(last_q_) < params::level_pitch_rate) {
@@ -280,6 +295,7 @@ void GuidanceLoop::run_mode(Step& s, Outputs& out) {
             break;
         case Mode::COMPLETE: float_up(s); break;
     }
+    navigate(s);
 }
 
 void GuidanceLoop::command(const Step& s, Outputs& out) {
@@ -303,6 +319,15 @@ void GuidanceLoop::command(const Step& s, Outputs& out) {
     out.C_D0_est = vp::C_D0 + est_.drag_offset();
     out.C_D0_sigma = est_.sigma_drag();
     out.dive_index = static_cast<std::uint8_t>(dives_done_);
+    out.navigating = nav_.active();
+    out.rudder_cmd = rudder_cmd_;
+    out.heading_target = nav_cmd_.heading;
+    out.cross_track = nav_cmd_.cross_track;
+    out.waypoint = nav_.waypoint();
+    out.waypoints_reached = nav_.reached();
+    out.dac_east = nav_.dac_east();
+    out.dac_north = nav_.dac_north();
+    out.dac_count = nav_.dac_count();
 }
 
 // --- mode changes ---------------------------------------------------------------------------
@@ -334,10 +359,15 @@ void GuidanceLoop::enter(Mode m, Step& s) {
             break;
         case Mode::PULLUP:
             ++dives_done_;
+            ++pullups_since_surface_;
             player_.start(s.t, false, s.volume);
             break;
         case Mode::PUSHOVER: player_.start(s.t, true, s.volume); break;
-        case Mode::SURFACE: surface_since_ = s.t; break;
+        case Mode::SURFACE:
+            surface_since_ = s.t;
+            pullups_since_surface_ = 0;
+            ++surfacings_;
+            break;
         default: break;
     }
 }
@@ -388,6 +418,7 @@ void GuidanceLoop::on_manoeuvre(Step& s, Outputs& out) {
         set_mode(mode_ == Mode::PULLUP ? Mode::GLIDE_UP : Mode::GLIDE_DOWN, Reason::SCHEDULE_DONE, s);
     pump_target_ = sp.pump_volume;
     est_.dead_reckon(sp.V, sp.gamma, cfg_.dt);
+    reckon_position(s, sp.V, sp.gamma);
     const PullupCommand c = track(sp, last_theta_, last_q_, s.flags);
     out.alpha_est = c.alpha_est;
     out.theta_target = sp.theta;
@@ -408,15 +439,26 @@ void GuidanceLoop::on_glide_up(Step& s, Outputs& out) {
         climb_check_t_ = s.t;
         climb_check_depth_ = last_depth_;
     }
-    if (!s.depth_ok || last_depth_ > cfg_.surface_depth) return;
-    const bool yo = !cfg_.surface_between_dives && dives_done_ < cfg_.dives;
+    // A waypoint mission yos in its depth band (push-over at depth_min) until yos_per_surfacing
+    // pull-ups, then surfaces for a fix; the vertical plane yos at the surface when asked to.
+    const bool yo = nav_.active() ? pullups_since_surface_ < cfg_.yos_per_surfacing && !nav_.done()
+                                  : !cfg_.surface_between_dives && dives_done_ < cfg_.dives;
+    const float top = nav_.active() && yo ? cfg_.depth_min : cfg_.surface_depth;
+    if (!s.depth_ok || last_depth_ > top) return;
     set_mode(yo ? Mode::PUSHOVER : Mode::SURFACE, Reason::NEAR_SURFACE, s);
 }
 
 void GuidanceLoop::on_surface(Step& s) {
     float_up(s);
-    if (s.fix) est_.surface_fix(s.in.gps_x.value, s.t, cfg_.gps_sigma);
+    if (s.fix && !nav_.active()) est_.surface_fix(s.in.gps_x.value, s.t, cfg_.gps_sigma);
     if (!s.fix && s.t - surface_since_ <= cfg_.surface_wait_max) return;
+    if (nav_.active()) {  // on to the next waypoint, or done (at most `dives` surfacings)
+        if (!nav_.done() && surfacings_ < cfg_.dives)
+            set_mode(Mode::DIVE, s.fix ? Reason::AT_SURFACE_FIX : Reason::SURFACE_TIMEOUT, s);
+        else
+            set_mode(Mode::COMPLETE, Reason::MISSION_DONE, s);
+        return;
+    }
     if (dives_done_ < cfg_.dives) set_mode(Mode::DIVE, s.fix ? Reason::AT_SURFACE_FIX : Reason::SURFACE_TIMEOUT, s);
     else set_mode(Mode::COMPLETE, Reason::MISSION_DONE, s);
 }
@@ -473,6 +515,35 @@ void GuidanceLoop::watch_abort_rise(const Step& s) {
     climb_check_depth_ = last_depth_;
 }
 
+// --- navigation (waypoint missions) ---------------------------------------------------------
+
+// The horizontal speed through the water of the flight the pitch says (or the manoeuvre's
+// schedule), along the compass heading.
+void GuidanceLoop::reckon_position(const Step& s, float V_r, float gamma_r) {
+    if (nav_.active() && s.heading_ok) nav_.dead_reckon(V_r * std::cos(gamma_r), last_heading_, cfg_.dt);
+}
+
+// The heading to fly (navigator: the course back onto the leg plus the crab) held by the rudder,
+// a proportional loop on the first-order turn (nav_heading_gain), bounded and slewed within the
+// vehicle file's rudder; the rudder is centred at the surface, without a compass, or slower than
+// nav_min_speed through the water (no flow over it).
+void GuidanceLoop::navigate(const Step& s) {
+    float target = 0.0f;
+    if (nav_.active()) {
+        const SteadyState ss = steady_from_pitch(last_theta_, s.W_m, std::fabs(alpha_target_) > polar_.alpha_peak, polar_);
+        const float v_h = ss.ok ? ss.V_r * std::cos(ss.gamma_r) : 0.0f;
+        nav_cmd_ = nav_.guide(v_h);
+        const bool under_way = mode_ == Mode::DIVE || mode_ == Mode::GLIDE_DOWN || mode_ == Mode::PULLUP ||
+                               mode_ == Mode::PUSHOVER || mode_ == Mode::GLIDE_UP;
+        if (under_way && s.heading_ok && last_depth_ > params::underwater_depth && v_h > params::nav_min_speed) {
+            const float error = std::remainder(nav_cmd_.heading - last_heading_, params::two_pi);
+            target = clampf(params::nav_heading_gain * error, -vp::rudder_angle_max, vp::rudder_angle_max);
+        }
+    }
+    const float step = vp::rudder_rate_max * cfg_.dt;
+    rudder_cmd_ = clampf(rudder_cmd_ + clampf(target - rudder_cmd_, -step, step), -vp::rudder_angle_max, vp::rudder_angle_max);
+}
+
 // --- the glide's pitch control --------------------------------------------------------------
 
 // Flow-relative state of the vehicle for the pitch law: the steady glide at net weight W_m (the
@@ -493,7 +564,10 @@ PitchState GuidanceLoop::measured_pitch_state(Step& s, const GlideTarget& g, flo
 }
 
 float GuidanceLoop::glide_mass_command(Step& s, float W_m, bool climb, Outputs& out, float pitch_offset) {
-    GlideTarget g = glide_target(est_, cfg_.guidance, polar_, W_m, climb, s.flags);
+    // A waypoint mission's along-track current is the DAC along the course (issue 12); the vertical
+    // plane's is the estimator's.
+    const float u_c = nav_.active() ? nav_cmd_.along_current : est_.u_c();
+    GlideTarget g = glide_target(u_c, est_, cfg_.guidance, polar_, W_m, climb, s.flags);
     g.theta = theta_ref_.follow(g.theta + pitch_offset, climb, steep_start_, cfg_.dt);
     out.C_L_target = g.C_L;
     out.alpha_target = g.alpha;

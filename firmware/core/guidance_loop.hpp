@@ -11,6 +11,7 @@
 #include "flight_model.hpp"
 #include "mission.hpp"
 #include "moving_mass.hpp"
+#include "navigation.hpp"
 #include "pitch_reference.hpp"
 #include "polar_table.hpp"
 #include "pullup.hpp"
@@ -40,6 +41,7 @@ private:
         float depth;          // m, the depth reading less the zero learned at the surface
         float volume;         // m^3, measured pump volume (or the last command)
         float W_m;            // m/s^2, net weight at that volume (> 0 heavy)
+        bool heading_ok;      // a valid, fresh compass heading
         std::uint16_t flags;
         float mass_target;    // m, the handler's moving-mass target
     };
@@ -66,6 +68,8 @@ private:
     void on_glide_up(Step& s, Outputs& out);
     void on_surface(Step& s);
     void float_up(Step& s);                    // SURFACE, ABORT, COMPLETE: full buoyancy, nose up
+    void navigate(const Step& s);              // waypoint missions: heading to fly, rudder
+    void reckon_position(const Step& s, float V_r, float gamma_r);
     void rise_without_pitch(Step& s);          // ABORT for a jammed mass: a slow rise on the pump
     void watch_abort_rise(const Step& s);      // ABORT that does not rise: release the drop weight
     void release_if_jammed_heavy(const Step& s);  // ABORT for a pump jammed heavy: release the drop weight
@@ -106,6 +110,11 @@ private:
     SurfaceDepthZero depth_zero_;
     JamMonitor mass_jam_, pump_jam_;
     PitchMonitor pitch_mon_;
+    Navigator nav_;
+    NavCommand nav_cmd_{};
+    float last_heading_ = 0.0f, rudder_cmd_ = 0.0f;
+    float gps_stamp_ = -1e9f;          // the last fix given to the navigator
+    int pullups_since_surface_ = 0, surfacings_ = 0;
     bool pitch_off_ = false;           // the pitch reading has left the mass balance
     float rise_volume_ = 0.0f;         // m^3, the jammed-mass rise's pump servo (command frame)
     bool rise_started_ = false;

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 
+#include "navigation.hpp"
 #include "types.hpp"
 
 namespace gg {
@@ -19,6 +20,12 @@ struct Config {
     float surface_wait_max = spec::surface_wait_max;              // s without a fix before diving anyway
     float climb_check_period = spec::climb_check_period;          // s: a climb rises climb_check_rise
     float climb_check_rise = spec::climb_check_rise;              // m  in each period, or aborts
+    // A waypoint mission (nav.count > 0): dive to target_depth, climb to depth_min and push over
+    // until yos_per_surfacing pull-ups, then surface for a fix; `dives` caps the surfacings; the
+    // mission is complete at the surfacing after the last waypoint.
+    NavConfig nav{};
+    float depth_min = spec::depth_min;                            // m, top of the yo band
+    int yos_per_surfacing = spec::yos_per_surfacing;
 };
 
 struct Transition {

@@ -11,6 +11,7 @@ namespace gg::params {
 namespace vp = gg::generated::vehicle;
 
 inline constexpr float pi = 3.14159265358979f;
+inline constexpr float two_pi = 2.0f * pi;
 // Pump volume that makes the vehicle neutral is 0; net mass = -rho * volume (+ lighter).
 inline constexpr float dive_volume = -vp::m_net_nominal / vp::rho;   // m^3
 inline constexpr float climb_volume = vp::m_net_nominal / vp::rho;   // m^3

@@ -23,7 +23,9 @@ struct Inputs {
     Sample pitch_rate;              // rad/s
     Sample flow_speed;              // m/s, water-relative speed V_r (optional sensor)
     Sample flow_aoa;                // rad, angle of attack from the flow sensor (optional)
-    Sample gps_x;                   // m, downrange position fix (at the surface only)
+    Sample gps_x;                   // m, position fix east of the origin (at the surface only)
+    Sample gps_y;                   // m, position fix north of the origin (waypoint missions)
+    Sample heading;                 // rad from north, clockwise, [0, 2 pi) (compass; waypoint missions)
     Sample mass_position;           // m, moving-mass r1x feedback
     Sample pump_volume;             // m^3, pumped oil volume feedback (> 0 lighter)
     Sample hint_u_c, hint_w_c;      // m/s, external current hint
@@ -51,6 +53,14 @@ struct Outputs {
     float C_D0_est = 0.0f;          // parasite drag identified in flight
     float C_D0_sigma = 0.0f;
     std::uint8_t dive_index = 0;
+    // Waypoint missions (issue 12)
+    bool navigating = false;        // a waypoint mission: the frames below are sent
+    float rudder_cmd = 0.0f;        // rad, bounded and rate limited
+    float heading_target = 0.0f;    // rad, the course plus the crab
+    float cross_track = 0.0f;       // m, right of the leg > 0
+    int waypoint = 0, waypoints_reached = 0;
+    float dac_east = 0.0f, dac_north = 0.0f;  // m/s, depth-averaged current from the last surfacing
+    int dac_count = 0;
 };
 
 }  // namespace gg

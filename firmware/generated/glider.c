@@ -861,6 +861,276 @@ bool glider_nav_gps_crc_is_in_phys_range(float value)
     return ((value >= 0.0f) && (value <= 255.0f));
 }
 
+int glider_nav_heading_pack(
+    uint8_t *dst_p,
+    const struct glider_nav_heading_t *src_p,
+    size_t size)
+{
+    if (size < 8u) {
+        return (-EINVAL);
+    }
+
+    memset(&dst_p[0], 0, 8);
+
+    dst_p[0] |= pack_left_shift_u16(src_p->heading, 0u, 0xffu);
+    dst_p[1] |= pack_right_shift_u16(src_p->heading, 8u, 0xffu);
+    dst_p[2] |= pack_left_shift_u8(src_p->valid, 0u, 0x01u);
+    dst_p[6] |= pack_left_shift_u8(src_p->counter, 0u, 0x0fu);
+    dst_p[7] |= pack_left_shift_u8(src_p->crc, 0u, 0xffu);
+
+    return (8);
+}
+
+int glider_nav_heading_unpack(
+    struct glider_nav_heading_t *dst_p,
+    const uint8_t *src_p,
+    size_t size)
+{
+    if (size < 8u) {
+        return (-EINVAL);
+    }
+
+    dst_p->heading = unpack_right_shift_u16(src_p[0], 0u, 0xffu);
+    dst_p->heading |= unpack_left_shift_u16(src_p[1], 8u, 0xffu);
+    dst_p->valid = unpack_right_shift_u8(src_p[2], 0u, 0x01u);
+    dst_p->counter = unpack_right_shift_u8(src_p[6], 0u, 0x0fu);
+    dst_p->crc = unpack_right_shift_u8(src_p[7], 0u, 0xffu);
+
+    return (0);
+}
+
+int glider_nav_heading_init(struct glider_nav_heading_t *msg_p)
+{
+    if (msg_p == NULL) return -1;
+
+    memset(msg_p, 0, sizeof(struct glider_nav_heading_t));
+
+    return 0;
+}
+
+uint16_t glider_nav_heading_heading_encode(float value)
+{
+    return (uint16_t)(cantools_unsigned_from_double(value / 0.0001f));
+}
+
+float glider_nav_heading_heading_decode(uint16_t value)
+{
+    return ((float)value * 0.0001f);
+}
+
+bool glider_nav_heading_heading_is_in_range(uint16_t value)
+{
+    return (value <= 62832u);
+}
+
+bool glider_nav_heading_heading_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 6.2832f));
+}
+
+uint8_t glider_nav_heading_valid_encode(float value)
+{
+    return (uint8_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_nav_heading_valid_decode(uint8_t value)
+{
+    return ((float)value);
+}
+
+bool glider_nav_heading_valid_is_in_range(uint8_t value)
+{
+    return (value <= 1u);
+}
+
+bool glider_nav_heading_valid_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 1.0f));
+}
+
+uint8_t glider_nav_heading_counter_encode(float value)
+{
+    return (uint8_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_nav_heading_counter_decode(uint8_t value)
+{
+    return ((float)value);
+}
+
+bool glider_nav_heading_counter_is_in_range(uint8_t value)
+{
+    return (value <= 15u);
+}
+
+bool glider_nav_heading_counter_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 15.0f));
+}
+
+uint8_t glider_nav_heading_crc_encode(float value)
+{
+    return (uint8_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_nav_heading_crc_decode(uint8_t value)
+{
+    return ((float)value);
+}
+
+bool glider_nav_heading_crc_is_in_range(uint8_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool glider_nav_heading_crc_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 255.0f));
+}
+
+int glider_nav_gps_north_pack(
+    uint8_t *dst_p,
+    const struct glider_nav_gps_north_t *src_p,
+    size_t size)
+{
+    uint32_t y;
+
+    if (size < 8u) {
+        return (-EINVAL);
+    }
+
+    memset(&dst_p[0], 0, 8);
+
+    y = (uint32_t)src_p->y;
+    dst_p[0] |= pack_left_shift_u32(y, 0u, 0xffu);
+    dst_p[1] |= pack_right_shift_u32(y, 8u, 0xffu);
+    dst_p[2] |= pack_right_shift_u32(y, 16u, 0xffu);
+    dst_p[3] |= pack_right_shift_u32(y, 24u, 0xffu);
+    dst_p[4] |= pack_left_shift_u8(src_p->valid, 0u, 0x01u);
+    dst_p[6] |= pack_left_shift_u8(src_p->counter, 0u, 0x0fu);
+    dst_p[7] |= pack_left_shift_u8(src_p->crc, 0u, 0xffu);
+
+    return (8);
+}
+
+int glider_nav_gps_north_unpack(
+    struct glider_nav_gps_north_t *dst_p,
+    const uint8_t *src_p,
+    size_t size)
+{
+    uint32_t y;
+
+    if (size < 8u) {
+        return (-EINVAL);
+    }
+
+    y = unpack_right_shift_u32(src_p[0], 0u, 0xffu);
+    y |= unpack_left_shift_u32(src_p[1], 8u, 0xffu);
+    y |= unpack_left_shift_u32(src_p[2], 16u, 0xffu);
+    y |= unpack_left_shift_u32(src_p[3], 24u, 0xffu);
+    dst_p->y = (int32_t)y;
+    dst_p->valid = unpack_right_shift_u8(src_p[4], 0u, 0x01u);
+    dst_p->counter = unpack_right_shift_u8(src_p[6], 0u, 0x0fu);
+    dst_p->crc = unpack_right_shift_u8(src_p[7], 0u, 0xffu);
+
+    return (0);
+}
+
+int glider_nav_gps_north_init(struct glider_nav_gps_north_t *msg_p)
+{
+    if (msg_p == NULL) return -1;
+
+    memset(msg_p, 0, sizeof(struct glider_nav_gps_north_t));
+
+    return 0;
+}
+
+int32_t glider_nav_gps_north_y_encode(float value)
+{
+    return (int32_t)(value / 0.01f);
+}
+
+float glider_nav_gps_north_y_decode(int32_t value)
+{
+    return ((float)value * 0.01f);
+}
+
+bool glider_nav_gps_north_y_is_in_range(int32_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool glider_nav_gps_north_y_is_in_phys_range(float value)
+{
+    return ((value >= -21474836.48f) && (value <= 21474836.47f));
+}
+
+uint8_t glider_nav_gps_north_valid_encode(float value)
+{
+    return (uint8_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_nav_gps_north_valid_decode(uint8_t value)
+{
+    return ((float)value);
+}
+
+bool glider_nav_gps_north_valid_is_in_range(uint8_t value)
+{
+    return (value <= 1u);
+}
+
+bool glider_nav_gps_north_valid_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 1.0f));
+}
+
+uint8_t glider_nav_gps_north_counter_encode(float value)
+{
+    return (uint8_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_nav_gps_north_counter_decode(uint8_t value)
+{
+    return ((float)value);
+}
+
+bool glider_nav_gps_north_counter_is_in_range(uint8_t value)
+{
+    return (value <= 15u);
+}
+
+bool glider_nav_gps_north_counter_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 15.0f));
+}
+
+uint8_t glider_nav_gps_north_crc_encode(float value)
+{
+    return (uint8_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_nav_gps_north_crc_decode(uint8_t value)
+{
+    return ((float)value);
+}
+
+bool glider_nav_gps_north_crc_is_in_range(uint8_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool glider_nav_gps_north_crc_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 255.0f));
+}
+
 int glider_act_feedback_pack(
     uint8_t *dst_p,
     const struct glider_act_feedback_t *src_p,
@@ -1541,6 +1811,145 @@ bool glider_cmd_pump_crc_is_in_range(uint8_t value)
 }
 
 bool glider_cmd_pump_crc_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 255.0f));
+}
+
+int glider_cmd_rudder_pack(
+    uint8_t *dst_p,
+    const struct glider_cmd_rudder_t *src_p,
+    size_t size)
+{
+    uint16_t rudder;
+
+    if (size < 8u) {
+        return (-EINVAL);
+    }
+
+    memset(&dst_p[0], 0, 8);
+
+    rudder = (uint16_t)src_p->rudder;
+    dst_p[0] |= pack_left_shift_u16(rudder, 0u, 0xffu);
+    dst_p[1] |= pack_right_shift_u16(rudder, 8u, 0xffu);
+    dst_p[2] |= pack_left_shift_u16(src_p->step, 0u, 0xffu);
+    dst_p[3] |= pack_right_shift_u16(src_p->step, 8u, 0xffu);
+    dst_p[6] |= pack_left_shift_u8(src_p->counter, 0u, 0x0fu);
+    dst_p[7] |= pack_left_shift_u8(src_p->crc, 0u, 0xffu);
+
+    return (8);
+}
+
+int glider_cmd_rudder_unpack(
+    struct glider_cmd_rudder_t *dst_p,
+    const uint8_t *src_p,
+    size_t size)
+{
+    uint16_t rudder;
+
+    if (size < 8u) {
+        return (-EINVAL);
+    }
+
+    rudder = unpack_right_shift_u16(src_p[0], 0u, 0xffu);
+    rudder |= unpack_left_shift_u16(src_p[1], 8u, 0xffu);
+    dst_p->rudder = (int16_t)rudder;
+    dst_p->step = unpack_right_shift_u16(src_p[2], 0u, 0xffu);
+    dst_p->step |= unpack_left_shift_u16(src_p[3], 8u, 0xffu);
+    dst_p->counter = unpack_right_shift_u8(src_p[6], 0u, 0x0fu);
+    dst_p->crc = unpack_right_shift_u8(src_p[7], 0u, 0xffu);
+
+    return (0);
+}
+
+int glider_cmd_rudder_init(struct glider_cmd_rudder_t *msg_p)
+{
+    if (msg_p == NULL) return -1;
+
+    memset(msg_p, 0, sizeof(struct glider_cmd_rudder_t));
+
+    return 0;
+}
+
+int16_t glider_cmd_rudder_rudder_encode(float value)
+{
+    return (int16_t)(value / 0.0001f);
+}
+
+float glider_cmd_rudder_rudder_decode(int16_t value)
+{
+    return ((float)value * 0.0001f);
+}
+
+bool glider_cmd_rudder_rudder_is_in_range(int16_t value)
+{
+    return ((value >= -15708) && (value <= 15708));
+}
+
+bool glider_cmd_rudder_rudder_is_in_phys_range(float value)
+{
+    return ((value >= -1.5708f) && (value <= 1.5708f));
+}
+
+uint16_t glider_cmd_rudder_step_encode(float value)
+{
+    return (uint16_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_cmd_rudder_step_decode(uint16_t value)
+{
+    return ((float)value);
+}
+
+bool glider_cmd_rudder_step_is_in_range(uint16_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool glider_cmd_rudder_step_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 65535.0f));
+}
+
+uint8_t glider_cmd_rudder_counter_encode(float value)
+{
+    return (uint8_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_cmd_rudder_counter_decode(uint8_t value)
+{
+    return ((float)value);
+}
+
+bool glider_cmd_rudder_counter_is_in_range(uint8_t value)
+{
+    return (value <= 15u);
+}
+
+bool glider_cmd_rudder_counter_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 15.0f));
+}
+
+uint8_t glider_cmd_rudder_crc_encode(float value)
+{
+    return (uint8_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_cmd_rudder_crc_decode(uint8_t value)
+{
+    return ((float)value);
+}
+
+bool glider_cmd_rudder_crc_is_in_range(uint8_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool glider_cmd_rudder_crc_is_in_phys_range(float value)
 {
     return ((value >= 0.0f) && (value <= 255.0f));
 }
@@ -2438,6 +2847,358 @@ bool glider_guidance_event_crc_is_in_range(uint8_t value)
 }
 
 bool glider_guidance_event_crc_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 255.0f));
+}
+
+int glider_guidance_nav_pack(
+    uint8_t *dst_p,
+    const struct glider_guidance_nav_t *src_p,
+    size_t size)
+{
+    uint16_t cross_track;
+
+    if (size < 8u) {
+        return (-EINVAL);
+    }
+
+    memset(&dst_p[0], 0, 8);
+
+    dst_p[0] |= pack_left_shift_u8(src_p->waypoint, 0u, 0x0fu);
+    dst_p[0] |= pack_left_shift_u8(src_p->reached, 4u, 0xf0u);
+    dst_p[1] |= pack_left_shift_u16(src_p->heading_target, 0u, 0xffu);
+    dst_p[2] |= pack_right_shift_u16(src_p->heading_target, 8u, 0xffu);
+    cross_track = (uint16_t)src_p->cross_track;
+    dst_p[3] |= pack_left_shift_u16(cross_track, 0u, 0xffu);
+    dst_p[4] |= pack_right_shift_u16(cross_track, 8u, 0xffu);
+    dst_p[6] |= pack_left_shift_u8(src_p->counter, 0u, 0x0fu);
+    dst_p[7] |= pack_left_shift_u8(src_p->crc, 0u, 0xffu);
+
+    return (8);
+}
+
+int glider_guidance_nav_unpack(
+    struct glider_guidance_nav_t *dst_p,
+    const uint8_t *src_p,
+    size_t size)
+{
+    uint16_t cross_track;
+
+    if (size < 8u) {
+        return (-EINVAL);
+    }
+
+    dst_p->waypoint = unpack_right_shift_u8(src_p[0], 0u, 0x0fu);
+    dst_p->reached = unpack_right_shift_u8(src_p[0], 4u, 0xf0u);
+    dst_p->heading_target = unpack_right_shift_u16(src_p[1], 0u, 0xffu);
+    dst_p->heading_target |= unpack_left_shift_u16(src_p[2], 8u, 0xffu);
+    cross_track = unpack_right_shift_u16(src_p[3], 0u, 0xffu);
+    cross_track |= unpack_left_shift_u16(src_p[4], 8u, 0xffu);
+    dst_p->cross_track = (int16_t)cross_track;
+    dst_p->counter = unpack_right_shift_u8(src_p[6], 0u, 0x0fu);
+    dst_p->crc = unpack_right_shift_u8(src_p[7], 0u, 0xffu);
+
+    return (0);
+}
+
+int glider_guidance_nav_init(struct glider_guidance_nav_t *msg_p)
+{
+    if (msg_p == NULL) return -1;
+
+    memset(msg_p, 0, sizeof(struct glider_guidance_nav_t));
+
+    return 0;
+}
+
+uint8_t glider_guidance_nav_waypoint_encode(float value)
+{
+    return (uint8_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_guidance_nav_waypoint_decode(uint8_t value)
+{
+    return ((float)value);
+}
+
+bool glider_guidance_nav_waypoint_is_in_range(uint8_t value)
+{
+    return (value <= 15u);
+}
+
+bool glider_guidance_nav_waypoint_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 15.0f));
+}
+
+uint8_t glider_guidance_nav_reached_encode(float value)
+{
+    return (uint8_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_guidance_nav_reached_decode(uint8_t value)
+{
+    return ((float)value);
+}
+
+bool glider_guidance_nav_reached_is_in_range(uint8_t value)
+{
+    return (value <= 15u);
+}
+
+bool glider_guidance_nav_reached_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 15.0f));
+}
+
+uint16_t glider_guidance_nav_heading_target_encode(float value)
+{
+    return (uint16_t)(cantools_unsigned_from_double(value / 0.0001f));
+}
+
+float glider_guidance_nav_heading_target_decode(uint16_t value)
+{
+    return ((float)value * 0.0001f);
+}
+
+bool glider_guidance_nav_heading_target_is_in_range(uint16_t value)
+{
+    return (value <= 62832u);
+}
+
+bool glider_guidance_nav_heading_target_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 6.2832f));
+}
+
+int16_t glider_guidance_nav_cross_track_encode(float value)
+{
+    return (int16_t)(value / 0.1f);
+}
+
+float glider_guidance_nav_cross_track_decode(int16_t value)
+{
+    return ((float)value * 0.1f);
+}
+
+bool glider_guidance_nav_cross_track_is_in_range(int16_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool glider_guidance_nav_cross_track_is_in_phys_range(float value)
+{
+    return ((value >= -3276.8f) && (value <= 3276.7f));
+}
+
+uint8_t glider_guidance_nav_counter_encode(float value)
+{
+    return (uint8_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_guidance_nav_counter_decode(uint8_t value)
+{
+    return ((float)value);
+}
+
+bool glider_guidance_nav_counter_is_in_range(uint8_t value)
+{
+    return (value <= 15u);
+}
+
+bool glider_guidance_nav_counter_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 15.0f));
+}
+
+uint8_t glider_guidance_nav_crc_encode(float value)
+{
+    return (uint8_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_guidance_nav_crc_decode(uint8_t value)
+{
+    return ((float)value);
+}
+
+bool glider_guidance_nav_crc_is_in_range(uint8_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool glider_guidance_nav_crc_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 255.0f));
+}
+
+int glider_guidance_dac_pack(
+    uint8_t *dst_p,
+    const struct glider_guidance_dac_t *src_p,
+    size_t size)
+{
+    uint16_t dac_east;
+    uint16_t dac_north;
+
+    if (size < 8u) {
+        return (-EINVAL);
+    }
+
+    memset(&dst_p[0], 0, 8);
+
+    dac_east = (uint16_t)src_p->dac_east;
+    dst_p[0] |= pack_left_shift_u16(dac_east, 0u, 0xffu);
+    dst_p[1] |= pack_right_shift_u16(dac_east, 8u, 0xffu);
+    dac_north = (uint16_t)src_p->dac_north;
+    dst_p[2] |= pack_left_shift_u16(dac_north, 0u, 0xffu);
+    dst_p[3] |= pack_right_shift_u16(dac_north, 8u, 0xffu);
+    dst_p[4] |= pack_left_shift_u8(src_p->surfacings, 0u, 0xffu);
+    dst_p[6] |= pack_left_shift_u8(src_p->counter, 0u, 0x0fu);
+    dst_p[7] |= pack_left_shift_u8(src_p->crc, 0u, 0xffu);
+
+    return (8);
+}
+
+int glider_guidance_dac_unpack(
+    struct glider_guidance_dac_t *dst_p,
+    const uint8_t *src_p,
+    size_t size)
+{
+    uint16_t dac_east;
+    uint16_t dac_north;
+
+    if (size < 8u) {
+        return (-EINVAL);
+    }
+
+    dac_east = unpack_right_shift_u16(src_p[0], 0u, 0xffu);
+    dac_east |= unpack_left_shift_u16(src_p[1], 8u, 0xffu);
+    dst_p->dac_east = (int16_t)dac_east;
+    dac_north = unpack_right_shift_u16(src_p[2], 0u, 0xffu);
+    dac_north |= unpack_left_shift_u16(src_p[3], 8u, 0xffu);
+    dst_p->dac_north = (int16_t)dac_north;
+    dst_p->surfacings = unpack_right_shift_u8(src_p[4], 0u, 0xffu);
+    dst_p->counter = unpack_right_shift_u8(src_p[6], 0u, 0x0fu);
+    dst_p->crc = unpack_right_shift_u8(src_p[7], 0u, 0xffu);
+
+    return (0);
+}
+
+int glider_guidance_dac_init(struct glider_guidance_dac_t *msg_p)
+{
+    if (msg_p == NULL) return -1;
+
+    memset(msg_p, 0, sizeof(struct glider_guidance_dac_t));
+
+    return 0;
+}
+
+int16_t glider_guidance_dac_dac_east_encode(float value)
+{
+    return (int16_t)(value / 0.0001f);
+}
+
+float glider_guidance_dac_dac_east_decode(int16_t value)
+{
+    return ((float)value * 0.0001f);
+}
+
+bool glider_guidance_dac_dac_east_is_in_range(int16_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool glider_guidance_dac_dac_east_is_in_phys_range(float value)
+{
+    return ((value >= -3.2768f) && (value <= 3.2767f));
+}
+
+int16_t glider_guidance_dac_dac_north_encode(float value)
+{
+    return (int16_t)(value / 0.0001f);
+}
+
+float glider_guidance_dac_dac_north_decode(int16_t value)
+{
+    return ((float)value * 0.0001f);
+}
+
+bool glider_guidance_dac_dac_north_is_in_range(int16_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool glider_guidance_dac_dac_north_is_in_phys_range(float value)
+{
+    return ((value >= -3.2768f) && (value <= 3.2767f));
+}
+
+uint8_t glider_guidance_dac_surfacings_encode(float value)
+{
+    return (uint8_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_guidance_dac_surfacings_decode(uint8_t value)
+{
+    return ((float)value);
+}
+
+bool glider_guidance_dac_surfacings_is_in_range(uint8_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool glider_guidance_dac_surfacings_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 255.0f));
+}
+
+uint8_t glider_guidance_dac_counter_encode(float value)
+{
+    return (uint8_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_guidance_dac_counter_decode(uint8_t value)
+{
+    return ((float)value);
+}
+
+bool glider_guidance_dac_counter_is_in_range(uint8_t value)
+{
+    return (value <= 15u);
+}
+
+bool glider_guidance_dac_counter_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 15.0f));
+}
+
+uint8_t glider_guidance_dac_crc_encode(float value)
+{
+    return (uint8_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_guidance_dac_crc_decode(uint8_t value)
+{
+    return ((float)value);
+}
+
+bool glider_guidance_dac_crc_is_in_range(uint8_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool glider_guidance_dac_crc_is_in_phys_range(float value)
 {
     return ((value >= 0.0f) && (value <= 255.0f));
 }

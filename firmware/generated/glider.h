@@ -50,13 +50,18 @@ extern "C" {
 #define GLIDER_NAV_ATTITUDE_FRAME_ID (0x101u)
 #define GLIDER_NAV_FLOW_FRAME_ID (0x102u)
 #define GLIDER_NAV_GPS_FRAME_ID (0x103u)
+#define GLIDER_NAV_HEADING_FRAME_ID (0x104u)
+#define GLIDER_NAV_GPS_NORTH_FRAME_ID (0x105u)
 #define GLIDER_ACT_FEEDBACK_FRAME_ID (0x110u)
 #define GLIDER_CURRENT_HINT_FRAME_ID (0x120u)
 #define GLIDER_CMD_MASS_FRAME_ID (0x200u)
 #define GLIDER_CMD_PUMP_FRAME_ID (0x201u)
+#define GLIDER_CMD_RUDDER_FRAME_ID (0x202u)
 #define GLIDER_GUIDANCE_STATUS_FRAME_ID (0x300u)
 #define GLIDER_GUIDANCE_EST_FRAME_ID (0x301u)
 #define GLIDER_GUIDANCE_EVENT_FRAME_ID (0x302u)
+#define GLIDER_GUIDANCE_NAV_FRAME_ID (0x303u)
+#define GLIDER_GUIDANCE_DAC_FRAME_ID (0x304u)
 #define GLIDER_STEP_DONE_FRAME_ID (0x7f0u)
 
 /* Frame lengths in bytes. */
@@ -65,13 +70,18 @@ extern "C" {
 #define GLIDER_NAV_ATTITUDE_LENGTH (8u)
 #define GLIDER_NAV_FLOW_LENGTH (8u)
 #define GLIDER_NAV_GPS_LENGTH (8u)
+#define GLIDER_NAV_HEADING_LENGTH (8u)
+#define GLIDER_NAV_GPS_NORTH_LENGTH (8u)
 #define GLIDER_ACT_FEEDBACK_LENGTH (8u)
 #define GLIDER_CURRENT_HINT_LENGTH (8u)
 #define GLIDER_CMD_MASS_LENGTH (8u)
 #define GLIDER_CMD_PUMP_LENGTH (8u)
+#define GLIDER_CMD_RUDDER_LENGTH (8u)
 #define GLIDER_GUIDANCE_STATUS_LENGTH (8u)
 #define GLIDER_GUIDANCE_EST_LENGTH (8u)
 #define GLIDER_GUIDANCE_EVENT_LENGTH (8u)
+#define GLIDER_GUIDANCE_NAV_LENGTH (8u)
+#define GLIDER_GUIDANCE_DAC_LENGTH (8u)
 #define GLIDER_STEP_DONE_LENGTH (8u)
 
 /* Extended or standard frame types. */
@@ -80,13 +90,18 @@ extern "C" {
 #define GLIDER_NAV_ATTITUDE_IS_EXTENDED (0)
 #define GLIDER_NAV_FLOW_IS_EXTENDED (0)
 #define GLIDER_NAV_GPS_IS_EXTENDED (0)
+#define GLIDER_NAV_HEADING_IS_EXTENDED (0)
+#define GLIDER_NAV_GPS_NORTH_IS_EXTENDED (0)
 #define GLIDER_ACT_FEEDBACK_IS_EXTENDED (0)
 #define GLIDER_CURRENT_HINT_IS_EXTENDED (0)
 #define GLIDER_CMD_MASS_IS_EXTENDED (0)
 #define GLIDER_CMD_PUMP_IS_EXTENDED (0)
+#define GLIDER_CMD_RUDDER_IS_EXTENDED (0)
 #define GLIDER_GUIDANCE_STATUS_IS_EXTENDED (0)
 #define GLIDER_GUIDANCE_EST_IS_EXTENDED (0)
 #define GLIDER_GUIDANCE_EVENT_IS_EXTENDED (0)
+#define GLIDER_GUIDANCE_NAV_IS_EXTENDED (0)
+#define GLIDER_GUIDANCE_DAC_IS_EXTENDED (0)
 #define GLIDER_STEP_DONE_IS_EXTENDED (0)
 
 /* Frame cycle times in milliseconds. */
@@ -205,13 +220,18 @@ extern "C" {
 #define GLIDER_NAV_ATTITUDE_NAME "NAV_ATTITUDE"
 #define GLIDER_NAV_FLOW_NAME "NAV_FLOW"
 #define GLIDER_NAV_GPS_NAME "NAV_GPS"
+#define GLIDER_NAV_HEADING_NAME "NAV_HEADING"
+#define GLIDER_NAV_GPS_NORTH_NAME "NAV_GPS_NORTH"
 #define GLIDER_ACT_FEEDBACK_NAME "ACT_FEEDBACK"
 #define GLIDER_CURRENT_HINT_NAME "CURRENT_HINT"
 #define GLIDER_CMD_MASS_NAME "CMD_MASS"
 #define GLIDER_CMD_PUMP_NAME "CMD_PUMP"
+#define GLIDER_CMD_RUDDER_NAME "CMD_RUDDER"
 #define GLIDER_GUIDANCE_STATUS_NAME "GUIDANCE_STATUS"
 #define GLIDER_GUIDANCE_EST_NAME "GUIDANCE_EST"
 #define GLIDER_GUIDANCE_EVENT_NAME "GUIDANCE_EVENT"
+#define GLIDER_GUIDANCE_NAV_NAME "GUIDANCE_NAV"
+#define GLIDER_GUIDANCE_DAC_NAME "GUIDANCE_DAC"
 #define GLIDER_STEP_DONE_NAME "STEP_DONE"
 
 /* Signal Names. */
@@ -237,6 +257,14 @@ extern "C" {
 #define GLIDER_NAV_GPS_VALID_NAME "valid"
 #define GLIDER_NAV_GPS_COUNTER_NAME "counter"
 #define GLIDER_NAV_GPS_CRC_NAME "crc"
+#define GLIDER_NAV_HEADING_HEADING_NAME "heading"
+#define GLIDER_NAV_HEADING_VALID_NAME "valid"
+#define GLIDER_NAV_HEADING_COUNTER_NAME "counter"
+#define GLIDER_NAV_HEADING_CRC_NAME "crc"
+#define GLIDER_NAV_GPS_NORTH_Y_NAME "y"
+#define GLIDER_NAV_GPS_NORTH_VALID_NAME "valid"
+#define GLIDER_NAV_GPS_NORTH_COUNTER_NAME "counter"
+#define GLIDER_NAV_GPS_NORTH_CRC_NAME "crc"
 #define GLIDER_ACT_FEEDBACK_MASS_POSITION_NAME "mass_position"
 #define GLIDER_ACT_FEEDBACK_PUMP_VOLUME_NAME "pump_volume"
 #define GLIDER_ACT_FEEDBACK_VALID_NAME "valid"
@@ -258,6 +286,10 @@ extern "C" {
 #define GLIDER_CMD_PUMP_DROP_WEIGHT_NAME "drop_weight"
 #define GLIDER_CMD_PUMP_COUNTER_NAME "counter"
 #define GLIDER_CMD_PUMP_CRC_NAME "crc"
+#define GLIDER_CMD_RUDDER_RUDDER_NAME "rudder"
+#define GLIDER_CMD_RUDDER_STEP_NAME "step"
+#define GLIDER_CMD_RUDDER_COUNTER_NAME "counter"
+#define GLIDER_CMD_RUDDER_CRC_NAME "crc"
 #define GLIDER_GUIDANCE_STATUS_MODE_NAME "mode"
 #define GLIDER_GUIDANCE_STATUS_DIVE_INDEX_NAME "dive_index"
 #define GLIDER_GUIDANCE_STATUS_FLAG_TABLE_CLAMPED_NAME "flag_table_clamped"
@@ -291,6 +323,17 @@ extern "C" {
 #define GLIDER_GUIDANCE_EVENT_DIVE_INDEX_NAME "dive_index"
 #define GLIDER_GUIDANCE_EVENT_COUNTER_NAME "counter"
 #define GLIDER_GUIDANCE_EVENT_CRC_NAME "crc"
+#define GLIDER_GUIDANCE_NAV_WAYPOINT_NAME "waypoint"
+#define GLIDER_GUIDANCE_NAV_REACHED_NAME "reached"
+#define GLIDER_GUIDANCE_NAV_HEADING_TARGET_NAME "heading_target"
+#define GLIDER_GUIDANCE_NAV_CROSS_TRACK_NAME "cross_track"
+#define GLIDER_GUIDANCE_NAV_COUNTER_NAME "counter"
+#define GLIDER_GUIDANCE_NAV_CRC_NAME "crc"
+#define GLIDER_GUIDANCE_DAC_DAC_EAST_NAME "dac_east"
+#define GLIDER_GUIDANCE_DAC_DAC_NORTH_NAME "dac_north"
+#define GLIDER_GUIDANCE_DAC_SURFACINGS_NAME "surfacings"
+#define GLIDER_GUIDANCE_DAC_COUNTER_NAME "counter"
+#define GLIDER_GUIDANCE_DAC_CRC_NAME "crc"
 #define GLIDER_STEP_DONE_STEP_NAME "step"
 #define GLIDER_STEP_DONE_COST_NAME "cost"
 #define GLIDER_STEP_DONE_COUNTER_NAME "counter"
@@ -504,6 +547,84 @@ struct glider_nav_gps_t {
 };
 
 /**
+ * Signals in message NAV_HEADING.
+ *
+ * Compass heading (issue 12), sent every step when a compass is fitted (a waypoint mission).
+ *
+ * All signal values are as on the CAN bus.
+ */
+struct glider_nav_heading_t {
+    /**
+     * Heading from true north, clockwise, in [0, 2 pi).
+     *
+     * Range: 0..62832 (0..6.2832 rad)
+     * Scale: 0.0001
+     * Offset: 0
+     */
+    uint16_t heading;
+
+    /**
+     * Range: 0..1 (0..1 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t valid;
+
+    /**
+     * Range: 0..15 (0..15 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t counter;
+
+    /**
+     * Range: 0..255 (0..255 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t crc;
+};
+
+/**
+ * Signals in message NAV_GPS_NORTH.
+ *
+ * GPS north coordinate, sent with NAV_GPS when a compass is fitted (a waypoint mission).
+ *
+ * All signal values are as on the CAN bus.
+ */
+struct glider_nav_gps_north_t {
+    /**
+     * Position north of the mission origin.
+     *
+     * Range: -2147483648..2147483647 (-21474836.48..21474836.47 m)
+     * Scale: 0.01
+     * Offset: 0
+     */
+    int32_t y;
+
+    /**
+     * Range: 0..1 (0..1 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t valid;
+
+    /**
+     * Range: 0..15 (0..15 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t counter;
+
+    /**
+     * Range: 0..255 (0..255 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t crc;
+};
+
+/**
  * Signals in message ACT_FEEDBACK.
  *
  * Measured actuator state: moving-mass position and pump (ballast) volume.
@@ -686,6 +807,47 @@ struct glider_cmd_pump_t {
      * Offset: 0
      */
     uint8_t drop_weight;
+
+    /**
+     * Range: 0..15 (0..15 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t counter;
+
+    /**
+     * Range: 0..255 (0..255 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t crc;
+};
+
+/**
+ * Signals in message CMD_RUDDER.
+ *
+ * Rudder angle command (waypoint missions only), bounded and rate-limited by the firmware.
+ *
+ * All signal values are as on the CAN bus.
+ */
+struct glider_cmd_rudder_t {
+    /**
+     * Rudder angle, positive turns the vehicle clockwise (heading increases).
+     *
+     * Range: -15708..15708 (-1.5708..1.5708 rad)
+     * Scale: 0.0001
+     * Offset: 0
+     */
+    int16_t rudder;
+
+    /**
+     * Step number of the SIM_TICK this answers (modulo 65536).
+     *
+     * Range: 0..65535 (0..65535 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint16_t step;
 
     /**
      * Range: 0..15 (0..15 -)
@@ -996,6 +1158,107 @@ struct glider_guidance_event_t {
      * Offset: 0
      */
     uint8_t dive_index;
+
+    /**
+     * Range: 0..15 (0..15 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t counter;
+
+    /**
+     * Range: 0..255 (0..255 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t crc;
+};
+
+/**
+ * Signals in message GUIDANCE_NAV.
+ *
+ * Navigation state every step of a waypoint mission: the active waypoint, how many are reached, the heading flown (the crab included) and the cross-track error.
+ *
+ * All signal values are as on the CAN bus.
+ */
+struct glider_guidance_nav_t {
+    /**
+     * Index of the active waypoint (the one steered to).
+     *
+     * Range: 0..15 (0..15 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t waypoint;
+
+    /**
+     * Range: 0..15 (0..15 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t reached;
+
+    /**
+     * Range: 0..62832 (0..6.2832 rad)
+     * Scale: 0.0001
+     * Offset: 0
+     */
+    uint16_t heading_target;
+
+    /**
+     * Distance right of the leg (positive) or left of it, from the estimated position.
+     *
+     * Range: -32768..32767 (-3276.8..3276.7 m)
+     * Scale: 0.1
+     * Offset: 0
+     */
+    int16_t cross_track;
+
+    /**
+     * Range: 0..15 (0..15 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t counter;
+
+    /**
+     * Range: 0..255 (0..255 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t crc;
+};
+
+/**
+ * Signals in message GUIDANCE_DAC.
+ *
+ * Depth-averaged current estimated from GPS fixes against dead reckoning at each surfacing (waypoint missions).
+ *
+ * All signal values are as on the CAN bus.
+ */
+struct glider_guidance_dac_t {
+    /**
+     * Range: -32768..32767 (-3.2768..3.2767 m/s)
+     * Scale: 0.0001
+     * Offset: 0
+     */
+    int16_t dac_east;
+
+    /**
+     * Range: -32768..32767 (-3.2768..3.2767 m/s)
+     * Scale: 0.0001
+     * Offset: 0
+     */
+    int16_t dac_north;
+
+    /**
+     * Surfacings with a DAC estimate so far (modulo 256).
+     *
+     * Range: 0..255 (0..255 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t surfacings;
 
     /**
      * Range: 0..15 (0..15 -)
@@ -2115,6 +2378,400 @@ bool glider_nav_gps_crc_is_in_range(uint8_t value);
 bool glider_nav_gps_crc_is_in_phys_range(float value);
 
 /**
+ * Pack message NAV_HEADING.
+ *
+ * @param[out] dst_p Buffer to pack the message into.
+ * @param[in] src_p Data to pack.
+ * @param[in] size Size of dst_p.
+ *
+ * @return Size of packed data, or negative error code.
+ */
+int glider_nav_heading_pack(
+    uint8_t *dst_p,
+    const struct glider_nav_heading_t *src_p,
+    size_t size);
+
+/**
+ * Unpack message NAV_HEADING.
+ *
+ * @param[out] dst_p Object to unpack the message into.
+ * @param[in] src_p Message to unpack.
+ * @param[in] size Size of src_p.
+ *
+ * @return zero(0) or negative error code.
+ */
+int glider_nav_heading_unpack(
+    struct glider_nav_heading_t *dst_p,
+    const uint8_t *src_p,
+    size_t size);
+
+/**
+ * Init message fields to default values from NAV_HEADING.
+ *
+ * @param[in] msg_p Message to init.
+ *
+ * @return zero(0) on success or (-1) in case of nullptr argument.
+ */
+int glider_nav_heading_init(struct glider_nav_heading_t *msg_p);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint16_t glider_nav_heading_heading_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_nav_heading_heading_decode(uint16_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_nav_heading_heading_is_in_range(uint16_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_nav_heading_heading_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_nav_heading_valid_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_nav_heading_valid_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_nav_heading_valid_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_nav_heading_valid_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_nav_heading_counter_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_nav_heading_counter_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_nav_heading_counter_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_nav_heading_counter_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_nav_heading_crc_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_nav_heading_crc_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_nav_heading_crc_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_nav_heading_crc_is_in_phys_range(float value);
+
+/**
+ * Pack message NAV_GPS_NORTH.
+ *
+ * @param[out] dst_p Buffer to pack the message into.
+ * @param[in] src_p Data to pack.
+ * @param[in] size Size of dst_p.
+ *
+ * @return Size of packed data, or negative error code.
+ */
+int glider_nav_gps_north_pack(
+    uint8_t *dst_p,
+    const struct glider_nav_gps_north_t *src_p,
+    size_t size);
+
+/**
+ * Unpack message NAV_GPS_NORTH.
+ *
+ * @param[out] dst_p Object to unpack the message into.
+ * @param[in] src_p Message to unpack.
+ * @param[in] size Size of src_p.
+ *
+ * @return zero(0) or negative error code.
+ */
+int glider_nav_gps_north_unpack(
+    struct glider_nav_gps_north_t *dst_p,
+    const uint8_t *src_p,
+    size_t size);
+
+/**
+ * Init message fields to default values from NAV_GPS_NORTH.
+ *
+ * @param[in] msg_p Message to init.
+ *
+ * @return zero(0) on success or (-1) in case of nullptr argument.
+ */
+int glider_nav_gps_north_init(struct glider_nav_gps_north_t *msg_p);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+int32_t glider_nav_gps_north_y_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_nav_gps_north_y_decode(int32_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_nav_gps_north_y_is_in_range(int32_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_nav_gps_north_y_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_nav_gps_north_valid_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_nav_gps_north_valid_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_nav_gps_north_valid_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_nav_gps_north_valid_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_nav_gps_north_counter_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_nav_gps_north_counter_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_nav_gps_north_counter_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_nav_gps_north_counter_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_nav_gps_north_crc_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_nav_gps_north_crc_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_nav_gps_north_crc_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_nav_gps_north_crc_is_in_phys_range(float value);
+
+/**
  * Pack message ACT_FEEDBACK.
  *
  * @param[out] dst_p Buffer to pack the message into.
@@ -3101,6 +3758,203 @@ bool glider_cmd_pump_crc_is_in_range(uint8_t value);
  * @return true if in range, false otherwise.
  */
 bool glider_cmd_pump_crc_is_in_phys_range(float value);
+
+/**
+ * Pack message CMD_RUDDER.
+ *
+ * @param[out] dst_p Buffer to pack the message into.
+ * @param[in] src_p Data to pack.
+ * @param[in] size Size of dst_p.
+ *
+ * @return Size of packed data, or negative error code.
+ */
+int glider_cmd_rudder_pack(
+    uint8_t *dst_p,
+    const struct glider_cmd_rudder_t *src_p,
+    size_t size);
+
+/**
+ * Unpack message CMD_RUDDER.
+ *
+ * @param[out] dst_p Object to unpack the message into.
+ * @param[in] src_p Message to unpack.
+ * @param[in] size Size of src_p.
+ *
+ * @return zero(0) or negative error code.
+ */
+int glider_cmd_rudder_unpack(
+    struct glider_cmd_rudder_t *dst_p,
+    const uint8_t *src_p,
+    size_t size);
+
+/**
+ * Init message fields to default values from CMD_RUDDER.
+ *
+ * @param[in] msg_p Message to init.
+ *
+ * @return zero(0) on success or (-1) in case of nullptr argument.
+ */
+int glider_cmd_rudder_init(struct glider_cmd_rudder_t *msg_p);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+int16_t glider_cmd_rudder_rudder_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_cmd_rudder_rudder_decode(int16_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_cmd_rudder_rudder_is_in_range(int16_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_cmd_rudder_rudder_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint16_t glider_cmd_rudder_step_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_cmd_rudder_step_decode(uint16_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_cmd_rudder_step_is_in_range(uint16_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_cmd_rudder_step_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_cmd_rudder_counter_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_cmd_rudder_counter_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_cmd_rudder_counter_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_cmd_rudder_counter_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_cmd_rudder_crc_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_cmd_rudder_crc_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_cmd_rudder_crc_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_cmd_rudder_crc_is_in_phys_range(float value);
 
 /**
  * Pack message GUIDANCE_STATUS.
@@ -4532,6 +5386,520 @@ bool glider_guidance_event_crc_is_in_range(uint8_t value);
  * @return true if in range, false otherwise.
  */
 bool glider_guidance_event_crc_is_in_phys_range(float value);
+
+/**
+ * Pack message GUIDANCE_NAV.
+ *
+ * @param[out] dst_p Buffer to pack the message into.
+ * @param[in] src_p Data to pack.
+ * @param[in] size Size of dst_p.
+ *
+ * @return Size of packed data, or negative error code.
+ */
+int glider_guidance_nav_pack(
+    uint8_t *dst_p,
+    const struct glider_guidance_nav_t *src_p,
+    size_t size);
+
+/**
+ * Unpack message GUIDANCE_NAV.
+ *
+ * @param[out] dst_p Object to unpack the message into.
+ * @param[in] src_p Message to unpack.
+ * @param[in] size Size of src_p.
+ *
+ * @return zero(0) or negative error code.
+ */
+int glider_guidance_nav_unpack(
+    struct glider_guidance_nav_t *dst_p,
+    const uint8_t *src_p,
+    size_t size);
+
+/**
+ * Init message fields to default values from GUIDANCE_NAV.
+ *
+ * @param[in] msg_p Message to init.
+ *
+ * @return zero(0) on success or (-1) in case of nullptr argument.
+ */
+int glider_guidance_nav_init(struct glider_guidance_nav_t *msg_p);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_guidance_nav_waypoint_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_guidance_nav_waypoint_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_nav_waypoint_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_nav_waypoint_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_guidance_nav_reached_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_guidance_nav_reached_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_nav_reached_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_nav_reached_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint16_t glider_guidance_nav_heading_target_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_guidance_nav_heading_target_decode(uint16_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_nav_heading_target_is_in_range(uint16_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_nav_heading_target_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+int16_t glider_guidance_nav_cross_track_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_guidance_nav_cross_track_decode(int16_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_nav_cross_track_is_in_range(int16_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_nav_cross_track_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_guidance_nav_counter_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_guidance_nav_counter_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_nav_counter_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_nav_counter_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_guidance_nav_crc_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_guidance_nav_crc_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_nav_crc_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_nav_crc_is_in_phys_range(float value);
+
+/**
+ * Pack message GUIDANCE_DAC.
+ *
+ * @param[out] dst_p Buffer to pack the message into.
+ * @param[in] src_p Data to pack.
+ * @param[in] size Size of dst_p.
+ *
+ * @return Size of packed data, or negative error code.
+ */
+int glider_guidance_dac_pack(
+    uint8_t *dst_p,
+    const struct glider_guidance_dac_t *src_p,
+    size_t size);
+
+/**
+ * Unpack message GUIDANCE_DAC.
+ *
+ * @param[out] dst_p Object to unpack the message into.
+ * @param[in] src_p Message to unpack.
+ * @param[in] size Size of src_p.
+ *
+ * @return zero(0) or negative error code.
+ */
+int glider_guidance_dac_unpack(
+    struct glider_guidance_dac_t *dst_p,
+    const uint8_t *src_p,
+    size_t size);
+
+/**
+ * Init message fields to default values from GUIDANCE_DAC.
+ *
+ * @param[in] msg_p Message to init.
+ *
+ * @return zero(0) on success or (-1) in case of nullptr argument.
+ */
+int glider_guidance_dac_init(struct glider_guidance_dac_t *msg_p);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+int16_t glider_guidance_dac_dac_east_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_guidance_dac_dac_east_decode(int16_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_dac_dac_east_is_in_range(int16_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_dac_dac_east_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+int16_t glider_guidance_dac_dac_north_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_guidance_dac_dac_north_decode(int16_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_dac_dac_north_is_in_range(int16_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_dac_dac_north_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_guidance_dac_surfacings_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_guidance_dac_surfacings_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_dac_surfacings_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_dac_surfacings_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_guidance_dac_counter_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_guidance_dac_counter_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_dac_counter_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_dac_counter_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_guidance_dac_crc_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_guidance_dac_crc_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_dac_crc_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_dac_crc_is_in_phys_range(float value);
 
 /**
  * Pack message STEP_DONE.

@@ -70,6 +70,8 @@ def vehicle_params_hpp(v: Vehicle) -> str:
         ("pump_volume_min", v.pump_volume_min, "m^3"),
         ("pump_volume_max", v.pump_volume_max, "m^3"),
         ("pump_rate_max", v.pump_rate_max, "m^3/s"),
+        ("rudder_angle_max", v.rudder_angle_max, "rad, full rudder either way (0: no rudder fitted)"),
+        ("rudder_rate_max", v.rudder_rate_max, "rad/s, rudder servo slew"),
         ("C_L_min", v.C_L_min, "lift coefficient bounds"),
         ("C_L_max", v.C_L_max, ""),
         ("stall_margin", v.stall_margin, "fraction of alpha_stall the firmware may use"),

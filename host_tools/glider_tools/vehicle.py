@@ -45,6 +45,9 @@ _SCHEMA: dict[str, dict[str, str]] = {
 # steady model's offsets for the pump reading and the pitch sensor); without it they are zero.
 _OPTIONAL_SCHEMA: dict[str, dict[str, str]] = {
     "calibration": {"volume_offset": "any", "pitch_offset": "any", "w_rms": "nonneg"},
+    # [rudder]: the heading actuator (issue 12). Without it the vehicle flies in its vertical plane
+    # only (no scenario with waypoints can use it).
+    "rudder": {"angle_max": "pos", "rate_max": "pos", "turn_time": "pos", "turn_length": "pos"},
 }
 _ORDERED_PAIRS = [  # (section, lower key, upper key)
     ("limits", "C_L_min", "C_L_max"),
@@ -100,6 +103,15 @@ class Vehicle:
     table_w_c: tuple[float, float]  # m/s
     calib_volume_offset: float = 0.0       # m^3, added to the pump's reading ([calibration])
     calib_pitch_offset: float = 0.0        # rad, added to the measured pitch ([calibration])
+    # [rudder] (0: none fitted). First-order turn: turn_time r' + r = V_r rudder / turn_length.
+    rudder_angle_max: float = 0.0          # rad, full deflection either way
+    rudder_rate_max: float = 0.0           # rad/s, servo slew
+    rudder_turn_time: float = 0.0          # s, time constant of the turn rate
+    rudder_turn_length: float = 0.0        # m: steady turn rate = V_r * rudder / turn_length
+
+    @property
+    def has_rudder(self) -> bool:
+        return self.rudder_angle_max > 0.0
 
     # Reduced constants of eqs. (2.51)-(2.53).
     @property
@@ -230,6 +242,10 @@ def load_vehicle(path: str | Path = DEFAULT_VEHICLE) -> Vehicle:
         energy_battery_voltage=v("energy", "battery_voltage"),
         calib_volume_offset=float(vals.get(("calibration", "volume_offset"), 0.0)),
         calib_pitch_offset=float(vals.get(("calibration", "pitch_offset"), 0.0)),
+        rudder_angle_max=float(vals.get(("rudder", "angle_max"), 0.0)),
+        rudder_rate_max=float(vals.get(("rudder", "rate_max"), 0.0)),
+        rudder_turn_time=float(vals.get(("rudder", "turn_time"), 0.0)),
+        rudder_turn_length=float(vals.get(("rudder", "turn_length"), 0.0)),
         C_L_min=v("limits", "C_L_min"), C_L_max=v("limits", "C_L_max"),
         stall_margin=v("limits", "stall_margin"),
         table_u_c=(v("guidance", "table_u_c_min"), v("guidance", "table_u_c_max")),

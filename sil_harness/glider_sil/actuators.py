@@ -36,3 +36,8 @@ def moving_mass(v, position: float) -> RateLimited:
 
 def pump(v, volume: float) -> RateLimited:
     return RateLimited(volume, v.pump_volume_min, v.pump_volume_max, v.pump_rate_max)
+
+
+def rudder(v) -> RateLimited:
+    """The rudder fin (issue 12): centred at the start, +-angle_max, rate_max."""
+    return RateLimited(0.0, -v.rudder_angle_max, v.rudder_angle_max, v.rudder_rate_max)

@@ -8,7 +8,7 @@
   kind = "spike"   sensor = ..., at_step, value: a one-step offset
   kind = "drift"   sensor = ..., from_step, to_step, value: the reading drifts by `value` per
                    second from from_step on (and keeps what it drifted after to_step)
-  kind = "jam"     actuator = mass|pump, from_step, to_step: the actuator freezes
+  kind = "jam"     actuator = mass|pump|rudder, from_step, to_step: the actuator freezes
   kind = "restart" at_step: the firmware is killed (a reset: no state survives) and started
                    again before step K (host target)
 Frame faults with a probability act inside [from_step, to_step]. Every field is checked
@@ -21,8 +21,8 @@ import random
 from dataclasses import dataclass, field
 
 KINDS = {"drop", "corrupt", "delay", "corrupt_rx", "nan", "stuck", "spike", "drift", "jam", "restart"}
-SENSORS = {"depth", "pitch", "pitch_rate"}
-ACTUATORS = {"mass", "pump"}
+SENSORS = {"depth", "pitch", "pitch_rate", "heading"}
+ACTUATORS = {"mass", "pump", "rudder"}
 TX_KINDS, RX_KINDS, SENSOR_KINDS = {"drop", "corrupt", "delay"}, {"corrupt_rx"}, {"nan", "stuck", "spike", "drift"}
 _FIELDS = {"kind", "frame", "sensor", "actuator", "at_step", "from_step", "to_step", "probability", "value"}
 

@@ -44,7 +44,8 @@ class PlantLockstep:
         # sensor's output does (the DBC is the one place that says what a frame may carry).
         self.ranges = {(m.name, s.name): (s.minimum, s.maximum) for m in db.messages for s in m.signals}
         self.sensors = Sensors(sc.sensors, sc.seed)
-        self.status = {"mode": 0, "theta_target": 0.0, "u_c_est": 0.0, "w_c_est": 0.0}
+        self.status = {"mode": 0, "theta_target": 0.0, "u_c_est": 0.0, "w_c_est": 0.0, "waypoint": 0, "reached": 0,
+                       "heading_target": 0.0, "cross_track": 0.0, "dac_east": 0.0, "dac_north": 0.0, "dac_surfacings": 0}
         self.commands = dict(initial_commands)
         # Every command is audited against the vehicle's actuator limits (limits[name] = (lo, hi)):
         # the firmware must never command NaN or beyond them, whatever it is fed (issue 11).
@@ -54,8 +55,7 @@ class PlantLockstep:
         self.tx: list = []       # the frames of the step being sent, SIM_TICK last
         self.intended: list = []  # the frames of the step being sent, as meant (before faults)
         self.sent: list = []      # the frames of the step sent last, as meant (sent again if unanswered)
-        self.retransmits = 0
-        self.restarts = 0
+        self.retransmits = self.restarts = 0
         self.answered = False        # the firmware (process) running now has answered a step
         self.frames_unanswered = 0   # frames sent while it had not: it may not have been listening yet
         self.delayed: list = []  # held back one step by a "delay" fault
@@ -140,6 +140,12 @@ class PlantLockstep:
             send("NAV_FLOW", {"speed": clamp("NAV_FLOW", "speed", r.flow[0]), "aoa": r.flow[1], "valid": 1}, step, t)
         if r.gps_x is not None:
             send("NAV_GPS", {"x": r.gps_x, "valid": 1}, step, t)
+            if r.gps_north is not None:
+                send("NAV_GPS_NORTH", {"y": r.gps_north, "valid": 1}, step, t)
+        if r.heading is not None:
+            heading = faults.sensor("heading", r.heading, step)
+            send("NAV_HEADING", {"heading": clamp("NAV_HEADING", "heading", heading if ok(heading) else 0.0),
+                                 "valid": int(ok(heading))}, step, t)
         send("ACT_FEEDBACK", {"mass_position": clamp("ACT_FEEDBACK", "mass_position", r.mass_position),
                               "pump_volume": clamp("ACT_FEEDBACK", "pump_volume", r.pump_volume), "valid": 1}, step, t)
         if sc.current_hint and step % self.hint_every == 0:
@@ -216,6 +222,14 @@ class PlantLockstep:
         elif d.name == "CMD_PUMP":
             commands["pump"] = self._audited("pump", d.values["pump_volume"])
             commands["drop"] = commands.get("drop", False) or bool(d.values["drop_weight"])
+        elif d.name == "CMD_RUDDER":
+            commands["rudder"] = self._audited("rudder", d.values["rudder"])
+        elif d.name == "GUIDANCE_NAV":  # waypoint missions
+            status.update(waypoint=int(d.values["waypoint"]), reached=int(d.values["reached"]),
+                          heading_target=d.values["heading_target"], cross_track=d.values["cross_track"])
+        elif d.name == "GUIDANCE_DAC":
+            status.update(dac_east=d.values["dac_east"], dac_north=d.values["dac_north"],
+                          dac_surfacings=int(d.values["surfacings"]))
         elif d.name == "GUIDANCE_STATUS":
             status["mode"], status["theta_target"] = int(d.values["mode"]), d.values["theta_target"]
         elif d.name == "GUIDANCE_EST":

@@ -118,7 +118,7 @@ class Recorder:
         self.event_log.write_event(int(round(t * 1e6)), "TRUTH", data)  # the event log runs in sim time
         return data
 
-    def trace_step(self, s, status: dict, u_c: float, w_c: float, mode: str) -> None:
+    def trace_step(self, s, status: dict, u_c: float, w_c: float, mode: str, cur=None) -> None:
         tr = self.trace
         tr.t.append(s.t)
         tr.x.append(s.x)
@@ -133,6 +133,16 @@ class Recorder:
         tr.u_c_est.append(status["u_c_est"])
         tr.w_c_est.append(status["w_c_est"])
         tr.mode.append(mode)
+        tr.east.append(s.east)
+        tr.north.append(s.north)
+        tr.psi.append(s.psi)
+        if cur is not None:  # a waypoint mission: the true current and the firmware's navigation state
+            tr.cur_east.append(cur[0])
+            tr.cur_north.append(cur[1])
+            tr.waypoint.append(status["waypoint"])
+            tr.dac_east.append(status["dac_east"])
+            tr.dac_north.append(status["dac_north"])
+            tr.dac_count.append(status["dac_surfacings"])
 
     def close(self) -> None:
         self.candump.stop()

@@ -50,7 +50,14 @@ def _gain_share(run_m: float, base_m: float, best_m: float):
     return (run_m - base_m) / gain if gain > MIN_GAIN_FRACTION * abs(base_m) else None
 
 
+def path_length(tr) -> float:
+    """m, the ground track's length (east, north) over the run."""
+    e, n = np.asarray(tr.east, float), np.asarray(tr.north, float)
+    return float(np.hypot(np.diff(e), np.diff(n)).sum()) if len(e) > 1 else 0.0
+
+
 def summary(run, baseline=None, optimum=None, achievable=None) -> dict:
+    tr = run.trace
     s = {"range_m": run.range_m, "time_s": run.time_s, "dives": run.dives, "ended": run.ended, "max_alpha": run.max_alpha, "stalled": run.stalled,
          "aborted": run.aborted, "surfaced": run.surfaced, "weight_dropped_at_s": run.weight_dropped_at,
          "mode_changes": run.mode_changes,
@@ -60,7 +67,14 @@ def summary(run, baseline=None, optimum=None, achievable=None) -> dict:
          "faults": run.faults,
          "wall_split_s": run.wall_split, "transitions": run.transitions, "energy": run.energy,
          "baseline": {"range_m": baseline.range_m, "time_s": baseline.time_s} if baseline else None,
-         "optimum": {"range_m": optimum.range_m, "time_s": optimum.time_s} if optimum else None}
+         "optimum": {"range_m": optimum.range_m, "time_s": optimum.time_s} if optimum else None,
+         # the horizontal track (issue 12): its length over ground and where it ended
+         "path_length_m": path_length(tr),
+         "end_east_m": tr.east[-1] if tr.east else None, "end_north_m": tr.north[-1] if tr.north else None}
+    mission = getattr(run, "mission", None)
+    if mission is not None and mission.active:
+        from .navigation_metrics import nav_summary
+        s.update(nav_summary(tr, mission))
     if optimum and run.range_m is not None:
         s["fraction_of_optimum"] = run.range_m / optimum.range_m
     if baseline and optimum and run.range_m is not None and baseline.range_m is not None:
@@ -79,10 +93,39 @@ def write_summary(path: Path, s: dict) -> None:
     path.write_text(json.dumps(s, indent=2, default=float))
 
 
+def _plan_view(a, run, baseline=None) -> None:
+    """North against east, with the surface current as arrows along the track (issue 12)."""
+    tr = run.trace
+    a.plot(tr.east, tr.north, label=f"firmware ({run.guidance})")
+    if baseline:
+        a.plot(baseline.trace.east, baseline.trace.north, "--", label="(L/D)max baseline")
+    mission = getattr(run, "mission", None)
+    if mission is not None and mission.active:
+        we, wn = zip(*mission.waypoints)
+        a.plot(we, wn, "r*", ms=10, label="waypoints")
+        for (e, n) in mission.waypoints:
+            a.add_patch(plt.Circle((e, n), mission.capture_radius_m, color="r", fill=False, lw=0.6))
+    current = getattr(run, "current", None)
+    if current is not None and tr.east:
+        k = np.linspace(0, len(tr.east) - 1, 8).astype(int)
+        e, n = np.asarray(tr.east)[k], np.asarray(tr.north)[k]
+        uv = np.array([current.at3(0.0, ei, ni)[:2] for ei, ni in zip(e, n)])
+        if np.any(uv):  # arrows a tenth of the track's extent at the strongest current
+            extent = max(np.ptp(tr.east), np.ptp(tr.north), 1.0)
+            gain = 0.1 * extent / np.abs(uv).max()
+            a.quiver(e, n, gain * uv[:, 0], gain * uv[:, 1], angles="xy", scale_units="xy", scale=1, color="0.5",
+                     width=0.004, label=f"surface current (max {np.hypot(uv[:, 0], uv[:, 1]).max():.2f} m/s)")
+    a.set_aspect("equal", adjustable="datalim")
+    a.set_xlabel("east (m)")
+    a.set_ylabel("north (m)")
+    a.legend(fontsize=8)
+    a.set_title("plan view")
+
+
 def plot(path: Path, run, v, baseline=None, optimum=None, achievable=None) -> None:
     tr = run.trace
     t = np.array(tr.t)
-    fig, ax = plt.subplots(3, 2, figsize=(12, 9))
+    fig, ax = plt.subplots(4, 2, figsize=(12, 12))
     a = ax[0, 0]
     a.plot(tr.x, tr.z, label=f"firmware ({run.guidance})")
     if baseline:
@@ -132,6 +175,12 @@ def plot(path: Path, run, v, baseline=None, optimum=None, achievable=None) -> No
     a.set_xlabel("t (s)")
     a.legend(fontsize=8)
     a.set_title("current: estimate vs truth")
+    _plan_view(ax[3, 0], run, baseline)
+    a = ax[3, 1]
+    a.plot(t, np.degrees(np.unwrap(tr.psi)) if tr.psi else [])
+    a.set_ylabel("deg from north")
+    a.set_xlabel("t (s)")
+    a.set_title("heading")
     for a in ax.ravel():
         a.grid(True, alpha=0.3)
     fig.suptitle(f"SIL run '{run.scenario}'")

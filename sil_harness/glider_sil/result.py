@@ -24,6 +24,15 @@ class Trace:
     u_c_est: list = field(default_factory=list)
     w_c_est: list = field(default_factory=list)
     mode: list = field(default_factory=list)
+    east: list = field(default_factory=list)    # m (the vertical plane's x when it flies east)
+    north: list = field(default_factory=list)   # m
+    psi: list = field(default_factory=list)     # rad, heading from north
+    cur_east: list = field(default_factory=list)   # m/s, the true current at the vehicle (east, north)
+    cur_north: list = field(default_factory=list)
+    waypoint: list = field(default_factory=list)   # the firmware's active waypoint (GUIDANCE_NAV)
+    dac_east: list = field(default_factory=list)   # m/s, the firmware's DAC estimate (GUIDANCE_DAC)
+    dac_north: list = field(default_factory=list)
+    dac_count: list = field(default_factory=list)  # surfacings with a DAC estimate so far
 
 
 @dataclass(kw_only=True)
@@ -58,6 +67,8 @@ class RunResult:
     faults: dict                # injected, by kind:name
     wall_split: dict            # s of wall time per part of the loop
     energy: dict = None         # the energy budget (plant/energy.py): Wh by consumer, per dive, m per Wh
+    current: object = None      # the plant's CurrentField (the plan view draws it)
+    mission: object = None      # the scenario's Mission (waypoints; issue 12)
 
     @property
     def speed_factor(self) -> float:

@@ -36,11 +36,15 @@ def initial_state(plant: Plant, sc: Scenario) -> None:
 
     from .scenario import inertial_start
     v, s = plant.v, plant.s
+    s.psi = sc.heading0
     if sc.initial == "surface_rest":
         s.pump_volume, s.theta, s.floating = v.pump_volume_max, 0.0, True
         s.r1x = v.mm_r1x_min
         return
     u_c, w_c = sc.current.at(0.0)
+    if sc.current.horizontal or sc.heading0 != math.pi / 2:  # the current along the initial heading
+        u_e, v_n, w_c = sc.current.at3(0.0, 0.0, 0.0)
+        u_c = u_e * math.sin(sc.heading0) + v_n * math.cos(sc.heading0)
     V0, gamma0 = inertial_start(sc)
     V_r, gamma_r, theta, r1x = initial_rigid_state(v, u_c, w_c, V0, gamma0)
     vx, vz = V_r * math.cos(gamma_r), -V_r * math.sin(gamma_r)  # relative to the water, z down
@@ -62,6 +66,7 @@ class _Run:
         s = self.plant.s
         self.mass = actuators.moving_mass(self.v, s.r1x)
         self.pump = actuators.pump(self.v, s.pump_volume)
+        self.rudder = actuators.rudder(self.v) if self.v.has_rudder else None
         self.faults = FaultInjector(sc.faults, sc.seed, sc.dt)
         self.rec = Recorder(out, sc.epoch_s)
         self.energy = EnergyBudget(self.v)
@@ -71,9 +76,10 @@ class _Run:
         self.metrics = Metrics(sc.target_depth, self.v.alpha_stall)
         self.over = False  # the mission ended (complete, or an abort that floats or makes no way)
         self.ls = PlantLockstep(sc, out, guidance, firmware, lcm_url, step_timeout_s, target, self.rec, self.faults,
-                                {"mass": s.r1x, "pump": s.pump_volume},
+                                {"mass": s.r1x, "pump": s.pump_volume, "rudder": 0.0},
                                 {"mass": (self.v.mm_r1x_min, self.v.mm_r1x_max),
-                                 "pump": (self.v.pump_volume_min, self.v.pump_volume_max)})
+                                 "pump": (self.v.pump_volume_min, self.v.pump_volume_max),
+                                 "rudder": (-self.v.rudder_angle_max, self.v.rudder_angle_max)})
 
     def integrate(self, step: int) -> tuple[float, float]:
         """Commands -> actuators -> plant over one step; returns (x, z) before it."""
@@ -84,6 +90,10 @@ class _Run:
         pump.jammed = self.faults.jammed("pump", step)
         mass.set_command(ls.commands["mass"])
         pump.set_command(ls.commands["pump"])
+        rudder = self.rudder
+        if rudder is not None:
+            rudder.jammed = self.faults.jammed("rudder", step)
+            rudder.set_command(ls.commands["rudder"])
         if ls.commands.get("drop"):
             self.plant.drop_weight()
         before = (s.x, s.z)
@@ -95,6 +105,8 @@ class _Run:
             r1x, vol = s.r1x, s.pump_volume
             s.r1x = mass.step(h)
             s.pump_volume = pump.step(h)
+            if rudder is not None:
+                s.rudder = rudder.step(h)
             drawn = self.energy.step(h, s.z, s.theta, s.pump_volume - vol, s.r1x - r1x)
             if self.energy.per_dive_J:
                 self.energy.per_dive_J[-1] += drawn
@@ -113,7 +125,8 @@ class _Run:
         ls.publish_truth(self.rec.truth(step, t, self.plant, u_c, w_c, self.v.alpha_stall, e,
                                         (e - self._energy_recorded) / sc.dt))
         self._energy_recorded = e
-        self.rec.trace_step(s, ls.status, u_c, w_c, mode)
+        cur = sc.current.at3(s.z, s.east, s.north) if sc.mission.active else None
+        self.rec.trace_step(s, ls.status, u_c, w_c, mode, cur)
         ls.split["record"] += time.perf_counter() - tr0
 
     def loop(self, steps: int, pace_s: float) -> int:
@@ -157,7 +170,8 @@ class _Run:
                          plant_tx={"frames": ls.frames_sent, "before_first_answer": ls.frames_unanswered},
                          firmware_restarts=ls.restarts, command_audit=dict(ls.command_audit),
                          firmware_rx=self.rec.firmware_rx(), faults=dict(self.faults.injected), wall_split=ls.split,
-                         energy=self.energy.summary(self.plant.s.x - self.x0, self.plant.s.t))
+                         energy=self.energy.summary(self.plant.s.x - self.x0, self.plant.s.t), current=self.sc.current,
+                         mission=self.sc.mission)
 
 
 def run(sc: Scenario, out_dir: str | Path, guidance: str | None = None, firmware: Path | None = None,

@@ -13,6 +13,7 @@ from glider_tools.mission_spec import spec
 from glider_tools.vehicle import DEFAULT_VEHICLE, REPO_ROOT, load_vehicle
 
 from .faults import Fault, FaultError
+from .waypoints import Mission, read_mission
 
 # Sim time 0 when a scenario names no epoch: a fixed date, so two runs of a scenario log the same.
 DEFAULT_EPOCH_S = 1767225600.0  # 2026-01-01T00:00:00Z
@@ -39,6 +40,7 @@ class Scenario:
                                          # "surface_rest"
     V0: float = 0.356                    # m/s, inertial (seed eq. 3.22)
     gamma0: float = -0.4060              # rad
+    heading0: float = math.pi / 2        # rad from north, clockwise: east, the vertical plane's direction
     current: CurrentField = field(default_factory=CurrentField)
     current_hint: bool = True            # the plant sends the true current as CURRENT_HINT
     hint_sigma: float = 0.02             # m/s
@@ -51,6 +53,7 @@ class Scenario:
     max_sim_time: float | None = None    # s; None: time_limit() derives it from the mission
     dt: float = spec().dt.value          # s, the firmware's step (interfaces/mission.toml)
     plant_substeps: int = 2              # plant RK4 steps per firmware step (20 Hz)
+    mission: Mission = field(default_factory=Mission)
 
 
 _NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,63}")  # a run folder's name: no path, no dot first
@@ -58,13 +61,14 @@ _INITIAL = ("seed_glide", "seed_glide_relative", "surface_rest")
 # Top-level numbers: (low, high, low included). Ranges say what the bench can fly, not physics.
 _NUMBERS = {"target_depth": (0.0, 600.0, False), "V0": (0.0, 2.0, False), "gamma0": (-1.5, 1.5, True),
             "hint_sigma": (0.002, 0.51, True), "max_sim_time": (0.0, 1e7, False),
-            "ballast_offset": (-300e-6, 300e-6, True)}
+            "ballast_offset": (-300e-6, 300e-6, True), "heading0": (0.0, 2 * math.pi, True)}
 _INTS = {"dives": (1, 10000), "seed": (0, 2**31 - 1), "plant_substeps": (1, 100)}
 _BOOLS = ("current_hint", "munk_moment")
 # Coefficients a scenario may scale for the plant, and by how much (issue 10's mismatch sweep).
 SCALABLE = ("C_D0", "K", "C_L_alpha", "C_m_alpha", "C_m_q", "m_net", "I_q", "m_u", "m_w")
 _SCALE_RANGE = (0.5, 2.0)
-_TOP = {"name", "epoch", "vehicle", "vehicle_scale", "guidance", "initial", "current", "sensors", "faults", *_NUMBERS, *_INTS, *_BOOLS}
+_TOP = {"name", "epoch", "vehicle", "vehicle_scale", "guidance", "initial", "current", "sensors", "faults", "mission",
+        *_NUMBERS, *_INTS, *_BOOLS}
 
 
 class _Reader:
@@ -154,6 +158,11 @@ def load_scenario(path: str | Path) -> Scenario:
             setattr(sc, k, doc[k])
     sc.current = _current(r, r.table("current", doc.get("current", {})), sc.target_depth)
     sc.sensors = _sensors(r, r.table("sensors", doc.get("sensors", {})))
+    sc.mission = read_mission(r, r.table("mission", doc.get("mission", {})), sc)
+    if sc.mission.active:
+        if not plant_vehicle(sc).has_rudder:
+            raise r.fail("mission.waypoints", f"the vehicle {sc.vehicle} has no [rudder]: it cannot steer to waypoints")
+        sc.sensors.compass = True  # a waypoint mission steers on the compass
     faults = doc.get("faults", [])
     if not isinstance(faults, list):
         raise r.fail("faults", f"must be a list of tables ([[faults]]), got {faults!r}")
@@ -186,20 +195,40 @@ def plant_vehicle(sc: Scenario):
     return dataclasses.replace(v, **{k: getattr(v, k) * f for k, f in sc.vehicle_scale.items()}) if sc.vehicle_scale else v
 
 
+GRADIENT_MAX = 1e-3  # 1/s: 1 m/s over a kilometre, far beyond an ocean current's horizontal shear
+
+
 def _current(r: _Reader, cur: dict, target_depth: float) -> CurrentField:
-    known = {"u_c", "u_surface", "u_bottom", "z_bottom", "w_c", "profile_csv"}
+    """u_c (east) and v_c (north), uniform or linear in depth (u_surface/u_bottom, v_surface/v_bottom
+    to z_bottom), or a CSV depth profile; w_c (down); and `gradient` = [du/de, du/dn, dv/de, dv/dn]
+    (1/s) for a field that varies along a leg."""
+    known = {"u_c", "u_surface", "u_bottom", "v_c", "v_surface", "v_bottom", "z_bottom", "w_c", "profile_csv",
+             "gradient"}
     for k in cur:
         if k not in known:
             raise r.fail(f"current.{k}", "unknown key")
+    gradient = (0.0, 0.0, 0.0, 0.0)
+    if "gradient" in cur:
+        g = cur["gradient"]
+        if not isinstance(g, list) or len(g) != 4:
+            raise r.fail("current.gradient", f"must be [du/de, du/dn, dv/de, dv/dn] in 1/s, got {g!r}")
+        gradient = tuple(r.number(f"current.gradient[{i}]", x, -GRADIENT_MAX, GRADIENT_MAX) for i, x in enumerate(g))
     if "profile_csv" in cur:
         if not isinstance(cur["profile_csv"], str):
             raise r.fail("current.profile_csv", f"must be a path, got {cur['profile_csv']!r}")
+        for k in sorted(set(cur) - {"profile_csv", "gradient"}):
+            raise r.fail(f"current.{k}", "not with profile_csv (the profile gives the current at every depth)")
         p = Path(cur["profile_csv"])
-        return CurrentField.from_csv(p if p.is_absolute() else r.path.parent / p)
-    v = {k: r.number(f"current.{k}", cur[k], -3.0, 3.0) for k in ("u_c", "u_surface", "u_bottom", "w_c") if k in cur}
+        field = CurrentField.from_csv(p if p.is_absolute() else r.path.parent / p)
+        field.gradient = gradient
+        return field
+    v = {k: r.number(f"current.{k}", cur[k], -3.0, 3.0)
+         for k in ("u_c", "u_surface", "u_bottom", "v_c", "v_surface", "v_bottom", "w_c") if k in cur}
     z_bottom = r.number("current.z_bottom", cur["z_bottom"], 0.0, 1e4, False) if "z_bottom" in cur else target_depth
     u0 = v.get("u_surface", v.get("u_c", 0.0))
-    return CurrentField(u0, v.get("u_bottom", v.get("u_c", u0)), z_bottom, v.get("w_c", 0.0))
+    v0 = v.get("v_surface", v.get("v_c", 0.0))
+    return CurrentField(u0, v.get("u_bottom", v.get("u_c", u0)), z_bottom, v.get("w_c", 0.0),
+                        v_surface=v0, v_bottom=v.get("v_bottom", v.get("v_c", v0)), gradient=gradient)
 
 
 def _sensors(r: _Reader, sens: dict) -> SensorConfig:
@@ -218,6 +247,7 @@ def _sensors(r: _Reader, sens: dict) -> SensorConfig:
     return cfg
 
 
+SLOWEST_GROUND_SPEED = 0.1     # m/s: a waypoint mission slower over ground than this is stuck
 SLOWEST_VERTICAL_SPEED = 0.02  # m/s: the slowest dive or climb the bench flies (Table 3.5's 0.1 m/s
                                # updraft dives at 0.03 m/s); a mission longer than this allows is stuck
 
@@ -229,6 +259,11 @@ def time_limit(sc: Scenario) -> float:
     if sc.max_sim_time is not None:
         return sc.max_sim_time
     d = spec().default_mission()
+    if sc.mission.active:  # every leg at SLOWEST_GROUND_SPEED, and a dive cycle per surfacing allowed
+        pts = [(0.0, 0.0), *sc.mission.waypoints]
+        legs = sum(math.dist(a, b) for a, b in zip(pts, pts[1:]))
+        cycle = 2.0 * sc.target_depth / SLOWEST_VERTICAL_SPEED + 2 * 60.0 + d["surface_wait_max"]
+        return legs / SLOWEST_GROUND_SPEED + sc.dives * d["surface_wait_max"] + cycle
     per_dive = 2.0 * sc.target_depth / SLOWEST_VERTICAL_SPEED + 2 * 60.0 + d["surface_wait_max"]
     return sc.dives * per_dive + 300.0
 

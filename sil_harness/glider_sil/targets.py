@@ -32,6 +32,9 @@ def flight_image_mission() -> dict:
 
 def check_flight_image_mission(sc, guidance: str) -> None:
     asked = {"target_depth": sc.target_depth, "dives": sc.dives, "guidance": guidance}
+    if sc.mission.active:
+        raise SilError("the flight image flies its built-in mission, without waypoints (uploading a mission "
+                       "over the bus is not built yet, issue 12)")
     if asked != flight_image_mission():
         raise SilError(f"the flight image flies its built-in mission {flight_image_mission()}; "
                        f"the scenario asks for {asked}")
@@ -45,6 +48,12 @@ def start_host(sc, guidance: str, firmware: Path, lcm_url: str | None, log_path:
             "--guidance", guidance, "--node-id", str(FIRMWARE_NODE), "--idle-exit", "20"]
     if lcm_url:
         args += ["--lcm-url", lcm_url]
+    m = sc.mission
+    if m.active:  # a waypoint mission (issue 12): the host build takes it on its command line
+        for e, n in m.waypoints:
+            args += ["--waypoint", f"{e!r},{n!r}"]
+        args += ["--capture-radius", repr(m.capture_radius_m), "--depth-min", repr(m.depth_min),
+                 "--yos", str(m.yos_per_surfacing), "--steering", m.steering]
     with log_path.open("a" if append else "w") as log:  # the child keeps its own copy of the descriptor
         return subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=log)
 

@@ -17,7 +17,7 @@ def trimmed(slocum, alpha, munk=False):
     s.theta, s.u, s.w = g.gamma + alpha, g.V * math.cos(alpha), g.V * math.sin(alpha)
     s.pump_volume = -slocum.m_net / slocum.rho
     mg = p.m_net(s.pump_volume) * slocum.g
-    s.r1x = brentq(lambda r: p._rhs(0, 10, s.theta, s.u, s.w, 0, r, mg)[5], -0.08, 0.08)
+    s.r1x = brentq(lambda r: p._rhs(0, 10, s.theta, s.u, s.w, 0, r, mg)[0][5], -0.08, 0.08)
     return p
 
 
@@ -94,3 +94,92 @@ def test_current_profiles(tmp_path):
         CurrentField.from_csv(csv)
     with pytest.raises(ScenarioError, match="not found"):
         CurrentField.from_csv(tmp_path / "missing.csv")
+
+
+# --- issue 12: the plant in three dimensions ---------------------------------------------------
+
+def _gliding(slocum, current=None, heading=math.pi / 2):
+    p = trimmed(slocum, 0.05)
+    if current is not None:
+        p.current, p._horizontal = current, current.horizontal
+    p.s.psi = heading
+    return p
+
+
+def test_the_vertical_plane_flies_east_bit_for_bit_as_x(slocum):
+    """Heading east, no north current, no rudder: east is x exactly and north stays 0 (the vertical
+    plane's results are unchanged by the third dimension)."""
+    p = _gliding(slocum, CurrentField(u_surface=-0.2, u_bottom=-0.1, z_bottom=100.0, w_c=0.02))
+    for _ in range(4000):
+        p.step(0.05)
+    assert p.s.east == p.s.x and p.s.north == 0.0 and p.s.psi == math.pi / 2
+
+
+def test_a_rudder_step_turns_at_the_first_order_rate(slocum):
+    """turn_time r' + r = V_r rudder / turn_length: 63 % of the steady rate after one time constant,
+    within 1 % after five; the vertical plane is the same as without the turn."""
+    p, still = _gliding(slocum), _gliding(slocum)
+    T, L = slocum.rudder_turn_time, slocum.rudder_turn_length
+    p.s.rudder = 0.2
+    dt, r_T = 0.01, None
+    for i in range(int(5 * T / dt)):
+        p.step(dt)
+        still.step(dt)
+        if r_T is None and p.s.t >= T - 1e-9:
+            r_T = p.s.r
+    steady = p.s.V_r * 0.2 / L
+    assert r_T == pytest.approx((1 - math.exp(-1)) * steady, rel=0.01)
+    assert p.s.r == pytest.approx(steady, rel=0.01)
+    assert (p.s.z, p.s.theta, p.s.u, p.s.w) == pytest.approx((still.s.z, still.s.theta, still.s.u, still.s.w), abs=1e-12)
+    assert p.s.psi < math.pi / 2 + 5 * T * steady and p.s.psi > math.pi / 2  # turned right (clockwise)
+
+
+def test_a_full_turn_closes_a_circle_of_radius_v_over_r(slocum):
+    """At a steady turn rate r the track is a circle of radius V_h / r: after 2 pi / r the vehicle
+    is back within a few percent of the radius, heading as it started."""
+    p = _gliding(slocum)
+    p.s.rudder = slocum.rudder_angle_max
+    for _ in range(int(6 * slocum.rudder_turn_time / 0.05)):
+        p.step(0.05)  # the turn rate settles
+    e0, n0, psi0 = p.s.east, p.s.north, p.s.psi
+    r = p.s.r
+    v_h = p.s.u * math.cos(p.s.theta) + p.s.w * math.sin(p.s.theta)
+    t_turn = 2 * math.pi / r
+    for _ in range(int(round(t_turn / 0.05))):
+        p.step(0.05)
+    radius = v_h / r
+    assert math.hypot(p.s.east - e0, p.s.north - n0) < 0.05 * radius
+    assert math.remainder(p.s.psi - psi0, 2 * math.pi) == pytest.approx(0.0, abs=0.05)
+
+
+def test_a_cross_current_carries_the_track_and_varies_with_depth_and_position(slocum):
+    """Heading north in an east current of 0.15 m/s: the track drifts east at the current's speed;
+    a north current with shear is the depth-interpolated one; a gradient adds its share by position."""
+    c = CurrentField(u_surface=0.15, u_bottom=0.15, z_bottom=100.0)
+    c.v_surface = 0.0  # u only: the legacy field, heading north (general path)
+    p = _gliding(slocum, c, heading=0.0)
+    e0 = p.s.east
+    for _ in range(2000):
+        p.step(0.05)
+    assert p.s.east - e0 == pytest.approx(0.15 * 100.0, rel=1e-6)
+    sheared = CurrentField(v_surface=0.1, v_bottom=-0.1, z_bottom=100.0, gradient=(1e-4, 0.0, 0.0, -2e-4))
+    assert sheared.horizontal
+    u, v, w = sheared.at3(50.0, 1000.0, 500.0)
+    assert u == pytest.approx(0.0 + 1e-4 * 1000.0) and v == pytest.approx(0.0 - 2e-4 * 500.0) and w == 0.0
+
+
+def test_the_compass_draws_after_the_other_sensors(slocum):
+    """A compass fitted adds its heading (and a north fix) without changing any other reading of
+    the same seed: scenarios without one draw what they drew before it existed."""
+    from glider_sil.sensors import SensorConfig, Sensors
+    p = _gliding(slocum, heading=1.0)
+    p.s.z = 0.0
+    plain, fitted = Sensors(SensorConfig(), 5), Sensors(SensorConfig(compass=True), 5)
+    for _ in range(30):
+        a, b = plain.read(p.s), fitted.read(p.s)
+        assert (a.depth, a.pitch, a.gps_x, a.mass_position) == (b.depth, b.pitch, b.gps_x, b.mass_position)
+        assert a.heading is None and b.heading == pytest.approx(1.0, abs=0.1)
+        assert (b.gps_north is None) == (b.gps_x is None)
+        p.s.t += 0.1
+        # the next reading starts from the same generator state only if the compass draws last
+        plain.rng.setstate(fitted.rng.getstate())

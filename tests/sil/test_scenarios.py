@@ -62,7 +62,7 @@ def test_missing_scenario():
     ("[[faults]]\nkind = 'drop'\nframe = 'NAV_DEPTHH'\nat_step = 5\n", "faults[0].frame"),
     ("[[faults]]\nkind = 'drop'\nframe = 'CMD_MASS'\nat_step = 5\n", "faults[0].frame"),  # a firmware frame
     ("[[faults]]\nkind = 'corrupt_rx'\nframe = 'NAV_DEPTH'\nat_step = 5\n", "faults[0].frame"),
-    ("[[faults]]\nkind = 'jam'\nactuator = 'rudder'\n", "faults[0].actuator"),
+    ("[[faults]]\nkind = 'jam'\nactuator = 'elevator'\n", "faults[0].actuator"),
     ("[[faults]]\nkind = 'drop'\nframe = 'NAV_DEPTH'\n", "never fire"),
     ("[[faults]]\nkind = 'spike'\nsensor = 'depth'\nvalue = 50.0\n", "faults[0].at_step"),
     ("[[faults]]\nkind = 'nan'\nsensor = 'depth'\nfrom_step = 9\nto_step = 3\n", "faults[0]"),
@@ -71,6 +71,18 @@ def test_missing_scenario():
     ("[[faults]]\nkind = 'drift'\nsensor = 'depth'\nfrom_step = 3\n", "faults[0].value"),
     ("[[faults]]\nkind = 'drift'\nsensor = 'speed'\nvalue = 0.1\n", "faults[0].sensor"),
     ("", "empty scenario"),
+    ("[current]\nv_c = 'north'\n", "current.v_c"),
+    ("[current]\ngradient = [0, 0, 0]\n", "current.gradient"),
+    ("[current]\ngradient = [0, 0, 0, 0.1]\n", "current.gradient[3]"),
+    ("[current]\nprofile_csv = 'p.csv'\nv_c = 0.1\n", "current.v_c"),
+    ("heading0 = 7\n", "heading0"),
+    ("[mission]\nwaypoints = 3\n", "mission.waypoints"),
+    ("[mission]\nwaypoints = [[1, 2, 3]]\n", "mission.waypoints[0]"),
+    ("[mission]\nwaypoints = [[1, nan]]\n", "mission.waypoints[0][1]"),
+    ("[mission]\nwaypoints = [[1, 2]]\ndepth_min = 60\ndepth_max = 50\n", "mission.depth_min"),
+    ("[mission]\nwaypoints = [[1, 2]]\nsteering = 'zigzag'\n", "mission.steering"),
+    ("[mission]\nwaypoints = [" + ", ".join(["[1, 2]"] * 17) + "]\n", "mission.waypoints"),
+    ("[mission]\nspeed = 3\n", "mission.speed"),
 ])
 def test_hostile_scenarios_are_refused_naming_the_key(tmp_path, text, key):
     p = tmp_path / "s.toml"
@@ -118,3 +130,19 @@ def test_the_cli_says_it_once_with_exit_2(tmp_path):
     r = subprocess.run([sys.executable, "-m", "glider_sil.cli", "run", str(p), "--no-compare"], capture_output=True,
                        text=True, timeout=60)
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "current.u_c" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_a_waypoint_mission_needs_a_vehicle_with_a_rudder(tmp_path):
+    """Issue 12: a vehicle file without [rudder] flies its vertical plane only; waypoints for it are
+    refused naming the key, and a waypoint mission fits the compass itself."""
+    import re
+    from glider_tools.vehicle import DEFAULT_VEHICLE
+    text = DEFAULT_VEHICLE.read_text()
+    no_rudder = tmp_path / "no_rudder.toml"
+    no_rudder.write_text(re.sub(r"\[rudder\].*?(?=\n\[)", "", text, flags=re.S))
+    sc = tmp_path / "s.toml"
+    sc.write_text(f"vehicle = '{no_rudder}'\n[mission]\nwaypoints = [[100, 0]]\n")
+    with pytest.raises(ScenarioError, match="mission.waypoints.*no \\[rudder\\]"):
+        load_scenario(sc)
+    sc.write_text("[mission]\nwaypoints = [[100, 0]]\n")
+    assert load_scenario(sc).sensors.compass

@@ -15,7 +15,7 @@ namespace gg {
 class Lockstep {
 public:
     static constexpr int max_pending = 24;
-    static constexpr int max_out = 8;
+    static constexpr int max_out = 10;  // a waypoint mission's step: 8 frames and STEP_DONE
     using CostFn = std::uint32_t (*)(bool start);  // start: begin timing; !start: ns since begin
 
     Lockstep(const Config& cfg, CostFn cost) : loop_(cfg), cost_(cost) {}

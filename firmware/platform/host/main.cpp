@@ -55,13 +55,28 @@ void usage() {
     std::fprintf(stderr,
                  "usage: glider_fw [--can lcm:CAN0|socketcan:vcan0] [--lcm-url URL] [--telemetry CHANNEL]\n"
                  "                 [--target-depth M] [--dives N] [--guidance optimal|ldmax] [--yo]\n"
-                 "                 [--idle-exit S] [--realtime] [--node-id N]\n");
+                 "                 [--idle-exit S] [--realtime] [--node-id N]\n"
+                 "                 [--waypoint EAST,NORTH]... [--capture-radius M] [--depth-min M] [--yos N]\n"
+                 "                 [--steering crab|straight]\n");
 }
 
 bool number(const char* s, double& out) {
     char* end = nullptr;
     out = std::strtod(s, &end);
-    return end != s && *end == 0;
+    return end != s && *end == 0 && std::isfinite(out);
+}
+
+// "EAST,NORTH" in metres from the mission origin.
+bool waypoint(const char* s, gg::Waypoint& w) {
+    char* end = nullptr;
+    const double e = std::strtod(s, &end);
+    if (end == s || *end != ',') return false;
+    const char* rest = end + 1;
+    const double n = std::strtod(rest, &end);
+    if (end == rest || *end != 0 || !std::isfinite(e) || !std::isfinite(n)) return false;
+    w.east = static_cast<float>(e);
+    w.north = static_cast<float>(n);
+    return true;
 }
 
 void publish_state(lcm::LCM& lcm, const std::string& channel, const gg::Lockstep& ls, std::int32_t step) {
@@ -143,6 +158,22 @@ int main(int argc, char** argv) {
             else if (g == "ldmax") cfg.guidance = gg::Guidance::LDMAX;
             else { std::fprintf(stderr, "glider_fw: unknown guidance '%s'\n", g.c_str()); return 2; }
         } else if (a == "--yo") cfg.surface_between_dives = false;
+        else if (a == "--waypoint" && has) {
+            gg::Waypoint w;
+            if (cfg.nav.count >= gg::NavConfig::max_waypoints || !waypoint(argv[++k], w)) {
+                std::fprintf(stderr, "glider_fw: --waypoint EAST,NORTH (metres, at most %d), got '%s'\n",
+                             gg::NavConfig::max_waypoints, argv[k]);
+                return 2;
+            }
+            cfg.nav.waypoints[cfg.nav.count++] = w;
+        } else if (a == "--capture-radius" && has && number(argv[k + 1], v) && v > 0) { cfg.nav.capture_radius = static_cast<float>(v); ++k; }
+        else if (a == "--depth-min" && has && number(argv[k + 1], v) && v > 0) { cfg.depth_min = static_cast<float>(v); ++k; }
+        else if (a == "--steering" && has) {
+            const std::string g = argv[++k];
+            if (g == "crab") cfg.nav.straight = false;
+            else if (g == "straight") cfg.nav.straight = true;
+            else { std::fprintf(stderr, "glider_fw: unknown steering '%s' (crab or straight)\n", g.c_str()); return 2; }
+        } else if (a == "--yos" && has && number(argv[k + 1], v) && v >= 1) { cfg.yos_per_surfacing = static_cast<int>(v); ++k; }
         else if (a == "--idle-exit" && has && number(argv[k + 1], v) && v > 0) { idle_exit = v; ++k; }
         else if (a == "--realtime") realtime = true;
         else if (a == "--node-id" && has && number(argv[k + 1], node_id)) ++k;

@@ -1,0 +1,104 @@
+#include "navigation.hpp"
+
+#include <cmath>
+
+#include "params.hpp"
+
+namespace gg {
+
+namespace {
+constexpr float two_pi = params::two_pi;
+constexpr float dac_max = 3.0f;  // m/s: a larger depth-averaged current is a bad fix, not the ocean
+float wrap_2pi(float a) { const float w = std::fmod(a, two_pi); return w < 0.0f ? w + two_pi : w; }
+float clampf(float x, float lo, float hi) { return x < lo ? lo : (x > hi ? hi : x); }
+}  // namespace
+
+void Navigator::dead_reckon(float v_h, float heading, float dt) {
+    if (!std::isfinite(v_h) || !std::isfinite(heading)) return;
+    const float de = v_h * std::sin(heading) * dt, dn = v_h * std::cos(heading) * dt;
+    water_e_ += de;
+    water_n_ += dn;
+    east_ += de + dac_e_ * dt;
+    north_ += dn + dac_n_ * dt;
+}
+
+void Navigator::fix(float east, float north, float t) {
+    if (!std::isfinite(east) || !std::isfinite(north)) return;
+    if (have_fix_ && dived_ && t > last_fix_t_ + 1.0f) {
+        // The current over the dive: where the fix is against where the water alone took it.
+        const float elapsed = t - last_fix_t_;
+        const float e = (east - (fix_e_ + water_e_)) / elapsed, n = (north - (fix_n_ + water_n_)) / elapsed;
+        if (std::isfinite(e) && std::isfinite(n) && std::hypot(e, n) < dac_max) {
+            dac_e_ = e;
+            dac_n_ = n;
+            ++dac_count_;
+        }
+    }
+    dived_ = false;
+    have_fix_ = true;
+    last_fix_t_ = t;
+    fix_e_ = east;
+    fix_n_ = north;
+    water_e_ = water_n_ = 0.0f;
+    east_ = east;
+    north_ = north;
+    if (!leg_started_) {  // the first leg starts where the mission does
+        leg_e_ = east;
+        leg_n_ = north;
+        leg_started_ = true;
+    }
+}
+
+NavCommand Navigator::guide(float v_h) {
+    NavCommand c = last_;
+    if (!active()) return c;
+    if (done()) return c;  // the mission's last course is held to the surfacing
+    if (!leg_started_) {
+        leg_e_ = east_;
+        leg_n_ = north_;
+        leg_started_ = true;
+    }
+    // Waypoints within the capture radius are reached, in order; the next leg starts at the one
+    // reached (the track it was meant to follow, not where the vehicle happened to be).
+    while (!done()) {
+        const Waypoint& w = cfg_.waypoints[active_];
+        if (std::hypot(w.east - east_, w.north - north_) > cfg_.capture_radius) break;
+        leg_e_ = w.east;
+        leg_n_ = w.north;
+        ++active_;
+    }
+    const Waypoint& w = cfg_.waypoints[waypoint()];
+    const float le = w.east - leg_e_, ln = w.north - leg_n_;
+    const float leg = std::hypot(le, ln);
+    const float pe = east_ - leg_e_, pn = north_ - leg_n_;
+    c.distance = std::hypot(w.east - east_, w.north - north_);
+    // Line of sight: the course points at the spot nav_lookahead ahead of the vehicle's projection
+    // on the leg, never beyond the waypoint itself. Far off the leg it heads back at a steep angle;
+    // on it, along it; near (or past) the end, at the waypoint (an infinite line would carry a
+    // vehicle that rejoins it beyond the waypoint away from it for good).
+    float aim_e = w.east, aim_n = w.north;
+    if (leg > 1.0f && !done() && !cfg_.straight) {
+        const float ue = le / leg, un = ln / leg;
+        c.cross_track = pe * un - pn * ue;  // right of the leg > 0
+        const float along = pe * ue + pn * un;
+        const float ahead = along + params::nav_lookahead;
+        if (ahead < leg) {
+            aim_e = leg_e_ + ahead * ue;
+            aim_n = leg_n_ + ahead * un;
+        }
+    }
+    c.course = wrap_2pi(std::atan2(aim_e - east_, aim_n - north_));
+    // Crab (seed 3.4): the current's component across the course is cancelled by pointing into it,
+    // v_h sin(heading - course) + c_right = 0.
+    const float sc = std::sin(c.course), cc = std::cos(c.course);
+    const float c_right = dac_e_ * cc - dac_n_ * sc;
+    c.along_current = dac_e_ * sc + dac_n_ * cc;
+    float crab = 0.0f;
+    if (v_h > params::nav_min_speed && !cfg_.straight) crab = -std::asin(clampf(c_right / v_h, -1.0f, 1.0f));
+    crab = clampf(crab, -params::nav_crab_max, params::nav_crab_max);
+    c.heading = wrap_2pi(c.course + crab);
+    last_ = c;
+    return c;
+}
+
+}  // namespace gg

@@ -1,0 +1,107 @@
+"""Issue 12: waypoint missions in the SIL. The plant flies in three dimensions (heading, rudder,
+east/north, currents with north components); the firmware dead-reckons, estimates the depth-averaged
+current (DAC) at each surfacing, and holds the leg with the crab angle (seed 3.4). Each judged from
+the plant's truth (glider_sil/navigation_metrics.py), with the default sensor noise and a compass
+of 0.02 rad. Measured values in brackets; a floor is the measured value with its margin said."""
+import dataclasses
+
+import pytest
+
+from glider_sil import report
+from glider_sil.campaign.faults import frames_add_up
+from glider_sil.navigation_metrics import nav_summary
+from glider_sil.runner import run
+from glider_sil.scenario import load_scenario
+
+
+def fly(tmp_path, name, **mission):
+    sc = load_scenario(f"{name}.toml")
+    if mission:
+        sc = dataclasses.replace(sc, mission=dataclasses.replace(sc.mission, **mission))
+    r = run(sc, tmp_path)
+    s = report.summary(r)
+    return r, s, nav_summary(r.trace, sc.mission)
+
+
+def _flown_well(r, s):
+    assert r.ended == "mission over" and not r.aborted and not r.stalled
+    assert r.transitions[-1]["reason"] == "mission done"
+    assert s["command_audit"]["non_finite"] == 0 and s["command_audit"]["out_of_limits"] == 0
+    ok, text = frames_add_up(s)
+    assert ok, text
+
+
+def test_a_short_waypoint_mission_across_a_cross_current(firmware, tmp_path):
+    """One 800 m leg east across a 0.15 m/s north current, a surfacing after each 5-50 m yo: the
+    waypoint is reached (within 50 m, by the truth), the DAC estimates from the second surfacing on
+    are within 2 cm/s RMS of the true depth-averaged current [1.0 cm/s, 5 estimates], and the track
+    after the second surfacing stays within 40 m RMS of the leg [28 m; the first dive flies without
+    any current estimate and drifts 120 m]. Every rudder command is audited within its limits."""
+    r, s, nav = fly(tmp_path, "waypoint_short")
+    _flown_well(r, s)
+    assert nav["waypoints_reached"] == 1
+    assert nav["dac_estimates"] >= 3 and nav["dac_error_mps"] <= 0.02
+    assert nav["cross_track_rms_after_2nd_m"] <= 40.0
+    assert s["command_audit"]["commands"] == 3 * r.steps  # mass, pump and rudder every step
+
+
+@pytest.fixture(scope="module")
+def three_legs(firmware, tmp_path_factory):
+    crab = fly(tmp_path_factory.mktemp("crab"), "waypoints_cross_current")
+    straight = fly(tmp_path_factory.mktemp("straight"), "waypoints_cross_current", steering="straight")
+    for label, (r, s, nav) in (("crab", crab), ("straight", straight)):
+        print(label, {k: nav[k] for k in ("waypoints_reached", "cross_track_rms_m", "cross_track_rms_after_2nd_m",
+                                          "cross_track_max_after_2nd_m", "dac_error_mps")},
+              f"path {s['path_length_m']:.0f} m, time {r.sim_time:.0f} s")
+    print(f"crab / straight: path length {crab[1]['path_length_m'] / straight[1]['path_length_m']:.3f}, "
+          f"time {crab[0].sim_time / straight[0].sim_time:.3f}")
+    return crab, straight
+
+
+@pytest.mark.slow
+def test_three_legs_across_a_cross_current_crab_against_straight(three_legs):
+    """Issue 12's mission: legs of 1.2-1.6 km with a 0.15 m/s north current across them, 3 yos of
+    5-100 m per surfacing. Both steerings reach every waypoint; the DAC is within 2 cm/s RMS from the
+    second surfacing on [crab 1.5 cm/s]; the crab holds the leg better than heading straight at each
+    waypoint [RMS after the second surfacing 64 m against 167 m] for about the same path and time
+    [path 0.998, time 1.016 of straight's]."""
+    (rc, sc_, navc), (rs, ss, navs) = three_legs
+    for r, s, nav in three_legs:
+        _flown_well(r, s)
+        assert nav["waypoints_reached"] == 3
+        assert nav["dac_error_mps"] <= 0.02
+    assert navc["cross_track_rms_after_2nd_m"] < 0.6 * navs["cross_track_rms_after_2nd_m"]
+    assert sc_["path_length_m"] <= 1.05 * ss["path_length_m"]
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="64 m RMS after the second surfacing (measured): dead reckoning's "
+                   "speed from the pitch is biased in the tail-current glides (the top of theta(alpha), issue 10), "
+                   "1.3-2 cm/s of DAC error, 50-75 m of position error over a 3-yo cycle")
+def test_three_legs_hold_the_leg_within_25_m(three_legs):
+    (rc, sc_, navc), _ = three_legs
+    assert navc["cross_track_rms_after_2nd_m"] <= 25.0
+
+
+@pytest.mark.slow
+def test_a_mission_of_more_than_ten_surfacings(firmware, tmp_path):
+    """Four legs with a surfacing after every 5-100 m climb: more than ten surfacings [13], every
+    waypoint, the DAC within 2 cm/s RMS [1.9 cm/s], no stall; surfacing this often, the track holds
+    the issue's 25 m RMS after the second surfacing [24 m]."""
+    r, s, nav = fly(tmp_path, "waypoints_ten_surfacings")
+    _flown_well(r, s)
+    assert nav["surfacings"] >= 10
+    assert nav["waypoints_reached"] == 4
+    assert nav["dac_error_mps"] <= 0.02
+    assert nav["cross_track_rms_after_2nd_m"] <= 25.0
+
+
+def test_the_vertical_plane_mission_stays_in_its_plane(firmware, tmp_path):
+    """No waypoints, no north current: the track is the vertical plane's, east, north 0 exactly, and
+    no rudder, heading or navigation frame crosses the bus (the frame counts are those of before)."""
+    sc = load_scenario("default.toml")
+    r = run(sc, tmp_path)
+    s = report.summary(r)
+    assert s["end_north_m"] == 0.0 and set(r.trace.psi) == {sc.heading0}
+    assert r.trace.east == r.trace.x
+    assert s["command_audit"]["commands"] == 2 * r.steps
