@@ -85,8 +85,12 @@ def start_qemu(image: Path, log_path: Path) -> tuple[subprocess.Popen, can.BusAB
         return qemu, _open_slcan(qemu, port, log_path)
 
 
+QEMU_START_S = 20.0  # s for QEMU's serial socket to open: 5 s was too short beside two busy cores (test-all)
+
+
 def _open_slcan(qemu: subprocess.Popen, port: int, log_path: Path) -> can.BusABC:
-    for _ in range(100):
+    deadline = time.monotonic() + QEMU_START_S
+    while time.monotonic() < deadline:
         try:
             bus = can.Bus(interface="slcan", channel=f"socket://127.0.0.1:{port}", sleep_after_open=0)
         except (can.CanError, OSError):
@@ -101,7 +105,7 @@ def _open_slcan(qemu: subprocess.Popen, port: int, log_path: Path) -> can.BusABC
             sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
         return bus
     qemu.kill()
-    raise SilError(f"QEMU's serial socket on port {port} did not open (see {log_path})")
+    raise SilError(f"QEMU's serial socket on port {port} did not open in {QEMU_START_S:g} s (see {log_path})")
 
 
 def stop(proc: subprocess.Popen) -> None:
