@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# ASan + UBSan builds of the firmware: the GoogleTest suite, then a whole default SIL mission
-# flown by the sanitized glider_fw. UBSan's vptr check is off: it reports an invalid vptr inside
+# ASan + UBSan builds of the firmware: the GoogleTest suite, then two whole SIL missions (the
+# default one and a waypoint mission) flown by the sanitized glider_fw. UBSan's vptr check is off: it reports an invalid vptr inside
 # LCM's own header (lcm-cpp-impl.hpp:98, LCMMHUntypedSubscription::cb_func) at the first datagram,
 # before any of our code runs; everything else is on and fatal.
 set -euo pipefail
@@ -16,10 +16,13 @@ import sys, tempfile
 from pathlib import Path
 from glider_sil.runner import run
 from glider_sil.scenario import load_scenario
-out = Path(tempfile.mkdtemp())
-r = run(load_scenario("default.toml"), out, firmware=Path("build/asan/platform/host/glider_fw"), step_timeout_s=30)
-log = (out / "firmware.log").read_text()
-bad = log.count("ERROR: AddressSanitizer") + log.count("runtime error")
-print(f"sanitized SIL mission: {r.steps} steps, range {r.range_m:.5f} m, ended {r.ended}, {bad} sanitizer reports")
-sys.exit(1 if bad or r.ended != "mission over" else 0)
+failed = False
+for name in ("default.toml", "waypoint_short.toml"):  # the vertical plane, and a waypoint mission (navigation)
+    out = Path(tempfile.mkdtemp())
+    r = run(load_scenario(name), out, firmware=Path("build/asan/platform/host/glider_fw"), step_timeout_s=30)
+    log = (out / "firmware.log").read_text()
+    bad = log.count("ERROR: AddressSanitizer") + log.count("runtime error")
+    print(f"sanitized SIL mission {name}: {r.steps} steps, ended {r.ended}, {bad} sanitizer reports")
+    failed = failed or bool(bad) or r.ended != "mission over"
+sys.exit(1 if failed else 0)
 PY
