@@ -4,6 +4,7 @@
 
 #include "../generated/dbc_ranges.hpp"
 #include "flight_model.hpp"
+#include "clamp.hpp"
 #include "params.hpp"
 #include "polar_table.hpp"
 #include "stall_guard.hpp"
@@ -14,7 +15,6 @@ namespace vp = gg::generated::vehicle;
 namespace dbc = gg::generated::dbc;
 
 namespace {
-float clampf(float x, float lo, float hi) { return x < lo ? lo : (x > hi ? hi : x); }
 bool finite_in(float x, float lo, float hi) { return std::isfinite(x) && x >= lo && x <= hi; }
 // Within a DBC signal's range: a reading saturated at the range's end is valid, and its decoded
 // value may pass the end by float rounding, so half a resolution step of slack.
@@ -166,6 +166,7 @@ void GuidanceLoop::estimate(Step& s) {
         reckon_position(s, ss.V_r, ss.gamma_r);
     }
     if (nav_.active() && underwater) nav_.submerged();
+    nav_v_h_ = ss.ok ? ss.V_r * std::cos(ss.gamma_r) : 0.0f;  // the crab's speed through the water (navigate)
     watch_depth_rate_steadiness(t);
     if (gliding && s.depth_ok && s.att_ok && ss.ok && t - mode_since_ > params::settle_time && t >= next_w_update_ &&
         std::fabs(last_q_) < params::level_pitch_rate) {
@@ -530,8 +531,7 @@ void GuidanceLoop::reckon_position(const Step& s, float V_r, float gamma_r) {
 void GuidanceLoop::navigate(const Step& s) {
     float target = 0.0f;
     if (nav_.active()) {
-        const SteadyState ss = steady_from_pitch(last_theta_, s.W_m, std::fabs(alpha_target_) > polar_.alpha_peak, polar_);
-        const float v_h = ss.ok ? ss.V_r * std::cos(ss.gamma_r) : 0.0f;
+        const float v_h = nav_v_h_;  // this step's steady glide, from estimate()
         nav_cmd_ = nav_.guide(v_h);
         const bool under_way = mode_ == Mode::DIVE || mode_ == Mode::GLIDE_DOWN || mode_ == Mode::PULLUP ||
                                mode_ == Mode::PUSHOVER || mode_ == Mode::GLIDE_UP;

@@ -113,6 +113,7 @@ private:
     Navigator nav_;
     NavCommand nav_cmd_{};
     float last_heading_ = 0.0f, rudder_cmd_ = 0.0f;
+    float nav_v_h_ = 0.0f;             // m/s, horizontal speed through the water of this step's steady glide
     float gps_stamp_ = -1e9f;          // the last fix given to the navigator
     int pullups_since_surface_ = 0, surfacings_ = 0;
     bool pitch_off_ = false;           // the pitch reading has left the mass balance

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "clamp.hpp"
 #include "params.hpp"
 
 namespace gg {
@@ -9,7 +10,6 @@ namespace gg {
 namespace vp = gg::generated::vehicle;
 namespace {
 constexpr float gain = vp::mm_mass * vp::g / vp::I_q;  // 1/(m s^2)
-float clampf(float x, float lo, float hi) { return x < lo ? lo : (x > hi ? hi : x); }
 }  // namespace
 
 float uq_from_mass(float r1x, float theta) {

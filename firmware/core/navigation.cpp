@@ -2,15 +2,14 @@
 
 #include <cmath>
 
+#include "clamp.hpp"
 #include "params.hpp"
 
 namespace gg {
 
 namespace {
-constexpr float two_pi = params::two_pi;
 constexpr float dac_max = 3.0f;  // m/s: a larger depth-averaged current is a bad fix, not the ocean
-float wrap_2pi(float a) { const float w = std::fmod(a, two_pi); return w < 0.0f ? w + two_pi : w; }
-float clampf(float x, float lo, float hi) { return x < lo ? lo : (x > hi ? hi : x); }
+float wrap_2pi(float a) { const float w = std::fmod(a, params::two_pi); return w < 0.0f ? w + params::two_pi : w; }
 }  // namespace
 
 void Navigator::dead_reckon(float v_h, float heading, float dt) {

@@ -4,6 +4,7 @@
 
 #include "../generated/singular_law.hpp"
 #include "moving_mass.hpp"
+#include "clamp.hpp"
 #include "params.hpp"
 #include "types.hpp"
 
@@ -12,10 +13,6 @@ namespace gg {
 namespace vp = gg::generated::vehicle;
 namespace sl = gg::generated::singular_law;
 static_assert(sl::hash32 == vp::hash32, "singular_law.hpp was generated for another vehicle file");
-
-namespace {
-float clampf(float x, float lo, float hi) { return x < lo ? lo : (x > hi ? hi : x); }
-}  // namespace
 
 float PitchController::feedforward(const PitchState& s, float alpha_target, float W_m, float u_c, float w_c,
                                    std::uint16_t& flags) {
