@@ -80,9 +80,11 @@ sil: setup firmware
 faults: setup firmware
 	@bash scripts/netns.sh $(VENV)/bin/glider-sil faults --out runs/faults
 
-## pil: the default mission flown by the Cortex-M flight image under QEMU (processor in the loop)
+## pil: a scenario (SCENARIO=..., the default mission if not given) flown by the Cortex-M flight
+## image under QEMU (processor in the loop), its mission uploaded over the bus
+SCENARIO ?= sil_harness/scenarios/default.toml
 pil: setup firmware firmware-arm
-	@bash scripts/netns.sh $(VENV)/bin/glider-sil run sil_harness/scenarios/default.toml --target qemu --out runs/pil
+	@bash scripts/netns.sh $(VENV)/bin/glider-sil run $(SCENARIO) --target qemu --out runs/pil
 
 clean:
 	rm -rf build .pytest_cache

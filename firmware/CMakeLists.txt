@@ -18,7 +18,7 @@ set(GG_CORE_SOURCES
   core/polar_table.cpp core/moving_mass.cpp core/singular_arc.cpp core/flight_model.cpp
   core/flight_estimator.cpp core/pullup.cpp core/pitch_reference.cpp core/fault_monitor.cpp core/mission.cpp
   core/navigation.cpp core/guidance_loop.cpp)
-set(GG_BUS_SOURCES bus/frames.cpp bus/crc8.cpp bus/slcan.cpp generated/glider.c)
+set(GG_BUS_SOURCES bus/frames.cpp bus/crc8.cpp bus/crc16.cpp bus/mission_upload.cpp bus/slcan.cpp generated/glider.c)
 
 # Embedded rules for everything that flies: no exceptions, no RTTI, Eigen never allocates.
 set(GG_EMBEDDED_FLAGS -fno-exceptions -fno-rtti -Wall -Wextra -Wconversion -Wshadow -Werror

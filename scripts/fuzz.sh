@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # libFuzzer (clang, with ASan and UBSan) on the firmware's input paths: the lockstep frame path
-# (decoder, CRC, counters, tick, guidance), the SLCAN parser and the can_batch_t decoder.
-#   scripts/fuzz.sh SECONDS_PER_TARGET [TARGET ...]   (default: all three)
+# (decoder, CRC, counters, tick, guidance), mission uploads, the SLCAN parser and the can_batch_t decoder.
+#   scripts/fuzz.sh SECONDS_PER_TARGET [TARGET ...]   (default: all four)
 #   FUZZ_RUNS=N scripts/fuzz.sh ...   runs N inputs per target instead (no time limit): the issue's
 #   10 M executions per target are `make fuzz FUZZ_RUNS=10000000` (about 20 min on this machine)
 # Seeds are committed in firmware/fuzz/corpus/TARGET; what a run finds stays in build/fuzz/.
@@ -11,7 +11,7 @@ cd "$(dirname "$0")/.."
 secs=${1:-30}
 shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(fuzz_lockstep fuzz_slcan fuzz_batch)
+[ ${#targets[@]} -gt 0 ] || targets=(fuzz_lockstep fuzz_mission fuzz_slcan fuzz_batch)
 need=()
 command -v clang++ >/dev/null || need+=(clang)
 dpkg-query -W -f='${Status}' libclang-rt-14-dev 2>/dev/null | grep -q "install ok installed" || need+=(libclang-rt-14-dev)
@@ -26,13 +26,14 @@ mkdir -p "$out"
 fw=firmware
 flags=(-std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
        -DEIGEN_NO_MALLOC -I$fw/core -I$fw/bus -I$fw/generated -I$fw/platform/common -isystem /usr/include/eigen3)
-core=($fw/core/*.cpp $fw/bus/frames.cpp $fw/bus/crc8.cpp $fw/bus/slcan.cpp)
+core=($fw/core/*.cpp $fw/bus/frames.cpp $fw/bus/crc8.cpp $fw/bus/crc16.cpp $fw/bus/mission_upload.cpp $fw/bus/slcan.cpp)
 clang -c -O1 -g -fsanitize=address,undefined -I$fw/generated $fw/generated/glider.c -o $out/glider.o
 build() {  # target, extra sources/flags
   local t=$1; shift
   clang++ "${flags[@]}" "$@" "$fw/fuzz/$t.cpp" -o "$out/$t"
 }
 build fuzz_lockstep "${core[@]}" $fw/platform/common/lockstep.cpp $out/glider.o
+build fuzz_mission "${core[@]}" $fw/platform/common/lockstep.cpp $out/glider.o
 build fuzz_slcan $fw/bus/slcan.cpp
 build fuzz_batch -I"$fw/generated/lcm" -isystem "$lcm_inc"
 status=0

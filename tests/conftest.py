@@ -1,4 +1,5 @@
 """Shared fixtures. The package is installed editable by `make setup`."""
+import subprocess
 from pathlib import Path
 
 import pytest
@@ -25,3 +26,19 @@ def netns():
     if not netns_ready():
         pytest.fail("LCM tests must run in a private network namespace: use `make test` "
                     "(or scripts/netns.sh .venv/bin/python -m pytest)")
+
+
+@pytest.fixture(scope="session")
+def firmware(netns):
+    from glider_sil.runner import FIRMWARE
+    subprocess.run(["make", "-s", "firmware"], cwd=REPO, check=True, capture_output=True)
+    assert FIRMWARE.exists()
+    return FIRMWARE
+
+
+@pytest.fixture(scope="session")
+def flight_image():
+    from glider_sil.runner import FLIGHT_IMAGE
+    subprocess.run(["make", "-s", "firmware-arm"], cwd=REPO, check=True, capture_output=True)
+    assert FLIGHT_IMAGE.exists()
+    return FLIGHT_IMAGE

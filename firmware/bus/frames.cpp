@@ -22,6 +22,9 @@ int rx_slot(std::uint32_t id) {
         case GLIDER_CURRENT_HINT_FRAME_ID: return 6;
         case GLIDER_NAV_HEADING_FRAME_ID: return 7;
         case GLIDER_NAV_GPS_NORTH_FRAME_ID: return 8;
+        case GLIDER_MISSION_HEADER_FRAME_ID: return 9;
+        case GLIDER_MISSION_BAND_FRAME_ID: return 10;
+        case GLIDER_MISSION_WAYPOINT_FRAME_ID: return 11;
         default: return -1;
     }
 }
@@ -44,6 +47,7 @@ unsigned tx_slot(std::uint32_t id) {
         case GLIDER_GUIDANCE_DAC_FRAME_ID: return 13;
         case GLIDER_NAV_HEADING_FRAME_ID: return 14;
         case GLIDER_NAV_GPS_NORTH_FRAME_ID: return 15;
+        case GLIDER_MISSION_ACK_FRAME_ID: return 16;
         default: return 19;
     }
 }
@@ -81,12 +85,18 @@ bool Receiver::sequence_ok(int slot, std::uint8_t counter) {
     return false;
 }
 
-bool Receiver::accept(const CanFrame& f, float t, Inputs& in, Tick& tick) {
+bool Receiver::check(const CanFrame& f) {
     const int slot = rx_slot(f.id);
     if (slot < 0) { ++stats_.unknown_id; return false; }
     if (f.dlc != 8) { ++stats_.bad_length; return false; }
     if (frame_crc(f.id, f.data) != f.data[7]) { ++stats_.bad_crc; return false; }
     if (!sequence_ok(slot, static_cast<std::uint8_t>(f.data[6] & 0x0Fu))) return false;
+    ++stats_.ok;
+    return true;
+}
+
+bool Receiver::accept(const CanFrame& f, float t, Inputs& in, Tick& tick) {
+    if (!check(f)) return false;
     switch (f.id) {
         case GLIDER_SIM_TICK_FRAME_ID: {
             glider_sim_tick_t m;
@@ -150,9 +160,8 @@ bool Receiver::accept(const CanFrame& f, float t, Inputs& in, Tick& tick) {
             in.hint_sigma = sigma > params::hint_sigma_floor ? sigma : params::hint_sigma_floor;
             break;
         }
-        default: break;
+        default: break;  // a mission frame: the lockstep's mission loader reads it
     }
-    ++stats_.ok;
     return true;
 }
 
@@ -268,6 +277,15 @@ CanFrame Transmitter::cmd_pump(float pump_volume, bool drop_weight, std::uint16_
     return sealed(GLIDER_CMD_PUMP_FRAME_ID, m, glider_cmd_pump_pack);
 }
 
+CanFrame Transmitter::mission_ack(const MissionAck& a) {
+    glider_mission_ack_t m{};
+    m.reason = static_cast<std::uint8_t>(a.reason);
+    m.version = static_cast<std::uint8_t>(a.version & 0x0Fu);
+    m.waypoints = static_cast<std::uint8_t>(a.waypoints & 0x1Fu);
+    m.block_crc = a.block_crc;
+    return sealed(GLIDER_MISSION_ACK_FRAME_ID, m, glider_mission_ack_pack);
+}
+
 CanFrame Transmitter::step_done(std::uint16_t step, std::uint32_t cost_ns) {
     glider_step_done_t m{};
     m.step = step;
@@ -306,7 +324,7 @@ int Transmitter::encode_outputs(const Outputs& out, std::uint16_t step, CanFrame
         frames[n++] = sealed(GLIDER_CMD_RUDDER_FRAME_ID, r, glider_cmd_rudder_pack);
         glider_guidance_nav_t g{};
         g.waypoint = static_cast<std::uint8_t>(out.waypoint & 0x0F);
-        g.reached = static_cast<std::uint8_t>(out.waypoints_reached & 0x0F);
+        g.reached = static_cast<std::uint8_t>(out.waypoints_reached & 0x1F);  // 5 bits: all 16 reached is 16, not 0
         g.heading_target = GG_ENC(g, guidance_nav, heading_target, out.heading_target);
         constexpr float xt_max = gg::generated::dbc::guidance_nav_cross_track_max;  // reported saturated
         g.cross_track = GG_ENC(g, guidance_nav, cross_track, out.cross_track > xt_max ? xt_max : (out.cross_track < -xt_max ? -xt_max : out.cross_track));

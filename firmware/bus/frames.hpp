@@ -6,6 +6,7 @@
 #include <cstdint>
 
 #include "../generated/dbc_ranges.hpp"
+#include "../generated/mission_spec.hpp"
 #include "types.hpp"
 
 namespace gg::bus {
@@ -31,14 +32,23 @@ struct Tick {
     float sim_time = 0.0f;  // s
 };
 
+// The answer to a mission upload (mission_upload.hpp): accepted, or why not.
+struct MissionAck {
+    Refusal reason = Refusal::ACCEPTED;
+    std::uint8_t version = 0, waypoints = 0;
+    std::uint16_t block_crc = 0;
+};
+
 class Receiver {
 public:
     // Applies one frame to `in`, stamping samples with time t. Returns false if rejected.
     bool accept(const CanFrame& f, float t, Inputs& in, Tick& tick);
+    // The checks alone (known ID, length, CRC, counter), counted in stats(): true if the frame may be used.
+    bool check(const CanFrame& f);
     const RxStats& stats() const { return stats_; }
 private:
     bool sequence_ok(int slot, std::uint8_t counter);
-    std::int8_t last_[9] = {-1, -1, -1, -1, -1, -1, -1, -1, -1};
+    std::int8_t last_[12] = {-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1};
     RxStats stats_{};
 };
 
@@ -50,6 +60,7 @@ class Transmitter {
 public:
     int encode_outputs(const Outputs& out, std::uint16_t step, CanFrame* frames, int max);
     CanFrame step_done(std::uint16_t step, std::uint32_t cost_ns);
+    CanFrame mission_ack(const MissionAck& a);
     CanFrame sim_tick(std::uint32_t sim_time_ms, std::uint16_t step);
     CanFrame nav_depth(float depth, bool valid);
     CanFrame nav_attitude(float pitch, float pitch_rate, bool valid);

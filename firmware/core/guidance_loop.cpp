@@ -329,6 +329,9 @@ void GuidanceLoop::command(const Step& s, Outputs& out) {
     out.dac_east = nav_.dac_east();
     out.dac_north = nav_.dac_north();
     out.dac_count = nav_.dac_count();
+    out.east_est = nav_.east();
+    out.north_est = nav_.north();
+    out.wp_distance = nav_cmd_.distance;
 }
 
 // --- mode changes ---------------------------------------------------------------------------
@@ -409,6 +412,10 @@ void GuidanceLoop::on_glide_down(Step& s, Outputs& out) {
     pump_target_ = params::dive_volume;
     if (!s.holding) s.mass_target = glide_mass_command(s, s.W_m, false, out);
     if (s.depth_ok && last_depth_ >= cfg_.target_depth) set_mode(Mode::PULLUP, Reason::TARGET_DEPTH, s);
+    // The last waypoint reached (by dead reckoning): up to the surface now, for the fix that
+    // confirms it; the rest of a dive cycle on the last course carried the vehicle hundreds of metres on.
+    else if (nav_.active() && nav_.done() && s.depth_ok && last_depth_ >= cfg_.depth_min)
+        set_mode(Mode::PULLUP, Reason::WAYPOINT_REACHED, s);
 }
 
 // Plays the schedule, tracking its pitch around its mass position; when it is done the glide
@@ -532,7 +539,7 @@ void GuidanceLoop::navigate(const Step& s) {
     float target = 0.0f;
     if (nav_.active()) {
         const float v_h = nav_v_h_;  // this step's steady glide, from estimate()
-        nav_cmd_ = nav_.guide(v_h);
+        nav_cmd_ = nav_.guide(v_h, s.t);
         const bool under_way = mode_ == Mode::DIVE || mode_ == Mode::GLIDE_DOWN || mode_ == Mode::PULLUP ||
                                mode_ == Mode::PUSHOVER || mode_ == Mode::GLIDE_UP;
         if (under_way && s.heading_ok && last_depth_ > params::underwater_depth && v_h > params::nav_min_speed) {

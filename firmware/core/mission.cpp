@@ -1,5 +1,7 @@
 #include "mission.hpp"
 
+#include <cmath>
+
 namespace gg {
 
 const char* mode_name(Mode m) {
@@ -10,6 +12,32 @@ const char* mode_name(Mode m) {
 const char* reason_name(Reason r) {
     const auto i = static_cast<unsigned>(r);
     return i < static_cast<unsigned>(reason_count) ? spec::reason_texts[i] : "?";
+}
+
+const char* refusal_text(Refusal r) {
+    const auto i = static_cast<unsigned>(r);
+    return i < static_cast<unsigned>(refusal_count) ? spec::refusal_texts[i] : "?";
+}
+
+namespace {
+bool within(float x, float lo, float hi) { return x >= lo && x <= hi; }  // false for NaN
+}  // namespace
+
+Refusal check_mission(const Config& c) {
+    if (c.nav.count < 0 || c.nav.count > NavConfig::max_waypoints) return Refusal::WAYPOINT_COUNT;
+    if (!within(c.target_depth, spec::target_depth_min, spec::target_depth_max) ||
+        c.dives < spec::dives_min || c.dives > spec::dives_max ||
+        (c.guidance != Guidance::OPTIMAL && c.guidance != Guidance::LDMAX))
+        return Refusal::OUT_OF_RANGE;
+    if (c.nav.count == 0) return Refusal::ACCEPTED;  // the rest is the waypoint mission's
+    if (!within(c.depth_min, spec::depth_min_min, spec::depth_min_max) ||
+        !within(c.nav.capture_radius, spec::capture_radius_min, spec::capture_radius_max) ||
+        c.yos_per_surfacing < spec::yos_per_surfacing_min || c.yos_per_surfacing > spec::yos_per_surfacing_max)
+        return Refusal::OUT_OF_RANGE;
+    for (int i = 0; i < c.nav.count; ++i)
+        if (!std::isfinite(c.nav.waypoints[i].east) || !std::isfinite(c.nav.waypoints[i].north)) return Refusal::OUT_OF_RANGE;
+    if (c.depth_min <= c.surface_depth || c.depth_min >= c.target_depth) return Refusal::DEPTH_BAND;
+    return Refusal::ACCEPTED;
 }
 
 }  // namespace gg

@@ -51,5 +51,11 @@ private:
 
 const char* mode_name(Mode m);
 const char* reason_name(Reason r);
+const char* refusal_text(Refusal r);
+
+// Whether a mission may be flown: every number within the mission spec's range, the yo band not
+// empty, the waypoint count within the list. ACCEPTED or the first rule it breaks. Both ways a
+// mission reaches the firmware check it: the command line (host build) and the upload over the bus.
+Refusal check_mission(const Config& c);
 
 }  // namespace gg

@@ -23,6 +23,8 @@ void Navigator::dead_reckon(float v_h, float heading, float dt) {
 
 void Navigator::fix(float east, float north, float t) {
     if (!std::isfinite(east) || !std::isfinite(north)) return;
+    const float prev_fix_e = fix_e_, prev_fix_n = fix_n_;
+    bool closed = false;  // this fix closed a dive with a DAC
     if (have_fix_ && dived_ && t > last_fix_t_ + 1.0f) {
         // The current over the dive: where the fix is against where the water alone took it.
         const float elapsed = t - last_fix_t_;
@@ -31,6 +33,7 @@ void Navigator::fix(float east, float north, float t) {
             dac_e_ = e;
             dac_n_ = n;
             ++dac_count_;
+            closed = true;
         }
     }
     dived_ = false;
@@ -42,19 +45,39 @@ void Navigator::fix(float east, float north, float t) {
     east_ = east;
     north_ = north;
     if (!leg_started_) {  // the first leg starts where the mission does
-        leg_e_ = east;
-        leg_n_ = north;
+        leg_e_ = start_e_ = east;
+        leg_n_ = start_n_ = north;
         leg_started_ = true;
     }
+    // The last waypoint reached by dead reckoning, which the fix says was not: before the first DAC
+    // a 0.2 m/s head current put the reckoning 800 m ahead in three yos. Where the vehicle was when
+    // it counted the waypoint reached is known now: the water-relative track to that moment plus
+    // the dive's current (the DAC just closed) over the time to it. Further than the capture
+    // radius from the waypoint, the mission's last leg is flown again.
+    if (active() && done() && captured_since_fix_ && closed) {
+        const Waypoint& last = cfg_.waypoints[cfg_.count - 1];
+        const float was_e = prev_fix_e + cap_water_e_ + dac_e_ * cap_elapsed_;
+        const float was_n = prev_fix_n + cap_water_n_ + dac_n_ * cap_elapsed_;
+        // The check's own error: the DAC's (over the time to the capture) and the fix's, 3 sigma.
+        const float margin = 3.0f * (params::dac_model_sigma * cap_elapsed_ + spec::gps_sigma);
+        if (std::hypot(last.east - was_e, last.north - was_n) > cfg_.capture_radius + margin) {
+            active_ = cfg_.count - 1;
+            const bool first = cfg_.count == 1;
+            leg_e_ = first ? start_e_ : cfg_.waypoints[cfg_.count - 2].east;
+            leg_n_ = first ? start_n_ : cfg_.waypoints[cfg_.count - 2].north;
+            ++reopened_;
+        }
+    }
+    captured_since_fix_ = false;
 }
 
-NavCommand Navigator::guide(float v_h) {
+NavCommand Navigator::guide(float v_h, float t) {
     NavCommand c = last_;
     if (!active()) return c;
-    if (done()) return c;  // the mission's last course is held to the surfacing
+    if (done()) return c;  // the last course is held to the surfacing, which comes at once (on_glide_down)
     if (!leg_started_) {
-        leg_e_ = east_;
-        leg_n_ = north_;
+        leg_e_ = start_e_ = east_;
+        leg_n_ = start_n_ = north_;
         leg_started_ = true;
     }
     // Waypoints within the capture radius are reached, in order; the next leg starts at the one
@@ -65,6 +88,12 @@ NavCommand Navigator::guide(float v_h) {
         leg_e_ = w.east;
         leg_n_ = w.north;
         ++active_;
+        if (done() && have_fix_) {  // the last one: where, on the water-relative track, for the next fix to check
+            cap_water_e_ = water_e_;
+            cap_water_n_ = water_n_;
+            cap_elapsed_ = t - last_fix_t_;
+            captured_since_fix_ = true;
+        }
     }
     const Waypoint& w = cfg_.waypoints[waypoint()];
     const float le = w.east - leg_e_, ln = w.north - leg_n_;

@@ -20,7 +20,7 @@ struct NavConfig {
     Waypoint waypoints[max_waypoints]{};
     int count = 0;             // 0: no waypoint mission (the vertical plane only)
     float capture_radius = spec::capture_radius;  // m
-    bool straight = false;     // the baseline a pilot flies without a current estimate: head straight
+    bool straight = spec::steering == Steering::STRAIGHT;  // the baseline a pilot flies without a current estimate: head straight
                                // at the waypoint, no leg and no crab (the current sweeps the track)
 };
 
@@ -45,20 +45,24 @@ public:
     void dead_reckon(float v_h, float heading, float dt);
     // A GPS fix (east, north) at time t. The first fix after a dive closes it: the DAC is the fix's
     // offset from the water-relative dead reckoning over the time since the last fix before the dive
-    // (DAC = (fix - reckoned) / elapsed). Every fix resets the position to itself.
+    // (DAC = (fix - reckoned) / elapsed). Every fix resets the position to itself. When dead
+    // reckoning reached the last waypoint during the dive the fix closes, and the dive's DAC says
+    // the vehicle was not within the capture radius then (3 sigma of the check's error beyond it),
+    // the mission goes back to its last leg.
     void fix(float east, float north, float t);
     void submerged() { dived_ = true; }  // under water: the next fix closes a dive
 
     // The heading to fly from the current position, and the waypoint capture (an active waypoint
     // within capture_radius is reached; the next leg starts from it). v_h: the horizontal speed
-    // through the water (the crab needs it).
-    NavCommand guide(float v_h);
+    // through the water (the crab needs it); t: the time (s, the fixes' clock).
+    NavCommand guide(float v_h, float t);
 
     float east() const { return east_; }
     float north() const { return north_; }
     float dac_east() const { return dac_e_; }
     float dac_north() const { return dac_n_; }
     int dac_count() const { return dac_count_; }
+    int reopened() const { return reopened_; }  // times a fix took back the last waypoint's capture
 
 private:
     NavConfig cfg_{};
@@ -68,8 +72,11 @@ private:
     float water_e_ = 0.0f, water_n_ = 0.0f;     // m, water-relative reckoning since the last fix
     float fix_e_ = 0.0f, fix_n_ = 0.0f;         // m, the last fix
     float leg_e_ = 0.0f, leg_n_ = 0.0f;         // m, where the active leg starts
+    float start_e_ = 0.0f, start_n_ = 0.0f;     // m, where the first leg started
+    float cap_water_e_ = 0.0f, cap_water_n_ = 0.0f, cap_elapsed_ = 0.0f;  // the last capture on the water track
+    bool captured_since_fix_ = false;
     float dac_e_ = 0.0f, dac_n_ = 0.0f;         // m/s
-    int dac_count_ = 0;
+    int dac_count_ = 0, reopened_ = 0;
     float last_fix_t_ = 0.0f;
     bool have_fix_ = false, dived_ = false, leg_started_ = false;
 };

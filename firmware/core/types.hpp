@@ -61,6 +61,8 @@ struct Outputs {
     int waypoint = 0, waypoints_reached = 0;
     float dac_east = 0.0f, dac_north = 0.0f;  // m/s, depth-averaged current from the last surfacing
     int dac_count = 0;
+    float east_est = 0.0f, north_est = 0.0f;  // m, the position the navigation believes (dead reckoning between fixes)
+    float wp_distance = 0.0f;       // m, from it to the active waypoint
 };
 
 }  // namespace gg

@@ -3,7 +3,8 @@
 // Do not edit: run `make generate`.
 #pragma once
 
-// Test-only: frames encoded by cantools (Python) from CAN_VECTORS in codegen.py.
+// Test-only: frames encoded by cantools (Python) from CAN_VECTORS and MISSION_VECTOR
+// (glider_tools.mission_block) in codegen.py.
 
 #include <cstdint>
 
@@ -21,6 +22,15 @@ inline constexpr Vector frames[] = {
     {0x200u, 4, {0xD0, 0xF3, 0x4D, 0x00, 0x00, 0x00, 0x04, 0x41}},  // CMD_MASS {'mass_position': -0.0312, 'step': 77}
     {0x201u, 4, {0x17, 0x5F, 0x4D, 0x00, 0x01, 0x00, 0x04, 0xDD}},  // CMD_PUMP {'pump_volume': 0.00024343, 'step': 77, 'drop_weight': 1}
     {0x7F0u, 4, {0x4D, 0x00, 0x53, 0xBC, 0x00, 0x00, 0x04, 0x5D}},  // STEP_DONE {'step': 77, 'cost': 48211}
+};
+
+// The upload of {'target_depth': 100.0, 'dives': 12, 'guidance': 'optimal', 'depth_min': 5.0, 'yos_per_surfacing': 3, 'capture_radius': 100.0, 'steering': 'crab', 'waypoints': [(1500.0, 0.0), (1500.0, 1500.5), (-250.5, 1500.0)]}
+inline constexpr Vector mission_block[] = {
+    {0x400u, 0, {0x31, 0x60, 0x60, 0x00, 0x43, 0xAC, 0x00, 0x97}},  // MISSION_HEADER
+    {0x401u, 0, {0xF4, 0x01, 0x10, 0x27, 0xE8, 0x03, 0x00, 0xE6}},  // MISSION_BAND
+    {0x402u, 0, {0x80, 0xBB, 0x00, 0x00, 0x00, 0x00, 0x00, 0x2A}},  // MISSION_WAYPOINT
+    {0x402u, 1, {0x81, 0xBB, 0x00, 0xE4, 0x2E, 0x00, 0x01, 0xF6}},  // MISSION_WAYPOINT
+    {0x402u, 2, {0xB2, 0xE0, 0xFF, 0xE3, 0x2E, 0x00, 0x02, 0x7F}},  // MISSION_WAYPOINT
 };
 
 }  // namespace gg::generated::can_vectors

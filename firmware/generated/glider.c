@@ -57,6 +57,14 @@ static inline uint8_t pack_left_shift_u32(
     return (uint8_t)((uint8_t)(value << shift) & mask);
 }
 
+static inline uint8_t pack_right_shift_u8(
+    uint8_t value,
+    uint8_t shift,
+    uint8_t mask)
+{
+    return (uint8_t)((uint8_t)(value >> shift) & mask);
+}
+
 static inline uint8_t pack_right_shift_u16(
     uint16_t value,
     uint8_t shift,
@@ -71,6 +79,14 @@ static inline uint8_t pack_right_shift_u32(
     uint8_t mask)
 {
     return (uint8_t)((uint8_t)(value >> shift) & mask);
+}
+
+static inline uint8_t unpack_left_shift_u8(
+    uint8_t value,
+    uint8_t shift,
+    uint8_t mask)
+{
+    return (uint8_t)((uint8_t)(value & mask) << shift);
 }
 
 static inline uint16_t unpack_left_shift_u16(
@@ -2865,12 +2881,12 @@ int glider_guidance_nav_pack(
     memset(&dst_p[0], 0, 8);
 
     dst_p[0] |= pack_left_shift_u8(src_p->waypoint, 0u, 0x0fu);
-    dst_p[0] |= pack_left_shift_u8(src_p->reached, 4u, 0xf0u);
     dst_p[1] |= pack_left_shift_u16(src_p->heading_target, 0u, 0xffu);
     dst_p[2] |= pack_right_shift_u16(src_p->heading_target, 8u, 0xffu);
     cross_track = (uint16_t)src_p->cross_track;
     dst_p[3] |= pack_left_shift_u16(cross_track, 0u, 0xffu);
     dst_p[4] |= pack_right_shift_u16(cross_track, 8u, 0xffu);
+    dst_p[5] |= pack_left_shift_u8(src_p->reached, 0u, 0x1fu);
     dst_p[6] |= pack_left_shift_u8(src_p->counter, 0u, 0x0fu);
     dst_p[7] |= pack_left_shift_u8(src_p->crc, 0u, 0xffu);
 
@@ -2889,12 +2905,12 @@ int glider_guidance_nav_unpack(
     }
 
     dst_p->waypoint = unpack_right_shift_u8(src_p[0], 0u, 0x0fu);
-    dst_p->reached = unpack_right_shift_u8(src_p[0], 4u, 0xf0u);
     dst_p->heading_target = unpack_right_shift_u16(src_p[1], 0u, 0xffu);
     dst_p->heading_target |= unpack_left_shift_u16(src_p[2], 8u, 0xffu);
     cross_track = unpack_right_shift_u16(src_p[3], 0u, 0xffu);
     cross_track |= unpack_left_shift_u16(src_p[4], 8u, 0xffu);
     dst_p->cross_track = (int16_t)cross_track;
+    dst_p->reached = unpack_right_shift_u8(src_p[5], 0u, 0x1fu);
     dst_p->counter = unpack_right_shift_u8(src_p[6], 0u, 0x0fu);
     dst_p->crc = unpack_right_shift_u8(src_p[7], 0u, 0xffu);
 
@@ -2926,26 +2942,6 @@ bool glider_guidance_nav_waypoint_is_in_range(uint8_t value)
 }
 
 bool glider_guidance_nav_waypoint_is_in_phys_range(float value)
-{
-    return ((value >= 0.0f) && (value <= 15.0f));
-}
-
-uint8_t glider_guidance_nav_reached_encode(float value)
-{
-    return (uint8_t)(cantools_unsigned_from_double(value));
-}
-
-float glider_guidance_nav_reached_decode(uint8_t value)
-{
-    return ((float)value);
-}
-
-bool glider_guidance_nav_reached_is_in_range(uint8_t value)
-{
-    return (value <= 15u);
-}
-
-bool glider_guidance_nav_reached_is_in_phys_range(float value)
 {
     return ((value >= 0.0f) && (value <= 15.0f));
 }
@@ -2990,6 +2986,26 @@ bool glider_guidance_nav_cross_track_is_in_range(int16_t value)
 bool glider_guidance_nav_cross_track_is_in_phys_range(float value)
 {
     return ((value >= -3276.8f) && (value <= 3276.7f));
+}
+
+uint8_t glider_guidance_nav_reached_encode(float value)
+{
+    return (uint8_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_guidance_nav_reached_decode(uint8_t value)
+{
+    return ((float)value);
+}
+
+bool glider_guidance_nav_reached_is_in_range(uint8_t value)
+{
+    return (value <= 31u);
+}
+
+bool glider_guidance_nav_reached_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 31.0f));
 }
 
 uint8_t glider_guidance_nav_counter_encode(float value)
@@ -3199,6 +3215,772 @@ bool glider_guidance_dac_crc_is_in_range(uint8_t value)
 }
 
 bool glider_guidance_dac_crc_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 255.0f));
+}
+
+int glider_mission_header_pack(
+    uint8_t *dst_p,
+    const struct glider_mission_header_t *src_p,
+    size_t size)
+{
+    if (size < 8u) {
+        return (-EINVAL);
+    }
+
+    memset(&dst_p[0], 0, 8);
+
+    dst_p[0] |= pack_left_shift_u8(src_p->version, 0u, 0x0fu);
+    dst_p[0] |= pack_left_shift_u8(src_p->waypoints, 4u, 0xf0u);
+    dst_p[1] |= pack_right_shift_u8(src_p->waypoints, 4u, 0x01u);
+    dst_p[1] |= pack_left_shift_u8(src_p->guidance, 1u, 0x02u);
+    dst_p[1] |= pack_left_shift_u8(src_p->steering, 2u, 0x04u);
+    dst_p[1] |= pack_left_shift_u16(src_p->dives, 3u, 0xf8u);
+    dst_p[2] |= pack_right_shift_u16(src_p->dives, 5u, 0x1fu);
+    dst_p[2] |= pack_left_shift_u8(src_p->yos, 5u, 0xe0u);
+    dst_p[3] |= pack_right_shift_u8(src_p->yos, 3u, 0x0fu);
+    dst_p[4] |= pack_left_shift_u16(src_p->block_crc, 0u, 0xffu);
+    dst_p[5] |= pack_right_shift_u16(src_p->block_crc, 8u, 0xffu);
+    dst_p[6] |= pack_left_shift_u8(src_p->counter, 0u, 0x0fu);
+    dst_p[7] |= pack_left_shift_u8(src_p->crc, 0u, 0xffu);
+
+    return (8);
+}
+
+int glider_mission_header_unpack(
+    struct glider_mission_header_t *dst_p,
+    const uint8_t *src_p,
+    size_t size)
+{
+    if (size < 8u) {
+        return (-EINVAL);
+    }
+
+    dst_p->version = unpack_right_shift_u8(src_p[0], 0u, 0x0fu);
+    dst_p->waypoints = unpack_right_shift_u8(src_p[0], 4u, 0xf0u);
+    dst_p->waypoints |= unpack_left_shift_u8(src_p[1], 4u, 0x01u);
+    dst_p->guidance = unpack_right_shift_u8(src_p[1], 1u, 0x02u);
+    dst_p->steering = unpack_right_shift_u8(src_p[1], 2u, 0x04u);
+    dst_p->dives = unpack_right_shift_u16(src_p[1], 3u, 0xf8u);
+    dst_p->dives |= unpack_left_shift_u16(src_p[2], 5u, 0x1fu);
+    dst_p->yos = unpack_right_shift_u8(src_p[2], 5u, 0xe0u);
+    dst_p->yos |= unpack_left_shift_u8(src_p[3], 3u, 0x0fu);
+    dst_p->block_crc = unpack_right_shift_u16(src_p[4], 0u, 0xffu);
+    dst_p->block_crc |= unpack_left_shift_u16(src_p[5], 8u, 0xffu);
+    dst_p->counter = unpack_right_shift_u8(src_p[6], 0u, 0x0fu);
+    dst_p->crc = unpack_right_shift_u8(src_p[7], 0u, 0xffu);
+
+    return (0);
+}
+
+int glider_mission_header_init(struct glider_mission_header_t *msg_p)
+{
+    if (msg_p == NULL) return -1;
+
+    memset(msg_p, 0, sizeof(struct glider_mission_header_t));
+
+    return 0;
+}
+
+uint8_t glider_mission_header_version_encode(float value)
+{
+    return (uint8_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_mission_header_version_decode(uint8_t value)
+{
+    return ((float)value);
+}
+
+bool glider_mission_header_version_is_in_range(uint8_t value)
+{
+    return (value <= 15u);
+}
+
+bool glider_mission_header_version_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 15.0f));
+}
+
+uint8_t glider_mission_header_waypoints_encode(float value)
+{
+    return (uint8_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_mission_header_waypoints_decode(uint8_t value)
+{
+    return ((float)value);
+}
+
+bool glider_mission_header_waypoints_is_in_range(uint8_t value)
+{
+    return (value <= 31u);
+}
+
+bool glider_mission_header_waypoints_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 31.0f));
+}
+
+uint8_t glider_mission_header_guidance_encode(float value)
+{
+    return (uint8_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_mission_header_guidance_decode(uint8_t value)
+{
+    return ((float)value);
+}
+
+bool glider_mission_header_guidance_is_in_range(uint8_t value)
+{
+    return (value <= 1u);
+}
+
+bool glider_mission_header_guidance_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 1.0f));
+}
+
+uint8_t glider_mission_header_steering_encode(float value)
+{
+    return (uint8_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_mission_header_steering_decode(uint8_t value)
+{
+    return ((float)value);
+}
+
+bool glider_mission_header_steering_is_in_range(uint8_t value)
+{
+    return (value <= 1u);
+}
+
+bool glider_mission_header_steering_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 1.0f));
+}
+
+uint16_t glider_mission_header_dives_encode(float value)
+{
+    return (uint16_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_mission_header_dives_decode(uint16_t value)
+{
+    return ((float)value);
+}
+
+bool glider_mission_header_dives_is_in_range(uint16_t value)
+{
+    return (value <= 1023u);
+}
+
+bool glider_mission_header_dives_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 1023.0f));
+}
+
+uint8_t glider_mission_header_yos_encode(float value)
+{
+    return (uint8_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_mission_header_yos_decode(uint8_t value)
+{
+    return ((float)value);
+}
+
+bool glider_mission_header_yos_is_in_range(uint8_t value)
+{
+    return (value <= 127u);
+}
+
+bool glider_mission_header_yos_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 127.0f));
+}
+
+uint16_t glider_mission_header_block_crc_encode(float value)
+{
+    return (uint16_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_mission_header_block_crc_decode(uint16_t value)
+{
+    return ((float)value);
+}
+
+bool glider_mission_header_block_crc_is_in_range(uint16_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool glider_mission_header_block_crc_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 65535.0f));
+}
+
+uint8_t glider_mission_header_counter_encode(float value)
+{
+    return (uint8_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_mission_header_counter_decode(uint8_t value)
+{
+    return ((float)value);
+}
+
+bool glider_mission_header_counter_is_in_range(uint8_t value)
+{
+    return (value <= 15u);
+}
+
+bool glider_mission_header_counter_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 15.0f));
+}
+
+uint8_t glider_mission_header_crc_encode(float value)
+{
+    return (uint8_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_mission_header_crc_decode(uint8_t value)
+{
+    return ((float)value);
+}
+
+bool glider_mission_header_crc_is_in_range(uint8_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool glider_mission_header_crc_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 255.0f));
+}
+
+int glider_mission_band_pack(
+    uint8_t *dst_p,
+    const struct glider_mission_band_t *src_p,
+    size_t size)
+{
+    if (size < 8u) {
+        return (-EINVAL);
+    }
+
+    memset(&dst_p[0], 0, 8);
+
+    dst_p[0] |= pack_left_shift_u16(src_p->depth_min, 0u, 0xffu);
+    dst_p[1] |= pack_right_shift_u16(src_p->depth_min, 8u, 0xffu);
+    dst_p[2] |= pack_left_shift_u16(src_p->depth_max, 0u, 0xffu);
+    dst_p[3] |= pack_right_shift_u16(src_p->depth_max, 8u, 0xffu);
+    dst_p[4] |= pack_left_shift_u16(src_p->capture_radius, 0u, 0xffu);
+    dst_p[5] |= pack_right_shift_u16(src_p->capture_radius, 8u, 0xffu);
+    dst_p[6] |= pack_left_shift_u8(src_p->counter, 0u, 0x0fu);
+    dst_p[7] |= pack_left_shift_u8(src_p->crc, 0u, 0xffu);
+
+    return (8);
+}
+
+int glider_mission_band_unpack(
+    struct glider_mission_band_t *dst_p,
+    const uint8_t *src_p,
+    size_t size)
+{
+    if (size < 8u) {
+        return (-EINVAL);
+    }
+
+    dst_p->depth_min = unpack_right_shift_u16(src_p[0], 0u, 0xffu);
+    dst_p->depth_min |= unpack_left_shift_u16(src_p[1], 8u, 0xffu);
+    dst_p->depth_max = unpack_right_shift_u16(src_p[2], 0u, 0xffu);
+    dst_p->depth_max |= unpack_left_shift_u16(src_p[3], 8u, 0xffu);
+    dst_p->capture_radius = unpack_right_shift_u16(src_p[4], 0u, 0xffu);
+    dst_p->capture_radius |= unpack_left_shift_u16(src_p[5], 8u, 0xffu);
+    dst_p->counter = unpack_right_shift_u8(src_p[6], 0u, 0x0fu);
+    dst_p->crc = unpack_right_shift_u8(src_p[7], 0u, 0xffu);
+
+    return (0);
+}
+
+int glider_mission_band_init(struct glider_mission_band_t *msg_p)
+{
+    if (msg_p == NULL) return -1;
+
+    memset(msg_p, 0, sizeof(struct glider_mission_band_t));
+
+    return 0;
+}
+
+uint16_t glider_mission_band_depth_min_encode(float value)
+{
+    return (uint16_t)(cantools_unsigned_from_double(value / 0.01f));
+}
+
+float glider_mission_band_depth_min_decode(uint16_t value)
+{
+    return ((float)value * 0.01f);
+}
+
+bool glider_mission_band_depth_min_is_in_range(uint16_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool glider_mission_band_depth_min_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 655.35f));
+}
+
+uint16_t glider_mission_band_depth_max_encode(float value)
+{
+    return (uint16_t)(cantools_unsigned_from_double(value / 0.01f));
+}
+
+float glider_mission_band_depth_max_decode(uint16_t value)
+{
+    return ((float)value * 0.01f);
+}
+
+bool glider_mission_band_depth_max_is_in_range(uint16_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool glider_mission_band_depth_max_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 655.35f));
+}
+
+uint16_t glider_mission_band_capture_radius_encode(float value)
+{
+    return (uint16_t)(cantools_unsigned_from_double(value / 0.1f));
+}
+
+float glider_mission_band_capture_radius_decode(uint16_t value)
+{
+    return ((float)value * 0.1f);
+}
+
+bool glider_mission_band_capture_radius_is_in_range(uint16_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool glider_mission_band_capture_radius_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 6553.5f));
+}
+
+uint8_t glider_mission_band_counter_encode(float value)
+{
+    return (uint8_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_mission_band_counter_decode(uint8_t value)
+{
+    return ((float)value);
+}
+
+bool glider_mission_band_counter_is_in_range(uint8_t value)
+{
+    return (value <= 15u);
+}
+
+bool glider_mission_band_counter_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 15.0f));
+}
+
+uint8_t glider_mission_band_crc_encode(float value)
+{
+    return (uint8_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_mission_band_crc_decode(uint8_t value)
+{
+    return ((float)value);
+}
+
+bool glider_mission_band_crc_is_in_range(uint8_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool glider_mission_band_crc_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 255.0f));
+}
+
+int glider_mission_waypoint_pack(
+    uint8_t *dst_p,
+    const struct glider_mission_waypoint_t *src_p,
+    size_t size)
+{
+    uint32_t east;
+    uint32_t north;
+
+    if (size < 8u) {
+        return (-EINVAL);
+    }
+
+    memset(&dst_p[0], 0, 8);
+
+    dst_p[0] |= pack_left_shift_u8(src_p->index, 0u, 0x0fu);
+    east = (uint32_t)src_p->east;
+    dst_p[0] |= pack_left_shift_u32(east, 4u, 0xf0u);
+    dst_p[1] |= pack_right_shift_u32(east, 4u, 0xffu);
+    dst_p[2] |= pack_right_shift_u32(east, 12u, 0xffu);
+    dst_p[3] |= pack_right_shift_u32(east, 20u, 0x03u);
+    north = (uint32_t)src_p->north;
+    dst_p[3] |= pack_left_shift_u32(north, 2u, 0xfcu);
+    dst_p[4] |= pack_right_shift_u32(north, 6u, 0xffu);
+    dst_p[5] |= pack_right_shift_u32(north, 14u, 0xffu);
+    dst_p[6] |= pack_left_shift_u8(src_p->counter, 0u, 0x0fu);
+    dst_p[7] |= pack_left_shift_u8(src_p->crc, 0u, 0xffu);
+
+    return (8);
+}
+
+int glider_mission_waypoint_unpack(
+    struct glider_mission_waypoint_t *dst_p,
+    const uint8_t *src_p,
+    size_t size)
+{
+    uint32_t east;
+    uint32_t north;
+
+    if (size < 8u) {
+        return (-EINVAL);
+    }
+
+    dst_p->index = unpack_right_shift_u8(src_p[0], 0u, 0x0fu);
+    east = unpack_right_shift_u32(src_p[0], 4u, 0xf0u);
+    east |= unpack_left_shift_u32(src_p[1], 4u, 0xffu);
+    east |= unpack_left_shift_u32(src_p[2], 12u, 0xffu);
+    east |= unpack_left_shift_u32(src_p[3], 20u, 0x03u);
+
+    if ((east & (1u << 21)) != 0u) {
+        east |= 0xffc00000u;
+    }
+
+    dst_p->east = (int32_t)east;
+    north = unpack_right_shift_u32(src_p[3], 2u, 0xfcu);
+    north |= unpack_left_shift_u32(src_p[4], 6u, 0xffu);
+    north |= unpack_left_shift_u32(src_p[5], 14u, 0xffu);
+
+    if ((north & (1u << 21)) != 0u) {
+        north |= 0xffc00000u;
+    }
+
+    dst_p->north = (int32_t)north;
+    dst_p->counter = unpack_right_shift_u8(src_p[6], 0u, 0x0fu);
+    dst_p->crc = unpack_right_shift_u8(src_p[7], 0u, 0xffu);
+
+    return (0);
+}
+
+int glider_mission_waypoint_init(struct glider_mission_waypoint_t *msg_p)
+{
+    if (msg_p == NULL) return -1;
+
+    memset(msg_p, 0, sizeof(struct glider_mission_waypoint_t));
+
+    return 0;
+}
+
+uint8_t glider_mission_waypoint_index_encode(float value)
+{
+    return (uint8_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_mission_waypoint_index_decode(uint8_t value)
+{
+    return ((float)value);
+}
+
+bool glider_mission_waypoint_index_is_in_range(uint8_t value)
+{
+    return (value <= 15u);
+}
+
+bool glider_mission_waypoint_index_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 15.0f));
+}
+
+int32_t glider_mission_waypoint_east_encode(float value)
+{
+    return (int32_t)(value / 0.5f);
+}
+
+float glider_mission_waypoint_east_decode(int32_t value)
+{
+    return ((float)value * 0.5f);
+}
+
+bool glider_mission_waypoint_east_is_in_range(int32_t value)
+{
+    return ((value >= -2097152) && (value <= 2097151));
+}
+
+bool glider_mission_waypoint_east_is_in_phys_range(float value)
+{
+    return ((value >= -1048576.0f) && (value <= 1048575.5f));
+}
+
+int32_t glider_mission_waypoint_north_encode(float value)
+{
+    return (int32_t)(value / 0.5f);
+}
+
+float glider_mission_waypoint_north_decode(int32_t value)
+{
+    return ((float)value * 0.5f);
+}
+
+bool glider_mission_waypoint_north_is_in_range(int32_t value)
+{
+    return ((value >= -2097152) && (value <= 2097151));
+}
+
+bool glider_mission_waypoint_north_is_in_phys_range(float value)
+{
+    return ((value >= -1048576.0f) && (value <= 1048575.5f));
+}
+
+uint8_t glider_mission_waypoint_counter_encode(float value)
+{
+    return (uint8_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_mission_waypoint_counter_decode(uint8_t value)
+{
+    return ((float)value);
+}
+
+bool glider_mission_waypoint_counter_is_in_range(uint8_t value)
+{
+    return (value <= 15u);
+}
+
+bool glider_mission_waypoint_counter_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 15.0f));
+}
+
+uint8_t glider_mission_waypoint_crc_encode(float value)
+{
+    return (uint8_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_mission_waypoint_crc_decode(uint8_t value)
+{
+    return ((float)value);
+}
+
+bool glider_mission_waypoint_crc_is_in_range(uint8_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool glider_mission_waypoint_crc_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 255.0f));
+}
+
+int glider_mission_ack_pack(
+    uint8_t *dst_p,
+    const struct glider_mission_ack_t *src_p,
+    size_t size)
+{
+    if (size < 8u) {
+        return (-EINVAL);
+    }
+
+    memset(&dst_p[0], 0, 8);
+
+    dst_p[0] |= pack_left_shift_u8(src_p->reason, 0u, 0xffu);
+    dst_p[1] |= pack_left_shift_u8(src_p->version, 0u, 0x0fu);
+    dst_p[1] |= pack_left_shift_u8(src_p->waypoints, 4u, 0xf0u);
+    dst_p[2] |= pack_right_shift_u8(src_p->waypoints, 4u, 0x01u);
+    dst_p[4] |= pack_left_shift_u16(src_p->block_crc, 0u, 0xffu);
+    dst_p[5] |= pack_right_shift_u16(src_p->block_crc, 8u, 0xffu);
+    dst_p[6] |= pack_left_shift_u8(src_p->counter, 0u, 0x0fu);
+    dst_p[7] |= pack_left_shift_u8(src_p->crc, 0u, 0xffu);
+
+    return (8);
+}
+
+int glider_mission_ack_unpack(
+    struct glider_mission_ack_t *dst_p,
+    const uint8_t *src_p,
+    size_t size)
+{
+    if (size < 8u) {
+        return (-EINVAL);
+    }
+
+    dst_p->reason = unpack_right_shift_u8(src_p[0], 0u, 0xffu);
+    dst_p->version = unpack_right_shift_u8(src_p[1], 0u, 0x0fu);
+    dst_p->waypoints = unpack_right_shift_u8(src_p[1], 4u, 0xf0u);
+    dst_p->waypoints |= unpack_left_shift_u8(src_p[2], 4u, 0x01u);
+    dst_p->block_crc = unpack_right_shift_u16(src_p[4], 0u, 0xffu);
+    dst_p->block_crc |= unpack_left_shift_u16(src_p[5], 8u, 0xffu);
+    dst_p->counter = unpack_right_shift_u8(src_p[6], 0u, 0x0fu);
+    dst_p->crc = unpack_right_shift_u8(src_p[7], 0u, 0xffu);
+
+    return (0);
+}
+
+int glider_mission_ack_init(struct glider_mission_ack_t *msg_p)
+{
+    if (msg_p == NULL) return -1;
+
+    memset(msg_p, 0, sizeof(struct glider_mission_ack_t));
+
+    return 0;
+}
+
+uint8_t glider_mission_ack_reason_encode(float value)
+{
+    return (uint8_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_mission_ack_reason_decode(uint8_t value)
+{
+    return ((float)value);
+}
+
+bool glider_mission_ack_reason_is_in_range(uint8_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool glider_mission_ack_reason_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 255.0f));
+}
+
+uint8_t glider_mission_ack_version_encode(float value)
+{
+    return (uint8_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_mission_ack_version_decode(uint8_t value)
+{
+    return ((float)value);
+}
+
+bool glider_mission_ack_version_is_in_range(uint8_t value)
+{
+    return (value <= 15u);
+}
+
+bool glider_mission_ack_version_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 15.0f));
+}
+
+uint8_t glider_mission_ack_waypoints_encode(float value)
+{
+    return (uint8_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_mission_ack_waypoints_decode(uint8_t value)
+{
+    return ((float)value);
+}
+
+bool glider_mission_ack_waypoints_is_in_range(uint8_t value)
+{
+    return (value <= 31u);
+}
+
+bool glider_mission_ack_waypoints_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 31.0f));
+}
+
+uint16_t glider_mission_ack_block_crc_encode(float value)
+{
+    return (uint16_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_mission_ack_block_crc_decode(uint16_t value)
+{
+    return ((float)value);
+}
+
+bool glider_mission_ack_block_crc_is_in_range(uint16_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool glider_mission_ack_block_crc_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 65535.0f));
+}
+
+uint8_t glider_mission_ack_counter_encode(float value)
+{
+    return (uint8_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_mission_ack_counter_decode(uint8_t value)
+{
+    return ((float)value);
+}
+
+bool glider_mission_ack_counter_is_in_range(uint8_t value)
+{
+    return (value <= 15u);
+}
+
+bool glider_mission_ack_counter_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 15.0f));
+}
+
+uint8_t glider_mission_ack_crc_encode(float value)
+{
+    return (uint8_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_mission_ack_crc_decode(uint8_t value)
+{
+    return ((float)value);
+}
+
+bool glider_mission_ack_crc_is_in_range(uint8_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool glider_mission_ack_crc_is_in_phys_range(float value)
 {
     return ((value >= 0.0f) && (value <= 255.0f));
 }

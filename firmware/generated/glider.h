@@ -62,6 +62,10 @@ extern "C" {
 #define GLIDER_GUIDANCE_EVENT_FRAME_ID (0x302u)
 #define GLIDER_GUIDANCE_NAV_FRAME_ID (0x303u)
 #define GLIDER_GUIDANCE_DAC_FRAME_ID (0x304u)
+#define GLIDER_MISSION_HEADER_FRAME_ID (0x400u)
+#define GLIDER_MISSION_BAND_FRAME_ID (0x401u)
+#define GLIDER_MISSION_WAYPOINT_FRAME_ID (0x402u)
+#define GLIDER_MISSION_ACK_FRAME_ID (0x410u)
 #define GLIDER_STEP_DONE_FRAME_ID (0x7f0u)
 
 /* Frame lengths in bytes. */
@@ -82,6 +86,10 @@ extern "C" {
 #define GLIDER_GUIDANCE_EVENT_LENGTH (8u)
 #define GLIDER_GUIDANCE_NAV_LENGTH (8u)
 #define GLIDER_GUIDANCE_DAC_LENGTH (8u)
+#define GLIDER_MISSION_HEADER_LENGTH (8u)
+#define GLIDER_MISSION_BAND_LENGTH (8u)
+#define GLIDER_MISSION_WAYPOINT_LENGTH (8u)
+#define GLIDER_MISSION_ACK_LENGTH (8u)
 #define GLIDER_STEP_DONE_LENGTH (8u)
 
 /* Extended or standard frame types. */
@@ -102,6 +110,10 @@ extern "C" {
 #define GLIDER_GUIDANCE_EVENT_IS_EXTENDED (0)
 #define GLIDER_GUIDANCE_NAV_IS_EXTENDED (0)
 #define GLIDER_GUIDANCE_DAC_IS_EXTENDED (0)
+#define GLIDER_MISSION_HEADER_IS_EXTENDED (0)
+#define GLIDER_MISSION_BAND_IS_EXTENDED (0)
+#define GLIDER_MISSION_WAYPOINT_IS_EXTENDED (0)
+#define GLIDER_MISSION_ACK_IS_EXTENDED (0)
 #define GLIDER_STEP_DONE_IS_EXTENDED (0)
 
 /* Frame cycle times in milliseconds. */
@@ -213,6 +225,23 @@ extern "C" {
 #define GLIDER_GUIDANCE_EVENT_REASON_PUMP_JAM_CHOICE (15u)
 #define GLIDER_GUIDANCE_EVENT_REASON_RESTART_UNDER_WATER_CHOICE (16u)
 #define GLIDER_GUIDANCE_EVENT_REASON_PITCH_IMPLAUSIBLE_CHOICE (17u)
+#define GLIDER_GUIDANCE_EVENT_REASON_WAYPOINT_REACHED_CHOICE (18u)
+
+#define GLIDER_MISSION_HEADER_GUIDANCE_OPTIMAL_CHOICE (0u)
+#define GLIDER_MISSION_HEADER_GUIDANCE_LDMAX_CHOICE (1u)
+
+#define GLIDER_MISSION_HEADER_STEERING_CRAB_CHOICE (0u)
+#define GLIDER_MISSION_HEADER_STEERING_STRAIGHT_CHOICE (1u)
+
+#define GLIDER_MISSION_ACK_REASON_ACCEPTED_CHOICE (0u)
+#define GLIDER_MISSION_ACK_REASON_VERSION_CHOICE (1u)
+#define GLIDER_MISSION_ACK_REASON_BLOCK_CRC_CHOICE (2u)
+#define GLIDER_MISSION_ACK_REASON_WAYPOINT_COUNT_CHOICE (3u)
+#define GLIDER_MISSION_ACK_REASON_WAYPOINT_INDEX_CHOICE (4u)
+#define GLIDER_MISSION_ACK_REASON_INCOMPLETE_CHOICE (5u)
+#define GLIDER_MISSION_ACK_REASON_DEPTH_BAND_CHOICE (6u)
+#define GLIDER_MISSION_ACK_REASON_OUT_OF_RANGE_CHOICE (7u)
+#define GLIDER_MISSION_ACK_REASON_STARTED_CHOICE (8u)
 
 /* Frame Names. */
 #define GLIDER_SIM_TICK_NAME "SIM_TICK"
@@ -232,6 +261,10 @@ extern "C" {
 #define GLIDER_GUIDANCE_EVENT_NAME "GUIDANCE_EVENT"
 #define GLIDER_GUIDANCE_NAV_NAME "GUIDANCE_NAV"
 #define GLIDER_GUIDANCE_DAC_NAME "GUIDANCE_DAC"
+#define GLIDER_MISSION_HEADER_NAME "MISSION_HEADER"
+#define GLIDER_MISSION_BAND_NAME "MISSION_BAND"
+#define GLIDER_MISSION_WAYPOINT_NAME "MISSION_WAYPOINT"
+#define GLIDER_MISSION_ACK_NAME "MISSION_ACK"
 #define GLIDER_STEP_DONE_NAME "STEP_DONE"
 
 /* Signal Names. */
@@ -324,9 +357,9 @@ extern "C" {
 #define GLIDER_GUIDANCE_EVENT_COUNTER_NAME "counter"
 #define GLIDER_GUIDANCE_EVENT_CRC_NAME "crc"
 #define GLIDER_GUIDANCE_NAV_WAYPOINT_NAME "waypoint"
-#define GLIDER_GUIDANCE_NAV_REACHED_NAME "reached"
 #define GLIDER_GUIDANCE_NAV_HEADING_TARGET_NAME "heading_target"
 #define GLIDER_GUIDANCE_NAV_CROSS_TRACK_NAME "cross_track"
+#define GLIDER_GUIDANCE_NAV_REACHED_NAME "reached"
 #define GLIDER_GUIDANCE_NAV_COUNTER_NAME "counter"
 #define GLIDER_GUIDANCE_NAV_CRC_NAME "crc"
 #define GLIDER_GUIDANCE_DAC_DAC_EAST_NAME "dac_east"
@@ -334,6 +367,31 @@ extern "C" {
 #define GLIDER_GUIDANCE_DAC_SURFACINGS_NAME "surfacings"
 #define GLIDER_GUIDANCE_DAC_COUNTER_NAME "counter"
 #define GLIDER_GUIDANCE_DAC_CRC_NAME "crc"
+#define GLIDER_MISSION_HEADER_VERSION_NAME "version"
+#define GLIDER_MISSION_HEADER_WAYPOINTS_NAME "waypoints"
+#define GLIDER_MISSION_HEADER_GUIDANCE_NAME "guidance"
+#define GLIDER_MISSION_HEADER_STEERING_NAME "steering"
+#define GLIDER_MISSION_HEADER_DIVES_NAME "dives"
+#define GLIDER_MISSION_HEADER_YOS_NAME "yos"
+#define GLIDER_MISSION_HEADER_BLOCK_CRC_NAME "block_crc"
+#define GLIDER_MISSION_HEADER_COUNTER_NAME "counter"
+#define GLIDER_MISSION_HEADER_CRC_NAME "crc"
+#define GLIDER_MISSION_BAND_DEPTH_MIN_NAME "depth_min"
+#define GLIDER_MISSION_BAND_DEPTH_MAX_NAME "depth_max"
+#define GLIDER_MISSION_BAND_CAPTURE_RADIUS_NAME "capture_radius"
+#define GLIDER_MISSION_BAND_COUNTER_NAME "counter"
+#define GLIDER_MISSION_BAND_CRC_NAME "crc"
+#define GLIDER_MISSION_WAYPOINT_INDEX_NAME "index"
+#define GLIDER_MISSION_WAYPOINT_EAST_NAME "east"
+#define GLIDER_MISSION_WAYPOINT_NORTH_NAME "north"
+#define GLIDER_MISSION_WAYPOINT_COUNTER_NAME "counter"
+#define GLIDER_MISSION_WAYPOINT_CRC_NAME "crc"
+#define GLIDER_MISSION_ACK_REASON_NAME "reason"
+#define GLIDER_MISSION_ACK_VERSION_NAME "version"
+#define GLIDER_MISSION_ACK_WAYPOINTS_NAME "waypoints"
+#define GLIDER_MISSION_ACK_BLOCK_CRC_NAME "block_crc"
+#define GLIDER_MISSION_ACK_COUNTER_NAME "counter"
+#define GLIDER_MISSION_ACK_CRC_NAME "crc"
 #define GLIDER_STEP_DONE_STEP_NAME "step"
 #define GLIDER_STEP_DONE_COST_NAME "cost"
 #define GLIDER_STEP_DONE_COUNTER_NAME "counter"
@@ -1192,13 +1250,6 @@ struct glider_guidance_nav_t {
     uint8_t waypoint;
 
     /**
-     * Range: 0..15 (0..15 -)
-     * Scale: 1
-     * Offset: 0
-     */
-    uint8_t reached;
-
-    /**
      * Range: 0..62832 (0..6.2832 rad)
      * Scale: 0.0001
      * Offset: 0
@@ -1213,6 +1264,15 @@ struct glider_guidance_nav_t {
      * Offset: 0
      */
     int16_t cross_track;
+
+    /**
+     * Waypoints reached so far (5 bits: all 16 of a full list is 16).
+     *
+     * Range: 0..31 (0..31 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t reached;
 
     /**
      * Range: 0..15 (0..15 -)
@@ -1259,6 +1319,243 @@ struct glider_guidance_dac_t {
      * Offset: 0
      */
     uint8_t surfacings;
+
+    /**
+     * Range: 0..15 (0..15 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t counter;
+
+    /**
+     * Range: 0..255 (0..255 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t crc;
+};
+
+/**
+ * Signals in message MISSION_HEADER.
+ *
+ * Mission upload (issue 12), first frame of a block: a header starts a new block. The block is the header, MISSION_BAND and one MISSION_WAYPOINT per waypoint (any order after the header); the firmware answers MISSION_ACK once it has them all. Taken before the first step only.
+ *
+ * All signal values are as on the CAN bus.
+ */
+struct glider_mission_header_t {
+    /**
+     * Mission format version (mission_format_version in interfaces/mission.toml): another version is refused.
+     *
+     * Range: 0..15 (0..15 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t version;
+
+    /**
+     * Waypoints in the block (0: a vertical-plane mission).
+     *
+     * Range: 0..31 (0..31 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t waypoints;
+
+    /**
+     * Glide choice (value table: the mission spec's guidance choices).
+     *
+     * Range: 0..1 (0..1 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t guidance;
+
+    /**
+     * Track keeping (value table: the mission spec's steering choices).
+     *
+     * Range: 0..1 (0..1 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t steering;
+
+    /**
+     * Dives (vertical plane) or surfacings at most (waypoints).
+     *
+     * Range: 0..1023 (0..1023 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint16_t dives;
+
+    /**
+     * Dive-climb cycles between surfacings (waypoint missions).
+     *
+     * Range: 0..127 (0..127 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t yos;
+
+    /**
+     * CRC-16/CCITT-FALSE (poly 0x1021, init 0xFFFF, no reflection, no xor-out) over bytes 0..3 of this header, bytes 0..5 of MISSION_BAND, then bytes 0..5 of each MISSION_WAYPOINT in index order.
+     *
+     * Range: 0..65535 (0..65535 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint16_t block_crc;
+
+    /**
+     * Range: 0..15 (0..15 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t counter;
+
+    /**
+     * Range: 0..255 (0..255 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t crc;
+};
+
+/**
+ * Signals in message MISSION_BAND.
+ *
+ * Mission upload: the depth band and the capture radius.
+ *
+ * All signal values are as on the CAN bus.
+ */
+struct glider_mission_band_t {
+    /**
+     * Top of the yo band (waypoint missions).
+     *
+     * Range: 0..65535 (0..655.35 m)
+     * Scale: 0.01
+     * Offset: 0
+     */
+    uint16_t depth_min;
+
+    /**
+     * Target depth: the pull-up starts here.
+     *
+     * Range: 0..65535 (0..655.35 m)
+     * Scale: 0.01
+     * Offset: 0
+     */
+    uint16_t depth_max;
+
+    /**
+     * A waypoint is reached this close.
+     *
+     * Range: 0..65535 (0..6553.5 m)
+     * Scale: 0.1
+     * Offset: 0
+     */
+    uint16_t capture_radius;
+
+    /**
+     * Range: 0..15 (0..15 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t counter;
+
+    /**
+     * Range: 0..255 (0..255 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t crc;
+};
+
+/**
+ * Signals in message MISSION_WAYPOINT.
+ *
+ * Mission upload: one waypoint, east and north of the mission origin.
+ *
+ * All signal values are as on the CAN bus.
+ */
+struct glider_mission_waypoint_t {
+    /**
+     * Position of the waypoint in the list (0 first).
+     *
+     * Range: 0..15 (0..15 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t index;
+
+    /**
+     * Range: -2097152..2097151 (-1048576..1048575.5 m)
+     * Scale: 0.5
+     * Offset: 0
+     */
+    int32_t east;
+
+    /**
+     * Range: -2097152..2097151 (-1048576..1048575.5 m)
+     * Scale: 0.5
+     * Offset: 0
+     */
+    int32_t north;
+
+    /**
+     * Range: 0..15 (0..15 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t counter;
+
+    /**
+     * Range: 0..255 (0..255 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t crc;
+};
+
+/**
+ * Signals in message MISSION_ACK.
+ *
+ * The firmware's answer to a complete mission block, or to a tick while a block is incomplete or refused (then nothing is flown).
+ *
+ * All signal values are as on the CAN bus.
+ */
+struct glider_mission_ack_t {
+    /**
+     * 0: accepted and flown; otherwise why not (value table; texts from interfaces/mission.toml).
+     *
+     * Range: 0..255 (0..255 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t reason;
+
+    /**
+     * Range: 0..15 (0..15 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t version;
+
+    /**
+     * Range: 0..31 (0..31 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t waypoints;
+
+    /**
+     * The header's block CRC, echoed.
+     *
+     * Range: 0..65535 (0..65535 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint16_t block_crc;
 
     /**
      * Range: 0..15 (0..15 -)
@@ -5471,46 +5768,6 @@ bool glider_guidance_nav_waypoint_is_in_phys_range(float value);
  *
  * @return Encoded signal.
  */
-uint8_t glider_guidance_nav_reached_encode(float value);
-
-/**
- * Decode given signal by applying scaling and offset.
- *
- * @param[in] value Signal to decode.
- *
- * @return Decoded signal.
- */
-float glider_guidance_nav_reached_decode(uint8_t value);
-
-/**
- * Check that given signal is in allowed range.
- *
- * @param[in] value Signal to check.
- *
- * @return true if in range, false otherwise.
- */
-bool glider_guidance_nav_reached_is_in_range(uint8_t value);
-
-/**
- * Check that given physical value is in allowed range before encoding.
- *
- * Use this BEFORE calling _encode() to avoid silent integer overflow:
- *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
- *   is_in_phys_range(-1.0) correctly returns false.
- *
- * @param[in] value Physical signal value to check.
- *
- * @return true if in range, false otherwise.
- */
-bool glider_guidance_nav_reached_is_in_phys_range(float value);
-
-/**
- * Encode given signal by applying scaling and offset.
- *
- * @param[in] value Signal to encode.
- *
- * @return Encoded signal.
- */
 uint16_t glider_guidance_nav_heading_target_encode(float value);
 
 /**
@@ -5583,6 +5840,46 @@ bool glider_guidance_nav_cross_track_is_in_range(int16_t value);
  * @return true if in range, false otherwise.
  */
 bool glider_guidance_nav_cross_track_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_guidance_nav_reached_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_guidance_nav_reached_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_nav_reached_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_nav_reached_is_in_phys_range(float value);
 
 /**
  * Encode given signal by applying scaling and offset.
@@ -5900,6 +6197,1154 @@ bool glider_guidance_dac_crc_is_in_range(uint8_t value);
  * @return true if in range, false otherwise.
  */
 bool glider_guidance_dac_crc_is_in_phys_range(float value);
+
+/**
+ * Pack message MISSION_HEADER.
+ *
+ * @param[out] dst_p Buffer to pack the message into.
+ * @param[in] src_p Data to pack.
+ * @param[in] size Size of dst_p.
+ *
+ * @return Size of packed data, or negative error code.
+ */
+int glider_mission_header_pack(
+    uint8_t *dst_p,
+    const struct glider_mission_header_t *src_p,
+    size_t size);
+
+/**
+ * Unpack message MISSION_HEADER.
+ *
+ * @param[out] dst_p Object to unpack the message into.
+ * @param[in] src_p Message to unpack.
+ * @param[in] size Size of src_p.
+ *
+ * @return zero(0) or negative error code.
+ */
+int glider_mission_header_unpack(
+    struct glider_mission_header_t *dst_p,
+    const uint8_t *src_p,
+    size_t size);
+
+/**
+ * Init message fields to default values from MISSION_HEADER.
+ *
+ * @param[in] msg_p Message to init.
+ *
+ * @return zero(0) on success or (-1) in case of nullptr argument.
+ */
+int glider_mission_header_init(struct glider_mission_header_t *msg_p);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_mission_header_version_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_mission_header_version_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_header_version_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_header_version_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_mission_header_waypoints_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_mission_header_waypoints_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_header_waypoints_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_header_waypoints_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_mission_header_guidance_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_mission_header_guidance_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_header_guidance_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_header_guidance_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_mission_header_steering_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_mission_header_steering_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_header_steering_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_header_steering_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint16_t glider_mission_header_dives_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_mission_header_dives_decode(uint16_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_header_dives_is_in_range(uint16_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_header_dives_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_mission_header_yos_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_mission_header_yos_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_header_yos_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_header_yos_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint16_t glider_mission_header_block_crc_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_mission_header_block_crc_decode(uint16_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_header_block_crc_is_in_range(uint16_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_header_block_crc_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_mission_header_counter_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_mission_header_counter_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_header_counter_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_header_counter_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_mission_header_crc_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_mission_header_crc_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_header_crc_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_header_crc_is_in_phys_range(float value);
+
+/**
+ * Pack message MISSION_BAND.
+ *
+ * @param[out] dst_p Buffer to pack the message into.
+ * @param[in] src_p Data to pack.
+ * @param[in] size Size of dst_p.
+ *
+ * @return Size of packed data, or negative error code.
+ */
+int glider_mission_band_pack(
+    uint8_t *dst_p,
+    const struct glider_mission_band_t *src_p,
+    size_t size);
+
+/**
+ * Unpack message MISSION_BAND.
+ *
+ * @param[out] dst_p Object to unpack the message into.
+ * @param[in] src_p Message to unpack.
+ * @param[in] size Size of src_p.
+ *
+ * @return zero(0) or negative error code.
+ */
+int glider_mission_band_unpack(
+    struct glider_mission_band_t *dst_p,
+    const uint8_t *src_p,
+    size_t size);
+
+/**
+ * Init message fields to default values from MISSION_BAND.
+ *
+ * @param[in] msg_p Message to init.
+ *
+ * @return zero(0) on success or (-1) in case of nullptr argument.
+ */
+int glider_mission_band_init(struct glider_mission_band_t *msg_p);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint16_t glider_mission_band_depth_min_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_mission_band_depth_min_decode(uint16_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_band_depth_min_is_in_range(uint16_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_band_depth_min_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint16_t glider_mission_band_depth_max_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_mission_band_depth_max_decode(uint16_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_band_depth_max_is_in_range(uint16_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_band_depth_max_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint16_t glider_mission_band_capture_radius_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_mission_band_capture_radius_decode(uint16_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_band_capture_radius_is_in_range(uint16_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_band_capture_radius_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_mission_band_counter_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_mission_band_counter_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_band_counter_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_band_counter_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_mission_band_crc_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_mission_band_crc_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_band_crc_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_band_crc_is_in_phys_range(float value);
+
+/**
+ * Pack message MISSION_WAYPOINT.
+ *
+ * @param[out] dst_p Buffer to pack the message into.
+ * @param[in] src_p Data to pack.
+ * @param[in] size Size of dst_p.
+ *
+ * @return Size of packed data, or negative error code.
+ */
+int glider_mission_waypoint_pack(
+    uint8_t *dst_p,
+    const struct glider_mission_waypoint_t *src_p,
+    size_t size);
+
+/**
+ * Unpack message MISSION_WAYPOINT.
+ *
+ * @param[out] dst_p Object to unpack the message into.
+ * @param[in] src_p Message to unpack.
+ * @param[in] size Size of src_p.
+ *
+ * @return zero(0) or negative error code.
+ */
+int glider_mission_waypoint_unpack(
+    struct glider_mission_waypoint_t *dst_p,
+    const uint8_t *src_p,
+    size_t size);
+
+/**
+ * Init message fields to default values from MISSION_WAYPOINT.
+ *
+ * @param[in] msg_p Message to init.
+ *
+ * @return zero(0) on success or (-1) in case of nullptr argument.
+ */
+int glider_mission_waypoint_init(struct glider_mission_waypoint_t *msg_p);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_mission_waypoint_index_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_mission_waypoint_index_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_waypoint_index_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_waypoint_index_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+int32_t glider_mission_waypoint_east_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_mission_waypoint_east_decode(int32_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_waypoint_east_is_in_range(int32_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_waypoint_east_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+int32_t glider_mission_waypoint_north_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_mission_waypoint_north_decode(int32_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_waypoint_north_is_in_range(int32_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_waypoint_north_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_mission_waypoint_counter_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_mission_waypoint_counter_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_waypoint_counter_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_waypoint_counter_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_mission_waypoint_crc_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_mission_waypoint_crc_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_waypoint_crc_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_waypoint_crc_is_in_phys_range(float value);
+
+/**
+ * Pack message MISSION_ACK.
+ *
+ * @param[out] dst_p Buffer to pack the message into.
+ * @param[in] src_p Data to pack.
+ * @param[in] size Size of dst_p.
+ *
+ * @return Size of packed data, or negative error code.
+ */
+int glider_mission_ack_pack(
+    uint8_t *dst_p,
+    const struct glider_mission_ack_t *src_p,
+    size_t size);
+
+/**
+ * Unpack message MISSION_ACK.
+ *
+ * @param[out] dst_p Object to unpack the message into.
+ * @param[in] src_p Message to unpack.
+ * @param[in] size Size of src_p.
+ *
+ * @return zero(0) or negative error code.
+ */
+int glider_mission_ack_unpack(
+    struct glider_mission_ack_t *dst_p,
+    const uint8_t *src_p,
+    size_t size);
+
+/**
+ * Init message fields to default values from MISSION_ACK.
+ *
+ * @param[in] msg_p Message to init.
+ *
+ * @return zero(0) on success or (-1) in case of nullptr argument.
+ */
+int glider_mission_ack_init(struct glider_mission_ack_t *msg_p);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_mission_ack_reason_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_mission_ack_reason_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_ack_reason_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_ack_reason_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_mission_ack_version_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_mission_ack_version_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_ack_version_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_ack_version_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_mission_ack_waypoints_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_mission_ack_waypoints_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_ack_waypoints_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_ack_waypoints_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint16_t glider_mission_ack_block_crc_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_mission_ack_block_crc_decode(uint16_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_ack_block_crc_is_in_range(uint16_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_ack_block_crc_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_mission_ack_counter_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_mission_ack_counter_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_ack_counter_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_ack_counter_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_mission_ack_crc_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_mission_ack_crc_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_ack_crc_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_ack_crc_is_in_phys_range(float value);
 
 /**
  * Pack message STEP_DONE.

@@ -34,7 +34,7 @@ TEST(Navigator, CrabsIntoTheCrossCurrentSoTheGroundTrackIsTheLeg) {
     EXPECT_NEAR(nav.dac_east(), 0.0f, 1e-4f);
     nav.fix(0.0f, 0.0f, 1001.0f);  // back on the leg (a fix resets the position, no new dive)
     const float v_h = 0.3f;
-    const gg::NavCommand c = nav.guide(v_h);
+    const gg::NavCommand c = nav.guide(v_h, 0.0f);
     EXPECT_NEAR(c.course, pi / 2, 0.01f);
     EXPECT_NEAR(wrap(c.heading - c.course), std::asin(0.15f / v_h), 1e-3f);  // south of east: into the current
     const float ground_north = v_h * std::cos(c.heading) + 0.15f;
@@ -47,17 +47,17 @@ TEST(Navigator, CrabsIntoTheCrossCurrentSoTheGroundTrackIsTheLeg) {
 TEST(Navigator, LineOfSightReturnsToTheLegAndNeverOvershootsTheWaypoint) {
     gg::Navigator nav = leg_east();
     nav.fix(500.0f, 300.0f, 10.0f);  // 300 m left (north) of the leg
-    gg::NavCommand c = nav.guide(0.3f);
+    gg::NavCommand c = nav.guide(0.3f, 0.0f);
     EXPECT_NEAR(c.cross_track, -300.0f, 1e-3f);
     EXPECT_NEAR(c.course, std::atan2(gg::params::nav_lookahead, -300.0f), 1e-3f);
     nav.fix(1700.0f, 0.0f, 20.0f);  // on the line, beyond the waypoint (and outside its radius)
-    c = nav.guide(0.3f);
+    c = nav.guide(0.3f, 0.0f);
     EXPECT_NEAR(c.course, 3.0f * pi / 2, 1e-3f);  // back west, at it
     EXPECT_EQ(nav.reached(), 0);
 }
 
 // Waypoints are reached in order when the position comes within the capture radius; the next leg
-// starts at the waypoint reached; after the last, the last course is held.
+// starts at the waypoint reached; after the last, the last course is held (to the surfacing).
 TEST(Navigator, CapturesWaypointsInOrderAndHoldsTheLastCourse) {
     gg::NavConfig cfg;
     cfg.waypoints[0] = {1000.0f, 0.0f};
@@ -68,18 +68,20 @@ TEST(Navigator, CapturesWaypointsInOrderAndHoldsTheLastCourse) {
     nav.configure(cfg);
     nav.fix(0.0f, 0.0f, 0.0f);
     nav.fix(1000.0f, 900.0f, 1.0f);  // near the second, but the first is not reached yet
-    EXPECT_EQ(nav.guide(0.3f).distance, std::hypot(0.0f, 900.0f));
+    EXPECT_EQ(nav.guide(0.3f, 0.0f).distance, std::hypot(0.0f, 900.0f));
     EXPECT_EQ(nav.reached(), 0);
     nav.fix(960.0f, 10.0f, 2.0f);
-    gg::NavCommand c = nav.guide(0.3f);
+    gg::NavCommand c = nav.guide(0.3f, 0.0f);
     EXPECT_EQ(nav.reached(), 1);
     EXPECT_EQ(nav.waypoint(), 1);
     EXPECT_NEAR(c.cross_track, -40.0f, 1e-3f);  // 40 m west of a leg north from (1000, 0): left
     nav.fix(1000.0f, 980.0f, 3.0f);
-    c = nav.guide(0.3f);
+    c = nav.guide(0.3f, 0.0f);
     EXPECT_TRUE(nav.done());
-    const gg::NavCommand held = nav.guide(0.3f);
+    nav.fix(1000.0f, 1030.0f, 4.0f);  // past it (within the radius): the last course is held
+    const gg::NavCommand held = nav.guide(0.3f, 0.0f);
     EXPECT_EQ(held.heading, c.heading);
+    EXPECT_TRUE(nav.done());
 }
 
 // Dead reckoning moves the estimate with the water and the current estimated so far; a fix that
@@ -97,4 +99,39 @@ TEST(Navigator, DeadReckonsWithTheWaterAndTheEstimatedCurrentAndRejectsBadFixes)
     nav.fix(1e5f, 300.0f, 1100.0f);  // 1000 m/s: a bad fix
     EXPECT_EQ(nav.dac_count(), 1);
     EXPECT_NEAR(nav.dac_east(), 0.1f, 1e-4f);
+}
+
+// The last waypoint reached by dead reckoning is checked at the next fix, with the DAC that fix
+// closes: where the vehicle was when it counted the waypoint reached. Reckoned 1200 m east in a
+// dive whose head current (unknown yet) took 600 m back: the capture was wrong, the last leg is
+// flown again. A vehicle that did pass within the radius and drifted on is done.
+TEST(Navigator, AFixTakesBackAWrongCaptureOfTheLastWaypointOnly) {
+    auto dive_east = [](gg::Navigator& nav, float speed, float seconds) {
+        for (int i = 0; i < static_cast<int>(seconds); ++i) {
+            nav.dead_reckon(speed, pi / 2, 1.0f);
+            nav.guide(speed, static_cast<float>(i + 1));
+        }
+    };
+    {
+        gg::Navigator nav = leg_east(1200.0f);
+        nav.submerged();
+        dive_east(nav, 0.4f, 3000.0f);  // 1200 m by the water, no DAC yet: reached at t = 2875 s
+        ASSERT_TRUE(nav.done());
+        nav.fix(600.0f, 0.0f, 3000.0f);  // a 0.2 m/s head current: the capture was 575 m short
+        EXPECT_NEAR(nav.dac_east(), -0.2f, 1e-4f);
+        EXPECT_FALSE(nav.done());
+        EXPECT_EQ(nav.reopened(), 1);
+        const gg::NavCommand c = nav.guide(0.4f, 3001.0f);
+        EXPECT_NEAR(c.course, pi / 2, 0.01f);  // east again, on the leg from the start
+        EXPECT_NEAR(c.distance, 600.0f, 1e-2f);
+    }
+    {
+        gg::Navigator nav = leg_east(1200.0f);
+        nav.submerged();
+        dive_east(nav, 0.4f, 3200.0f);  // reached at 2875 s (1150 m), on to 1280 m
+        ASSERT_TRUE(nav.done());
+        nav.fix(1300.0f, 0.0f, 3200.0f);  // 20 m more than reckoned: it was within 50 m of the waypoint
+        EXPECT_TRUE(nav.done());
+        EXPECT_EQ(nav.reopened(), 0);
+    }
 }

@@ -10,11 +10,11 @@ import struct
 class plant_truth_t(object):
     """ Ground truth from the SIL plant, once per plant output step. Slocum prefix s_ = simulated. """
 
-    __slots__ = ["utime", "sim_time", "step", "s_x", "s_depth", "s_theta", "s_q", "s_u", "s_w", "s_V_r", "s_gamma_r", "s_alpha", "s_V", "s_gamma", "s_u_c", "s_w_c", "s_mass_position", "s_pump_volume", "s_m_net", "s_stalled", "s_energy_J", "s_power_W"]
+    __slots__ = ["utime", "sim_time", "step", "s_x", "s_depth", "s_theta", "s_q", "s_u", "s_w", "s_V_r", "s_gamma_r", "s_alpha", "s_V", "s_gamma", "s_u_c", "s_w_c", "s_mass_position", "s_pump_volume", "s_m_net", "s_stalled", "s_energy_J", "s_power_W", "s_east", "s_north", "s_psi", "s_v_c"]
 
-    __typenames__ = ["int64_t", "double", "int32_t", "double", "double", "double", "double", "double", "double", "double", "double", "double", "double", "double", "double", "double", "double", "double", "double", "boolean", "double", "double"]
+    __typenames__ = ["int64_t", "double", "int32_t", "double", "double", "double", "double", "double", "double", "double", "double", "double", "double", "double", "double", "double", "double", "double", "double", "boolean", "double", "double", "double", "double", "double", "double"]
 
-    __dimensions__ = [None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None]
+    __dimensions__ = [None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None]
 
     def __init__(self):
         self.utime = 0
@@ -129,6 +129,26 @@ class plant_truth_t(object):
         LCM Type: double
         """
 
+        self.s_east = 0.0
+        """
+        W, mean draw over the last step
+        LCM Type: double
+        """
+
+        self.s_north = 0.0
+        """ LCM Type: double """
+        self.s_psi = 0.0
+        """
+        m from the mission origin (the vertical plane flies east: s_east = s_x)
+        LCM Type: double
+        """
+
+        self.s_v_c = 0.0
+        """
+        rad, heading from north, clockwise
+        LCM Type: double
+        """
+
 
     def encode(self):
         buf = BytesIO()
@@ -137,7 +157,7 @@ class plant_truth_t(object):
         return buf.getvalue()
 
     def _encode_one(self, buf):
-        buf.write(struct.pack(">qdiddddddddddddddddbdd", self.utime, self.sim_time, self.step, self.s_x, self.s_depth, self.s_theta, self.s_q, self.s_u, self.s_w, self.s_V_r, self.s_gamma_r, self.s_alpha, self.s_V, self.s_gamma, self.s_u_c, self.s_w_c, self.s_mass_position, self.s_pump_volume, self.s_m_net, self.s_stalled, self.s_energy_J, self.s_power_W))
+        buf.write(struct.pack(">qdiddddddddddddddddbdddddd", self.utime, self.sim_time, self.step, self.s_x, self.s_depth, self.s_theta, self.s_q, self.s_u, self.s_w, self.s_V_r, self.s_gamma_r, self.s_alpha, self.s_V, self.s_gamma, self.s_u_c, self.s_w_c, self.s_mass_position, self.s_pump_volume, self.s_m_net, self.s_stalled, self.s_energy_J, self.s_power_W, self.s_east, self.s_north, self.s_psi, self.s_v_c))
 
     @staticmethod
     def decode(data: bytes):
@@ -154,13 +174,13 @@ class plant_truth_t(object):
         self = plant_truth_t()
         self.utime, self.sim_time, self.step, self.s_x, self.s_depth, self.s_theta, self.s_q, self.s_u, self.s_w, self.s_V_r, self.s_gamma_r, self.s_alpha, self.s_V, self.s_gamma, self.s_u_c, self.s_w_c, self.s_mass_position, self.s_pump_volume, self.s_m_net = struct.unpack(">qdidddddddddddddddd", buf.read(148))
         self.s_stalled = bool(struct.unpack('b', buf.read(1))[0])
-        self.s_energy_J, self.s_power_W = struct.unpack(">dd", buf.read(16))
+        self.s_energy_J, self.s_power_W, self.s_east, self.s_north, self.s_psi, self.s_v_c = struct.unpack(">dddddd", buf.read(48))
         return self
 
     @staticmethod
     def _get_hash_recursive(parents):
         if plant_truth_t in parents: return 0
-        tmphash = (0xb0a7f8433c48d4ef) & 0xffffffffffffffff
+        tmphash = (0x4c7035deadfc85) & 0xffffffffffffffff
         tmphash  = (((tmphash<<1)&0xffffffffffffffff) + (tmphash>>63)) & 0xffffffffffffffff
         return tmphash
     _packed_fingerprint = None

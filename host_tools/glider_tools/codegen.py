@@ -335,17 +335,34 @@ CAN_VECTORS = [
 ]
 
 
+# A mission block for the firmware's upload tests: three waypoints, 1-2 km legs, a yo band.
+MISSION_VECTOR = {"target_depth": 100.0, "dives": 12, "guidance": "optimal", "depth_min": 5.0, "yos_per_surfacing": 3,
+                  "capture_radius": 100.0, "steering": "crab",
+                  "waypoints": [(1500.0, 0.0), (1500.0, 1500.5), (-250.5, 1500.0)]}
+
+
+def _vector_row(fid: int, counter: int, data: bytes, what: str) -> str:
+    return f"    {{0x{fid:03X}u, {counter}, {{{', '.join(f'0x{b:02X}' for b in data)}}}}},  // {what}"
+
+
 def can_vectors_hpp(v: Vehicle) -> str:
     from .can_codec import Encoder
+    from .mission_block import MissionBlock, encode_block
     enc = Encoder()
     rows = []
     for name, values, counter in CAN_VECTORS:
         fid, data = enc.encode(name, values, counter)
-        rows.append(f"    {{0x{fid:03X}u, {counter}, {{{', '.join(f'0x{b:02X}' for b in data)}}}}},  // {name} {values}")
-    return (_stamp(v) + "#pragma once\n\n// Test-only: frames encoded by cantools (Python) from CAN_VECTORS in codegen.py.\n\n"
+        rows.append(_vector_row(fid, counter, data, f"{name} {values}"))
+    block = [_vector_row(fid, data[6] & 0xF, data, enc.db.get_message_by_frame_id(fid).name)
+             for fid, data in encode_block(MissionBlock(**MISSION_VECTOR), enc)]
+    return (_stamp(v) + "#pragma once\n\n// Test-only: frames encoded by cantools (Python) from CAN_VECTORS and MISSION_VECTOR\n"
+            "// (glider_tools.mission_block) in codegen.py.\n\n"
             "#include <cstdint>\n\nnamespace gg::generated::can_vectors {\n\n"
             "struct Vector { std::uint32_t id; std::uint8_t counter; std::uint8_t data[8]; };\n"
-            "inline constexpr Vector frames[] = {\n" + "\n".join(rows) + "\n};\n\n}  // namespace gg::generated::can_vectors\n")
+            "inline constexpr Vector frames[] = {\n" + "\n".join(rows) + "\n};\n\n"
+            f"// The upload of {MISSION_VECTOR}\n"
+            "inline constexpr Vector mission_block[] = {\n" + "\n".join(block) + "\n};\n\n"
+            "}  // namespace gg::generated::can_vectors\n")
 
 
 GENERATORS["can_vectors.hpp"] = can_vectors_hpp

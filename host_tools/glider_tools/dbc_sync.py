@@ -5,8 +5,8 @@ reason number means, which flag a bit is and how long a step lasts belong to the
 `glider-tools tables` writes them into the DBC and `make check-generated` fails if they drift:
 - GUIDANCE_STATUS's flag signals, one 1-bit signal per flag (bit b of the flag set at bit 8+b),
   each with its doc as the signal comment, so a CAN tool plots each flag on its own;
-- the value tables (VAL_) of GUIDANCE_STATUS.mode, GUIDANCE_EVENT.from_mode/to_mode/reason and
-  the flag signals;
+- the value tables (VAL_) of GUIDANCE_STATUS.mode, GUIDANCE_EVENT.from_mode/to_mode/reason,
+  the flag signals, MISSION_HEADER.guidance/steering (the mission's choices) and MISSION_ACK.reason;
 - GenMsgCycleTime of every cyclic message: GGCycleSteps x the step.
 Everything else in the file is kept byte for byte."""
 from __future__ import annotations
@@ -16,6 +16,7 @@ import re
 from .mission_spec import Spec
 
 STATUS_ID, EVENT_ID = 768, 770
+MISSION_HEADER_ID, MISSION_ACK_ID = 1024, 1040
 FLAG_BIT0 = 8  # GUIDANCE_STATUS: mode 0..3, dive_index 4..7, the flags 8..23
 
 
@@ -71,4 +72,7 @@ def synced(text: str, s: Spec) -> str:
     lines += ["", _value_table(STATUS_ID, "mode", modes), _value_table(EVENT_ID, "from_mode", modes),
               _value_table(EVENT_ID, "to_mode", modes), _value_table(EVENT_ID, "reason", reasons)]
     lines += [_value_table(STATUS_ID, flag_signal(n), [(0, "clear"), (1, n)]) for n, _ in flags]
+    lines += [_value_table(MISSION_HEADER_ID, k, list(enumerate(c.upper() for c in s.mission[k].choices)))
+              for k in ("guidance", "steering")]
+    lines += [_value_table(MISSION_ACK_ID, "reason", list(enumerate(s.refusals)))]
     return "\n".join(lines) + "\n"

@@ -107,7 +107,8 @@ def main(argv=None) -> int:
     r.add_argument("--lcm-url", help="LCM URL (default LCM_DEFAULT_URL or udpm)")
     r.add_argument("--target", choices=("host", "qemu"), default="host",
                    help="qemu: processor in the loop, the Cortex-M flight image under QEMU over SLCAN "
-                        "(its built-in mission; the baseline still flies on the host build)")
+                        "(given the scenario's mission over the bus, as the host build is; the baseline still flies on "
+                        "the host build)")
     r.add_argument("--cpu", type=_cpu, default="auto",
                    help="where the plant and the firmware fly, together: auto (a CPU no other run holds, the "
                         "idlest first; default), none (the kernel places them), or a CPU number. Speed only: "

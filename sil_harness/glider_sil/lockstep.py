@@ -17,6 +17,7 @@ from glider_tools.mission_spec import spec
 
 from .bus.lcm_can import encode_batch
 from .faults import FaultInjector
+from .mission_upload import mission_block, upload
 from .recording import Recorder
 from .result import SilError
 from .sensors import Sensors
@@ -34,12 +35,12 @@ class PlantLockstep:
 
     def __init__(self, sc, out, guidance: str, firmware, lcm_url: str | None, step_timeout_s: float,
                  target: str, rec: Recorder, faults: FaultInjector, initial_commands: dict, limits: dict):
-        self.sc, self.step_timeout_s, self.rec, self.faults = sc, step_timeout_s, rec, faults
-        db = load_db()
+        self.sc, self.step_timeout_s, self.rec, self.faults, db = sc, step_timeout_s, rec, faults, load_db()
         self.enc, self.checker = Encoder(db), Checker(db)
         self.msg_by_id = {m.frame_id: m.name for m in db.messages}
         self.hint_every = int(db.get_message_by_name("CURRENT_HINT").dbc.attributes["GGCycleSteps"].value)
         self.step = 0  # the step being flown (stamps GUIDANCE_EVENT's transitions)
+        self.mission = mission_block(sc, guidance)  # uploaded before the first step (upload_mission)
         # A reading beyond its signal's range in the DBC saturates at the range's end, as a real
         # sensor's output does (the DBC is the one place that says what a frame may carry).
         self.ranges = {(m.name, s.name): (s.minimum, s.maximum) for m in db.messages for s in m.signals}
@@ -47,11 +48,9 @@ class PlantLockstep:
         self.status = {"mode": 0, "theta_target": 0.0, "u_c_est": 0.0, "w_c_est": 0.0, "waypoint": 0, "reached": 0,
                        "heading_target": 0.0, "cross_track": 0.0, "dac_east": 0.0, "dac_north": 0.0, "dac_surfacings": 0}
         self.commands = dict(initial_commands)
-        # Every command is audited against the vehicle's actuator limits (limits[name] = (lo, hi)):
-        # the firmware must never command NaN or beyond them, whatever it is fed (issue 11).
-        self.limits = limits
+        self.limits = limits  # (lo, hi) by actuator: every command is audited against them (issue 11)
         self.command_audit = {"commands": 0, "non_finite": 0, "out_of_limits": 0}
-        self.frames_sent = 0  # frames put on the bus (after drop faults; retransmissions included)
+        self.frames_sent = 0  # frames put on the bus (after drop faults; retransmissions, uploads included)
         self.tx: list = []       # the frames of the step being sent, SIM_TICK last
         self.intended: list = []  # the frames of the step being sent, as meant (before faults)
         self.sent: list = []      # the frames of the step sent last, as meant (sent again if unanswered)
@@ -68,7 +67,7 @@ class PlantLockstep:
             self.bus = can.Bus(interface="lcm", channel="CAN0", lcm_instance=self.lc, node_id=PLANT_NODE)
             self.lc.subscribe("GUIDANCE", rec.guidance)
             self.lc.subscribe("CAN0", rec.event)  # the bus as it is, both directions (our own batches loop back)
-            self._start_host = lambda append: start_host(sc, guidance, firmware, lcm_url, out / "firmware.log", append)
+            self._start_host = lambda append: start_host(firmware, lcm_url, out / "firmware.log", append)
             self.fw = self._start_host(False)
         else:  # processor in the loop: the flight image under QEMU, SLCAN on its UART, no LCM
             if any(f.kind == "restart" for f in faults.faults):
@@ -81,8 +80,7 @@ class PlantLockstep:
         return spec().mode_name(self.status["mode"])
 
     def clamp(self, message: str, signal: str, value: float) -> float:
-        lo, hi = self.ranges[(message, signal)]
-        return min(max(value, lo), hi)
+        return min(max(value, self.ranges[(message, signal)][0]), self.ranges[(message, signal)][1])
 
     # --- 1. sensors -> frames, then the tick, as one batch -------------------------------------
     def _frame(self, name, values, step, t):
@@ -102,10 +100,9 @@ class PlantLockstep:
         (self.delayed if action == "delay" else self.tx).append(msg)
 
     def restart_firmware(self) -> None:
-        """A reset: the firmware process is killed (nothing of its state survives) and started
-        again; the step is then sent as any first step is. The plant forgets the old process's
-        frame counters (the harness did the restart: a real receiver resynchronises on the next
-        cycle's frame, which a lockstep step does not wait for) and the recorder keeps its counts."""
+        """A reset: the firmware process is killed (no state survives) and started again, given its
+        mission, and sent the step as any first step. The plant forgets the old process's counters
+        (a real receiver resynchronises on the next cycle's frame); the recorder keeps its counts."""
         self.fw.kill()
         self.fw.wait()
         self.drain()  # its last GUIDANCE, if it was still in the socket
@@ -115,6 +112,12 @@ class PlantLockstep:
         self.restarts += 1
         self.answered = False
         time.sleep(0.05)  # let it subscribe, as at the start of a run (a late one costs a retransmission)
+        self.upload_mission()  # nothing survives a restart: the mission is uploaded again
+
+    def upload_mission(self) -> None:
+        """The scenario's mission over the bus (mission_upload.py); a refusal raises SilError."""
+        upload(self, self.mission, self.step_timeout_s, self.step * self.sc.dt)
+        self.answered = True
 
     def send_sensors(self, step: int, s) -> None:
         sc, faults, send, clamp = self.sc, self.faults, self._frame, self.clamp
@@ -153,11 +156,11 @@ class PlantLockstep:
             send("CURRENT_HINT", {"u_c": u_c, "w_c": w_c, "sigma": sc.hint_sigma, "valid_u": 1, "valid_w": 1}, step, t)
         send("SIM_TICK", {"sim_time_ms": int(round(t * 1000)), "step": step & 0xFFFF}, step, t)
         tb = time.perf_counter()
-        self._put_on_bus(self.tx)
+        self.put_on_bus(self.tx)
         self.tx, self.sent, self.intended = [], self.intended, []
         self.split["bus"] += time.perf_counter() - tb
 
-    def _put_on_bus(self, frames: list) -> None:
+    def put_on_bus(self, frames: list) -> None:
         self.frames_sent += len(frames)
         if not self.answered:
             self.frames_unanswered += len(frames)
@@ -171,7 +174,7 @@ class PlantLockstep:
             self.rec.frame(msg, from_firmware=False)
 
     # --- 2. wait for STEP_DONE of this step (wall-clock guard) -------------------------------
-    def _exited(self) -> str:
+    def exited_how(self) -> str:
         code = self.fw.returncode
         if code < 0:
             try:
@@ -188,15 +191,15 @@ class PlantLockstep:
             if left <= 0:
                 raise SilError(f"firmware did not answer step {step} (t = {t:.1f} s) within {self.step_timeout_s} s"
                                + (f" and {self.retransmits} retransmissions" if self.retransmits else "")
-                               + ("" if self.fw.poll() is None else f"; it {self._exited()}"))
+                               + ("" if self.fw.poll() is None else f"; it {self.exited_how()}"))
             if now >= resend_at:  # no STEP_DONE yet: the tick or the answer was lost, or the firmware is late
-                self._put_on_bus(self.sent)
+                self.put_on_bus(self.sent)
                 self.retransmits += 1
                 resend_at = now + RETRANSMIT_S
             msg = self.bus.recv(timeout=min(left, resend_at - now, 0.2))
             if msg is None:
                 if self.fw.poll() is not None:
-                    raise SilError(f"firmware {self._exited()} at step {step} (t = {t:.1f} s)")
+                    raise SilError(f"firmware {self.exited_how()} at step {step} (t = {t:.1f} s)")
                 continue
             if self.lc is None:
                 if msg.arbitration_id == 0 and msg.dlc == 0:
@@ -280,14 +283,11 @@ class PlantLockstep:
         return self.checker.stats.as_dict() | {"malformed_datagrams": bad, "retransmits": self.retransmits}
 
     def publish_truth(self, data: bytes) -> None:
-        if self.lc is not None:
-            self.lc.publish("TRUTH", data)
+        self.lc is not None and self.lc.publish("TRUTH", data)
 
     def drain(self) -> None:
-        """Dispatch what already arrived. The firmware answers a repeated tick with a fresh GUIDANCE
-        (its counters now include the repeated frames) before the answer itself, but the step's
-        wait ends on the first GUIDANCE: when the last step was sent again, the fresh one is still
-        in the socket, and the summary would miss those frames (6 of 41602, frame_loss_10pc)."""
+        """Dispatch what already arrived: after a repeated last step, its fresh GUIDANCE (counting the
+        repeated frames) is still in the socket (the summary missed 6 of 41602, frame_loss_10pc)."""
         while self.lc is not None:
             try:
                 if self.lc.handle_timeout(0) <= 0:

@@ -103,7 +103,7 @@ class Recorder:
 
     # --- the step's record -------------------------------------------------------------------
     def truth(self, step: int, t: float, plant, u_c: float, w_c: float, stall_alpha: float, energy_J: float,
-              power_W: float) -> bytes:
+              power_W: float, v_c: float = 0.0) -> bytes:
         s = plant.s
         V, gamma = plant.inertial_velocity()
         m = plant_truth_t()
@@ -114,6 +114,7 @@ class Recorder:
         m.s_mass_position, m.s_pump_volume = s.r1x, s.pump_volume
         m.s_m_net, m.s_stalled = plant.m_net(s.pump_volume), abs(s.alpha) > stall_alpha
         m.s_energy_J, m.s_power_W = energy_J, power_W
+        m.s_east, m.s_north, m.s_psi, m.s_v_c = s.east, s.north, s.psi, v_c
         data = m.encode()
         self.event_log.write_event(int(round(t * 1e6)), "TRUTH", data)  # the event log runs in sim time
         return data

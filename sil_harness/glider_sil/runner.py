@@ -25,7 +25,7 @@ from .plant.energy import EnergyBudget
 from .recording import Recorder
 from .result import RunResult, SilError
 from .scenario import Scenario, time_limit
-from .targets import FIRMWARE, FLIGHT_IMAGE, TARGETS, check_flight_image_mission
+from .targets import FIRMWARE, FLIGHT_IMAGE, TARGETS
 
 
 def initial_state(plant: Plant, sc: Scenario) -> None:
@@ -122,10 +122,10 @@ class _Run:
         self.metrics.on_step(t, sc.dt, before, s, mode)
         u_c, w_c = sc.current.at(s.z)
         e = self.energy.total_J
-        ls.publish_truth(self.rec.truth(step, t, self.plant, u_c, w_c, self.v.alpha_stall, e,
-                                        (e - self._energy_recorded) / sc.dt))
-        self._energy_recorded = e
         cur = sc.current.at3(s.z, s.east, s.north) if sc.mission.active else None
+        ls.publish_truth(self.rec.truth(step, t, self.plant, u_c, w_c, self.v.alpha_stall, e,
+                                        (e - self._energy_recorded) / sc.dt, cur[1] if cur else 0.0))
+        self._energy_recorded = e
         self.rec.trace_step(s, ls.status, u_c, w_c, mode, cur)
         ls.split["record"] += time.perf_counter() - tr0
 
@@ -179,7 +179,8 @@ def run(sc: Scenario, out_dir: str | Path, guidance: str | None = None, firmware
         pace_s: float = 0.0, target: str = "host", cpu: str | int = "auto") -> RunResult:
     """pace_s: minimum wall time per step (to show that a slower run gives the same result).
     target: "host" (glider_fw on LCM) or "qemu" (processor in the loop: the Cortex-M flight image
-    under QEMU over SLCAN; it flies the spec's default mission, targets.flight_image_mission()).
+    under QEMU over SLCAN). Both are given the scenario's mission over the bus before the first step
+    (mission_upload.py); a refusal raises SilError with the firmware's reason.
     cpu: where the plant and the firmware fly (cpu_pair.py): "auto" (one free CPU for the pair;
     the host target only), "none" (let the kernel place them), or a CPU number. Results never
     depend on it."""
@@ -187,8 +188,6 @@ def run(sc: Scenario, out_dir: str | Path, guidance: str | None = None, firmware
     if target not in TARGETS:
         raise SilError(f"unknown target {target!r} (host or qemu)")
     firmware = Path(firmware or (FIRMWARE if target == "host" else FLIGHT_IMAGE))
-    if target == "qemu":
-        check_flight_image_mission(sc, guidance)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     if not firmware.exists():
@@ -206,6 +205,7 @@ def run(sc: Scenario, out_dir: str | Path, guidance: str | None = None, firmware
         steps, wall0 = 0, time.perf_counter()
         try:
             time.sleep(0.05 if target == "host" else 0.3)  # let the firmware subscribe / boot
+            r.ls.upload_mission()
             wall0 = time.perf_counter()
             limit = max_steps or int(round(time_limit(sc) / sc.dt))
             steps = r.loop(limit, pace_s)

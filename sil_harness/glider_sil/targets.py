@@ -11,7 +11,6 @@ from pathlib import Path
 
 import can
 
-from glider_tools.mission_spec import spec
 from glider_tools.vehicle import REPO_ROOT
 
 from .result import SilError
@@ -20,40 +19,14 @@ FIRMWARE = REPO_ROOT / "build" / "host" / "platform" / "host" / "glider_fw"
 FLIGHT_IMAGE = REPO_ROOT / "build" / "arm" / "platform" / "cortex_m" / "gg_fw.elf"
 TARGETS = ("host", "qemu")
 PLANT_NODE, FIRMWARE_NODE = 1, 2
-# The scenario keys the flight image cannot be told: it flies the spec's default mission.
-FLIGHT_IMAGE_KEYS = ("target_depth", "dives", "guidance")
-
-
-def flight_image_mission() -> dict:
-    """What the Cortex-M flight image flies: the default mission of interfaces/mission.toml."""
-    d = spec().default_mission()
-    return {k: d[k] for k in FLIGHT_IMAGE_KEYS}
-
-
-def check_flight_image_mission(sc, guidance: str) -> None:
-    asked = {"target_depth": sc.target_depth, "dives": sc.dives, "guidance": guidance}
-    if sc.mission.active:
-        raise SilError("the flight image flies its built-in mission, without waypoints (uploading a mission "
-                       "over the bus is not built yet, issue 12)")
-    if asked != flight_image_mission():
-        raise SilError(f"the flight image flies its built-in mission {flight_image_mission()}; "
-                       f"the scenario asks for {asked}")
-
-
-def start_host(sc, guidance: str, firmware: Path, lcm_url: str | None, log_path: Path,
+def start_host(firmware: Path, lcm_url: str | None, log_path: Path,
                append: bool = False) -> subprocess.Popen:
     """glider_fw on the LCM bus CAN0, its stderr (mode transitions, counters) in log_path
-    (appended to when the firmware is started again: a restart fault)."""
-    args = [str(firmware), "--can", "lcm:CAN0", "--target-depth", str(sc.target_depth), "--dives", str(sc.dives),
-            "--guidance", guidance, "--node-id", str(FIRMWARE_NODE), "--idle-exit", "20"]
+    (appended to when the firmware is started again: a restart fault). The mission is not on its
+    command line: it is uploaded over the bus, as to the flight image (mission_upload.py)."""
+    args = [str(firmware), "--can", "lcm:CAN0", "--node-id", str(FIRMWARE_NODE), "--idle-exit", "20"]
     if lcm_url:
         args += ["--lcm-url", lcm_url]
-    m = sc.mission
-    if m.active:  # a waypoint mission (issue 12): the host build takes it on its command line
-        for e, n in m.waypoints:
-            args += ["--waypoint", f"{e!r},{n!r}"]
-        args += ["--capture-radius", repr(m.capture_radius_m), "--depth-min", repr(m.depth_min),
-                 "--yos", str(m.yos_per_surfacing), "--steering", m.steering]
     with log_path.open("a" if append else "w") as log:  # the child keeps its own copy of the descriptor
         return subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=log)
 

@@ -18,7 +18,7 @@ class Mission:
     depth_min: float = _DEFAULT["depth_min"]
     yos_per_surfacing: int = _DEFAULT["yos_per_surfacing"]
     capture_radius_m: float = _DEFAULT["capture_radius"]
-    steering: str = "crab"  # "straight": the baseline, heading straight at each waypoint (no leg, no crab)
+    steering: str = _DEFAULT["steering"]  # "straight": the baseline, heading straight at each waypoint (no leg, no crab)
 
     @property
     def active(self) -> bool:

@@ -7,7 +7,7 @@ import subprocess
 import pytest
 
 from glider_sil.scenario import Scenario
-from glider_sil.targets import flight_image_mission
+from glider_tools.mission_block import MissionBlock
 from glider_tools import codegen
 from glider_tools.mission_spec import SPEC_PATH, SpecError, load_spec, spec
 
@@ -48,7 +48,10 @@ def test_python_reads_the_default_mission_from_the_spec():
     sc = Scenario(name="x", path="x")
     assert (sc.target_depth, sc.dives, sc.guidance, sc.dt) == (d["target_depth"], d["dives"], d["guidance"],
                                                                spec().dt.value)
-    assert flight_image_mission() == {k: d[k] for k in ("target_depth", "dives", "guidance")}
+    b = MissionBlock()  # what an upload carries for a key the scenario leaves out
+    assert (b.target_depth, b.dives, b.guidance, b.depth_min, b.yos_per_surfacing, b.capture_radius, b.steering) == (
+        d["target_depth"], d["dives"], d["guidance"], d["depth_min"], d["yos_per_surfacing"], d["capture_radius"],
+        d["steering"])
 
 
 def test_the_committed_header_is_the_spec(slocum):

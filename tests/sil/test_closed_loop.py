@@ -227,8 +227,8 @@ def test_at_30_percent_frame_loss_each_lost_frame_costs_one(firmware, tmp_path):
 
 
 @pytest.mark.parametrize("script, words", [
-    ("import time\ntime.sleep(60)\n", "did not answer step 0"),
-    ("import sys\nsys.exit(7)\n", "exited with code 7"),
+    ("import time\ntime.sleep(60)\n", "did not acknowledge the mission upload within 1 s"),
+    ("import sys\nsys.exit(7)\n", "exited with code 7 during the mission upload"),
 ])
 def test_a_firmware_that_never_starts_ends_the_run_clearly(netns, tmp_path, script, words):
     fake = tmp_path / "fake_fw"

@@ -105,3 +105,43 @@ def test_the_vertical_plane_mission_stays_in_its_plane(firmware, tmp_path):
     assert s["end_north_m"] == 0.0 and set(r.trace.psi) == {sc.heading0}
     assert r.trace.east == r.trace.x
     assert s["command_audit"]["commands"] == 2 * r.steps
+
+
+def _per_yo(trace) -> tuple[float, int]:
+    """Ground distance east per dive cycle (pull-up to pull-up) after the first surfacing (the DAC
+    known), cycles with a surfacing left out; and how many cycles that is."""
+    m = trace.mode
+    starts = [i for i in range(1, len(m)) if m[i] == "PULLUP" and m[i - 1] != "PULLUP"]
+    surf = [i for i in range(1, len(m)) if m[i] == "SURFACE" and m[i - 1] != "SURFACE"]
+    cycles = [(a, b) for a, b in zip(starts, starts[1:]) if a > surf[0] and not any(a < k < b for k in surf)]
+    return sum(trace.east[b] - trace.east[a] for a, b in cycles) / len(cycles), len(cycles)
+
+
+@pytest.mark.slow
+def test_along_track_polar_tangent_beats_ldmax_into_a_head_current_by_table_3_3s_gain(firmware, tmp_path):
+    """Issue 12's must-show: a 1.2 km leg due east into a 0.20 m/s head current, 5-100 m yos. The
+    firmware's polar tangent for the along-track current (the DAC along the course) against holding
+    (L/D)max, in the same SIL. The gain Table 3.3 predicts for -0.20 m/s, by the table's own method
+    for this vehicle file (glide.py: the steady polar-tangent glide against the (L/D)max transient,
+    to 100 m): 105.4 / 91.9 m = +14.7 % (printed: 102 / 88 m = +15.9 %; its head rows come out
+    2.9-5.9 m longer here, ERRATA). Measured per yo after the first surfacing: 192.3 against
+    167.2 m, +15.0 %; the waypoint in 8188 s against 9658 s."""
+    from glider_tools.glide import Current, glide_steady, glide_transient
+    from glider_tools.vehicle import DEFAULT_VEHICLE, load_vehicle
+    v = load_vehicle(DEFAULT_VEHICLE)
+    predicted = (glide_steady(v, "polar", Current.uniform(-0.2), 100.0).range_m
+                 / glide_transient(v, "ldmax", Current.uniform(-0.2), 100.0).range_m)
+    sc = load_scenario("waypoint_head_current.toml")
+    runs = {g: run(sc, tmp_path / g, guidance=g) for g in ("optimal", "ldmax")}
+    for g, r in runs.items():
+        s = report.summary(r)
+        _flown_well(r, s)
+        assert nav_summary(r.trace, sc.mission)["waypoints_reached"] == 1
+    (opt, n_opt), (ld, n_ld) = _per_yo(runs["optimal"].trace), _per_yo(runs["ldmax"].trace)
+    gain = opt / ld
+    print(f"per yo: optimal {opt:.1f} m ({n_opt} cycles), ldmax {ld:.1f} m ({n_ld}); gain {gain:.4f} against "
+          f"Table 3.3's {predicted:.4f}; time to the waypoint {runs['optimal'].sim_time:.0f} against "
+          f"{runs['ldmax'].sim_time:.0f} s")
+    assert n_opt >= 2 and n_ld >= 2
+    assert gain >= predicted
+    assert runs["optimal"].sim_time < runs["ldmax"].sim_time

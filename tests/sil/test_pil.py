@@ -7,8 +7,10 @@ compilers), at about 25-40x real time.
 """
 import pytest
 
-from glider_sil.runner import SilError, run
+from glider_sil.navigation_metrics import nav_summary
+from glider_sil.runner import run
 from glider_sil.scenario import load_scenario
+from glider_tools.can_codec import load_db
 
 
 def test_pil_flies_the_same_glide_as_the_host_build(firmware, flight_image, tmp_path):
@@ -43,8 +45,38 @@ def test_pil_whole_default_mission(firmware, flight_image, tmp_path):
     assert pil.surfaced and not pil.stalled and not pil.aborted
 
 
-def test_pil_refuses_a_mission_the_image_does_not_fly(tmp_path):
-    sc = load_scenario("table35_down020.toml")
-    import dataclasses
-    with pytest.raises(SilError, match="built-in mission"):
-        run(dataclasses.replace(sc, dives=2), tmp_path, target="qemu")
+def _same_flight(pil, host, tol_m: float):
+    """The same modes at the same times, and positions within tol_m all along."""
+    assert [m["mode"] for m in pil.mode_changes] == [m["mode"] for m in host.mode_changes]
+    assert [{k: e[k] for k in ("from", "to", "reason", "t")} for e in pil.transitions] == \
+        [{k: e[k] for k in ("from", "to", "reason", "t")} for e in host.transitions]
+    assert len(pil.trace.z) == len(host.trace.z)
+    for k in ("z", "east", "north"):
+        gap = max(abs(a - b) for a, b in zip(getattr(pil.trace, k), getattr(host.trace, k)))
+        assert gap < tol_m, f"{k} departs by {gap:.3g} m"
+    return max(abs(a - b) for a, b in zip(pil.trace.east, host.trace.east))
+
+
+def test_pil_flies_an_uploaded_waypoint_mission_as_the_host_build_does(firmware, flight_image, tmp_path):
+    """The flight image is given waypoint_short's mission over the bus (it has no waypoints of its
+    own): 300 s with the rudder, the leg and the yo band. Measured: positions 0.2 mm apart."""
+    sc = load_scenario("waypoint_short.toml")
+    host = run(sc, tmp_path / "host", max_steps=3000)
+    pil = run(sc, tmp_path / "pil", target="qemu", max_steps=3000)
+    _same_flight(pil, host, 0.01)
+    rudder = f" {load_db().get_message_by_name('CMD_RUDDER').frame_id:03X}#"  # candump: the image steers
+    assert rudder in (tmp_path / "pil" / "can.log").read_text()
+
+
+@pytest.mark.slow
+def test_pil_flies_the_three_waypoint_mission_as_the_host_build_does(firmware, flight_image, tmp_path):
+    """Issue 12's must-show: the 3-waypoint mission across the cross-current, flown whole by the
+    Cortex-M image from its uploaded frames, matches the host build within 1 m (same modes,
+    same waypoints)."""
+    sc = load_scenario("waypoints_cross_current.toml")
+    host = run(sc, tmp_path / "host")
+    pil = run(sc, tmp_path / "pil", target="qemu")
+    gap = _same_flight(pil, host, 1.0)
+    print(f"PIL against host: {len(pil.trace.z)} steps, east {gap:.3g} m apart at most")
+    hs, ps = (nav_summary(r.trace, sc.mission) for r in (host, pil))
+    assert ps["waypoints_reached"] == hs["waypoints_reached"] == 3

@@ -23,7 +23,8 @@ def write_dive(path, steps=1200, dt=0.1):
         tr = plant_truth_t()
         tr.sim_time, tr.step = t, k
         tr.s_depth = min(0.14 * t, 8.0)
-        tr.s_x = 0.3 * t
+        tr.s_x = tr.s_east = 0.3 * t  # the vertical plane flies east (as the SIL's recorder writes it)
+        tr.s_psi = math.pi / 2
         tr.s_theta, tr.s_q, tr.s_alpha = -0.3245, 0.0, 0.0814
         tr.s_V, tr.s_gamma, tr.s_V_r, tr.s_gamma_r = 0.356, -0.406, 0.356, -0.406
         tr.s_u_c, tr.s_w_c, tr.s_mass_position, tr.s_pump_volume, tr.s_m_net = -0.2, 0.0, 0.0266, -2.434e-4, 0.25

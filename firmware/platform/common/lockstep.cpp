@@ -13,7 +13,24 @@ bool same_frame(const bus::CanFrame& a, const bus::CanFrame& b) {
 }
 }  // namespace
 
+int Lockstep::answer(const bus::CanFrame& tick, const bus::CanFrame* out, int n) {
+    last_tick_ = tick;
+    n_answer_ = n;
+    for (int i = 0; i < n; ++i) answer_[i] = out[i];
+    return n;
+}
+
 int Lockstep::on_frame(const bus::CanFrame& f, bus::CanFrame* out) {
+    if (bus::is_mission_frame(f.id)) {  // taken at once, not at the tick: a block is longer than a step's frames
+        bus::MissionAck ack;
+        if (!rx_.check(f) || !mission_.feed(f, cfg_, steps_ > 0, ack)) return 0;
+        if (ack.reason == Refusal::ACCEPTED) {
+            cfg_ = mission_.mission();
+            loop_ = GuidanceLoop(cfg_);  // before the first step: nothing of the old mission has run
+        }
+        out[0] = tx_.mission_ack(ack);
+        return 1;
+    }
     if (f.id != GLIDER_SIM_TICK_FRAME_ID) {
         if (n_pending_ < max_pending) pending_[n_pending_++] = f; else ++overflows_;
         return 0;
@@ -37,6 +54,12 @@ int Lockstep::on_frame(const bus::CanFrame& f, bus::CanFrame* out) {
     }
     for (int i = 0; i < n_pending_; ++i) rx_.accept(pending_[i], tick.sim_time, inputs_, tick);
     n_pending_ = 0;
+    bus::MissionAck ack;
+    if (steps_ == 0 && mission_.blocks_flight(ack)) {  // a refused or incomplete upload: nothing is flown
+        out[0] = tx_.mission_ack(ack);
+        out[1] = tx_.step_done(tick.step, 0);
+        return answer(f, out, 2);
+    }
     inputs_.t = tick.sim_time;
     cost_(true);
     loop_.step(inputs_, outputs_);
@@ -44,10 +67,7 @@ int Lockstep::on_frame(const bus::CanFrame& f, bus::CanFrame* out) {
     ++steps_;
     const int n = tx_.encode_outputs(outputs_, tick.step, out, max_out - 1);
     out[n] = tx_.step_done(tick.step, last_cost_);
-    last_tick_ = f;
-    n_answer_ = n + 1;
-    for (int i = 0; i < n_answer_; ++i) answer_[i] = out[i];
-    return n_answer_;
+    return answer(f, out, n + 1);
 }
 
 }  // namespace gg

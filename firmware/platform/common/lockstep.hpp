@@ -3,12 +3,16 @@
 // actuator, status and STEP_DONE frames are produced (STEP_DONE last). The plant owns the clock.
 // A lost tick or answer costs a retransmission: the plant sends the step's frames again, and a tick
 // identical to the last one (same step, same counter) gets the same answer without another step.
+// A mission uploaded over the bus (mission_upload.hpp) is answered as soon as its block is complete
+// and replaces the configured mission before the first step; while an upload is refused or
+// incomplete, a tick is answered with the refusal and STEP_DONE, and no step runs.
 #pragma once
 
 #include <cstdint>
 
 #include "frames.hpp"
 #include "guidance_loop.hpp"
+#include "mission_upload.hpp"
 
 namespace gg {
 
@@ -18,7 +22,7 @@ public:
     static constexpr int max_out = 10;  // a waypoint mission's step: 8 frames and STEP_DONE
     using CostFn = std::uint32_t (*)(bool start);  // start: begin timing; !start: ns since begin
 
-    Lockstep(const Config& cfg, CostFn cost) : loop_(cfg), cost_(cost) {}
+    Lockstep(const Config& cfg, CostFn cost) : cfg_(cfg), loop_(cfg), cost_(cost) {}
     // Feeds one received frame. Returns the number of frames to send (0 until a tick completes).
     int on_frame(const bus::CanFrame& f, bus::CanFrame* out);
     const bus::RxStats& rx_stats() const { return rx_.stats(); }
@@ -26,12 +30,17 @@ public:
     const Outputs& outputs() const { return outputs_; }
     const Inputs& inputs() const { return inputs_; }
     const GuidanceLoop& loop() const { return loop_; }
+    const bus::MissionLoader& mission() const { return mission_; }
+    const Config& config() const { return cfg_; }  // the mission flown: configured, or uploaded
     std::uint32_t steps() const { return steps_; }
     std::uint32_t retransmits() const { return retransmits_; }  // ticks the plant sent again, answered again
     std::uint32_t last_cost_ns() const { return last_cost_; }
 
 private:
+    int answer(const bus::CanFrame& tick, const bus::CanFrame* out, int n);
+    Config cfg_;
     GuidanceLoop loop_;
+    bus::MissionLoader mission_;
     bus::Receiver rx_;
     bus::Transmitter tx_;
     CostFn cost_;

@@ -121,6 +121,18 @@ void publish_state(lcm::LCM& lcm, const std::string& channel, const gg::Lockstep
     m.rx_unknown = static_cast<std::int32_t>(rx.unknown_id);
     m.rx_bad_length = static_cast<std::int32_t>(rx.bad_length);
     m.rx_out_of_sequence = static_cast<std::int32_t>(rx.out_of_sequence);
+    m.navigating = o.navigating;
+    m.x_waypoint = static_cast<std::int8_t>(o.waypoint);
+    m.x_waypoints_reached = static_cast<std::int8_t>(o.waypoints_reached);
+    m.m_heading = i.heading.value;
+    m.c_rudder = o.rudder_cmd;
+    m.x_heading_target = o.heading_target;
+    m.x_cross_track = o.cross_track;
+    m.x_wp_distance = o.wp_distance;
+    m.x_east = o.east_est;
+    m.x_north = o.north_est;
+    m.x_dac_east = o.dac_east;
+    m.x_dac_north = o.dac_north;
     lcm.publish(channel, &m);
 }
 
@@ -133,6 +145,16 @@ void print_transitions(const gg::Lockstep& ls, int& printed) {
         std::fprintf(stderr, "glider_fw: t = %.1f s: %s -> %s (%s)\n", static_cast<double>(e.t), gg::mode_name(e.from),
                      gg::mode_name(e.to), gg::reason_name(e.reason));
     }
+}
+
+void report_upload(const gg::Lockstep& ls) {
+    const gg::Config& c = ls.config();
+    if (ls.mission().state() == gg::bus::MissionLoader::State::ACCEPTED)
+        std::fprintf(stderr, "glider_fw: mission uploaded: target %.2f m, %d dive(s), %s guidance, %d waypoint(s)\n",
+                     static_cast<double>(c.target_depth), c.dives, c.guidance == gg::Guidance::OPTIMAL ? "optimal" : "ldmax",
+                     c.nav.count);
+    else
+        std::fprintf(stderr, "glider_fw: mission upload refused: %s\n", gg::refusal_text(ls.mission().ack().reason));
 }
 
 }  // namespace
@@ -180,6 +202,11 @@ int main(int argc, char** argv) {
         else if (a == "--help" || a == "-h") { usage(); return 0; }
         else { std::fprintf(stderr, "glider_fw: bad argument '%s'\n", a.c_str()); usage(); return 2; }
     }
+    const gg::Refusal refusal = gg::check_mission(cfg);
+    if (refusal != gg::Refusal::ACCEPTED) {
+        std::fprintf(stderr, "glider_fw: mission refused: %s\n", gg::refusal_text(refusal));
+        return 2;
+    }
     std::string error;
     auto port = gg::host::open_can_port(can, url, static_cast<std::int64_t>(node_id), error);
     if (!port) { std::fprintf(stderr, "glider_fw: %s\n", error.c_str()); return 2; }
@@ -222,6 +249,11 @@ int main(int argc, char** argv) {
         if (realtime && in.id == GLIDER_SIM_TICK_FRAME_ID) continue;  // we own the clock
         const int n = ls.on_frame(in, out);
         if (n == 0) continue;
+        if (gg::bus::is_mission_frame(in.id)) {  // the answer to an upload: no step ran
+            report_upload(ls);
+            port->send_batch(out, n);
+            continue;
+        }
         if (test_fault.kind != TestFault::NONE && ls.steps() > test_fault.step) {
             std::fflush(stderr);
             if (test_fault.kind == TestFault::ABORT) std::abort();

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from ..mission_spec import spec
-from ..telemetry.geo import ORIGIN, east_to_lonlat
+from ..telemetry.geo import ORIGIN, en_to_latlon
 
 PHASES = {"surface": 0, "dive": 1, "climb": 2, "inflection": 3}
 PHASE_OF_MODE = {"INIT": "surface", "DIVE": "dive", "GLIDE_DOWN": "dive", "PULLUP": "inflection",
@@ -57,7 +57,7 @@ def run_dataset(run_dir: str | Path, rho: float, g: float, glider: str = "sil-gl
     G = lambda k: np.array([by_step[r["step"]][k] for r in truth], float)  # noqa: E731
     time = T("utime") * 1e-6
     depth = T("s_depth")
-    lat, lon = east_to_lonlat(T("s_x"))
+    lat, lon = en_to_latlon(T("s_east"), T("s_north"))  # a waypoint mission's plan; the vertical plane is east
     modes = [spec().mode_name(int(by_step[r["step"]]["mode"])) for r in truth]
     phase = np.array([PHASES[PHASE_OF_MODE.get(m, "dive")] for m in modes], np.int8)
     at_surface = depth < GPS_DEPTH

@@ -18,13 +18,17 @@ at any --speed, and nothing is dropped on the way):
 - BATTERY_STATUS and SYSTEM_TIME 1 Hz (TRUTH.utime is UTC), HOME_POSITION every 10 s.
 - ATTITUDE 10 Hz: the FIRMWARE's measured pitch and pitch rate (GUIDANCE m_pitch, m_pitch_rate),
   what a real glider reports. The plant's truth goes in NAMED_VALUE_FLOAT pitch_true, alpha_true.
-- GLOBAL_POSITION_INT, LOCAL_POSITION_NED (x north 0, y east = along track, z down = depth) and
-  VFR_HUD from the plant's truth (a simulator knows where the glider is; a real one dead-reckons).
+- GLOBAL_POSITION_INT (lat/lon around the origin, hdg), LOCAL_POSITION_NED (x north, y east, z
+  down = depth) and VFR_HUD (heading) from the plant's truth (a simulator knows where the glider
+  is; a real one dead-reckons: its estimate is in NAV_CONTROLLER_OUTPUT's bearing and distance).
+- In a waypoint mission (issue 12): MISSION_CURRENT 1 Hz and NAV_CONTROLLER_OUTPUT 2 Hz, and the
+  uploaded waypoints on request (mavlink_nav.py); ATTITUDE's yaw is then the compass heading.
 - NAMED_VALUE_FLOAT 2 Hz: mass_pos, pump_vol, u_c_est, w_c_est, alpha_est, pitch_true, alpha_true.
 Answers: PARAM_REQUEST_LIST / PARAM_REQUEST_READ (mavlink_params.py), REQUEST_DATA_STREAM,
 MAV_CMD_SET/GET_MESSAGE_INTERVAL, MAV_CMD_REQUEST_MESSAGE, MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES,
-MAV_CMD_GET_HOME_POSITION, MISSION_REQUEST_LIST (no mission items: the mission is the scenario's).
-Positions: the vertical-plane x is laid east of a reference point (lat0, lon0)."""
+MAV_CMD_GET_HOME_POSITION, MISSION_REQUEST_LIST / MISSION_REQUEST_INT (the waypoints the firmware
+accepted; none in the vertical plane).
+Positions: east and north metres around a reference point (lat0, lon0); the vertical plane is east."""
 from __future__ import annotations
 
 import math
@@ -37,7 +41,8 @@ from pymavlink.dialects.v20 import development as mav  # noqa: E402  (common + s
 
 from ..mission_spec import spec  # noqa: E402
 from ..vehicle import DEFAULT_VEHICLE, load_vehicle  # noqa: E402
-from .geo import ORIGIN, east_to_lonlat  # noqa: E402
+from . import mavlink_nav  # noqa: E402
+from .geo import ORIGIN, en_to_latlon  # noqa: E402
 from .mavlink_params import parameters  # noqa: E402
 
 CUSTOM_MODE_BASE = 100  # custom_mode = CUSTOM_MODE_BASE + mode number (documented in README)
@@ -46,9 +51,11 @@ UINT16_MAX, INT16_MAX = 0xFFFF, 0x7FFF
 # Default rates, Hz of vehicle time (0: only on request).
 DEFAULT_RATES = {"HEARTBEAT": 1.0, "SYS_STATUS": 1.0, "BATTERY_STATUS": 1.0, "SYSTEM_TIME": 1.0,
                  "HOME_POSITION": 0.1, "CURRENT_MODE": 1.0, "ATTITUDE": 10.0, "GLOBAL_POSITION_INT": 5.0,
-                 "LOCAL_POSITION_NED": 5.0, "VFR_HUD": 2.0, "NAMED_VALUE_FLOAT": 2.0}
+                 "LOCAL_POSITION_NED": 5.0, "VFR_HUD": 2.0, "NAMED_VALUE_FLOAT": 2.0, "MISSION_CURRENT": 1.0,
+                 "NAV_CONTROLLER_OUTPUT": 2.0}
 # REQUEST_DATA_STREAM's groups (ArduPilot's assignment, which ground stations expect).
-STREAM_GROUPS = {mav.MAV_DATA_STREAM_EXTENDED_STATUS: ("SYS_STATUS", "BATTERY_STATUS", "CURRENT_MODE"),
+STREAM_GROUPS = {mav.MAV_DATA_STREAM_EXTENDED_STATUS: ("SYS_STATUS", "BATTERY_STATUS", "CURRENT_MODE", "MISSION_CURRENT",
+                                                     "NAV_CONTROLLER_OUTPUT"),
                  mav.MAV_DATA_STREAM_POSITION: ("GLOBAL_POSITION_INT", "LOCAL_POSITION_NED"),
                  mav.MAV_DATA_STREAM_EXTRA1: ("ATTITUDE",), mav.MAV_DATA_STREAM_EXTRA2: ("VFR_HUD",),
                  mav.MAV_DATA_STREAM_EXTRA3: ("NAMED_VALUE_FLOAT", "SYSTEM_TIME")}
@@ -85,13 +92,14 @@ def check_endpoint(target: str) -> str:
 
 class Bridge:
     def __init__(self, target: str, lat0: float = ORIGIN[0], lon0: float = ORIGIN[1], system_id: int = 1,
-                 vehicle: str | None = None, max_rate: float = 2000.0):
+                 vehicle: str | None = None, max_rate: float = 2000.0, mission=None):
         if not (max_rate > 0):
             raise ValueError(f"max_rate must be positive, got {max_rate}")
         self.conn = mavutil.mavlink_connection(check_endpoint(target), source_system=system_id, source_component=1,
                                                dialect="development")
         self.m = self.conn.mav
         self.lat0, self.lon0 = lat0, lon0
+        self.mission = mission  # the uploaded mission (mission_block.MissionBlock), if known
         self.v = load_vehicle(vehicle or DEFAULT_VEHICLE)
         self.params = parameters(self.v.path, spec())
         self.rates = dict(DEFAULT_RATES)
@@ -118,6 +126,14 @@ class Bridge:
         self._bucket += 1.0
         fn(*args)
         self.sent += 1
+
+    send = _send  # for mavlink_nav
+
+    def mode_name(self) -> str:
+        return spec().mode_name(self._mode())
+
+    def _navigating(self) -> bool:
+        return bool(self.guidance and self.guidance.get("navigating"))
 
     def _due(self, name: str) -> bool:
         hz = self.rates.get(name, 0.0)
@@ -152,6 +168,11 @@ class Bridge:
                          ("NAMED_VALUE_FLOAT", self._named_values)):
             if self._due(name):
                 fn()
+        if self._navigating():
+            for name, fn in (("MISSION_CURRENT", mavlink_nav.mission_current),
+                             ("NAV_CONTROLLER_OUTPUT", mavlink_nav.nav_controller_output)):
+                if self._due(name):
+                    fn(self)
         self.poll()
 
     def _mode(self) -> int:
@@ -232,35 +253,52 @@ class Bridge:
 
     def _attitude(self) -> None:
         g = self.guidance
-        if g:  # the firmware's measurement
-            self._send(self.m.attitude_send, self._boot_ms(), 0.0, g["m_pitch"], 0.0, 0.0, g["m_pitch_rate"], 0.0)
+        if g:  # the firmware's measurement (the compass heading in a waypoint mission)
+            yaw = g["m_heading"] if self._navigating() else 0.0
+            self._send(self.m.attitude_send, self._boot_ms(), 0.0, g["m_pitch"], yaw, 0.0, g["m_pitch_rate"], 0.0)
 
     @staticmethod
-    def _velocity(tr: dict) -> tuple[float, float]:
-        """(along track, down) inertial velocity, m/s."""
-        return tr["s_V"] * math.cos(tr["s_gamma"]), -tr["s_V"] * math.sin(tr["s_gamma"])
+    def _psi(tr: dict) -> float:
+        """Heading from north, clockwise (a log from before issue 12 has none: the plane's east)."""
+        return tr.get("s_psi", math.pi / 2) if "s_east" in tr else math.pi / 2
+
+    @classmethod
+    def _velocity_ned(cls, tr: dict) -> tuple[float, float, float]:
+        """(north, east, down) velocity over ground, m/s: the truth's inertial speed along the heading
+        (the along-heading current included) plus the current across it (the vehicle does not slip)."""
+        psi = cls._psi(tr)
+        along, down = tr["s_V"] * math.cos(tr["s_gamma"]), -tr["s_V"] * math.sin(tr["s_gamma"])
+        across = tr["s_u_c"] * math.cos(psi) - tr.get("s_v_c", 0.0) * math.sin(psi)  # to the right of the heading
+        return (along * math.cos(psi) - across * math.sin(psi), along * math.sin(psi) + across * math.cos(psi), down)
+
+    @staticmethod
+    def _east_north(tr: dict) -> tuple[float, float]:
+        return (tr["s_east"], tr["s_north"]) if "s_east" in tr else (tr["s_x"], 0.0)
 
     def _global_position(self) -> None:
         tr = self.truth
         if not tr:
             return
-        lon = float(east_to_lonlat(tr["s_x"], self.lat0, self.lon0)[1])
+        lat, lon = (float(a) for a in en_to_latlon(*self._east_north(tr), self.lat0, self.lon0))
         alt_mm = int(round(-tr["s_depth"] * 1000))
-        vx, vz = self._velocity(tr)
-        self._send(self.m.global_position_int_send, self._boot_ms(), int(self.lat0 * 1e7), int(lon * 1e7), alt_mm,
-                   alt_mm, 0, int(round(vx * 100)), int(round(vz * 100)), 9000)
+        vn, ve, vd = self._velocity_ned(tr)
+        hdg = int(round(math.degrees(self._psi(tr)) * 100)) % 36000
+        self._send(self.m.global_position_int_send, self._boot_ms(), int(round(lat * 1e7)), int(round(lon * 1e7)),
+                   alt_mm, alt_mm, int(round(vn * 100)), int(round(ve * 100)), int(round(vd * 100)), hdg)
 
     def _local_position(self) -> None:
         tr = self.truth
         if tr:
-            vx, vz = self._velocity(tr)
-            self._send(self.m.local_position_ned_send, self._boot_ms(), 0.0, tr["s_x"], tr["s_depth"], 0.0, vx, vz)
+            east, north = self._east_north(tr)
+            vn, ve, vd = self._velocity_ned(tr)
+            self._send(self.m.local_position_ned_send, self._boot_ms(), north, east, tr["s_depth"], vn, ve, vd)
 
     def _vfr_hud(self) -> None:
         tr = self.truth
         if tr:
-            vx, vz = self._velocity(tr)
-            self._send(self.m.vfr_hud_send, tr["s_V_r"], abs(vx), 90, 0, -tr["s_depth"], -vz)
+            vn, ve, vd = self._velocity_ned(tr)
+            heading = int(round(math.degrees(self._psi(tr)))) % 360
+            self._send(self.m.vfr_hud_send, tr["s_V_r"], math.hypot(vn, ve), heading, 0, -tr["s_depth"], -vd)
 
     def _named_values(self) -> None:
         g, tr = self.guidance, self.truth
@@ -319,8 +357,13 @@ class Bridge:
                     self.rates[name] = float(msg.req_message_rate) if msg.start_stop else 0.0
 
     def _on_mission_request_list(self, msg) -> None:
-        self._send(self.m.mission_count_send, msg.get_srcSystem(), msg.get_srcComponent(), 0,
-                   getattr(msg, "mission_type", 0))
+        mavlink_nav.mission_count(self, msg)
+
+    def _on_mission_request_int(self, msg) -> None:
+        mavlink_nav.mission_item(self, msg)
+
+    def _on_mission_request(self, msg) -> None:  # the older request: answered with the INT item too
+        mavlink_nav.mission_item(self, msg)
 
     def _on_file_transfer_protocol(self, msg) -> None:
         """MAVLink FTP is not offered (parameters come by PARAM_REQUEST_LIST): every request gets
@@ -400,6 +443,12 @@ def _replay_sleep(t: float, t0: float, wall0: float, speed: float) -> None:
             time.sleep(lag)
 
 
+def logged_mission(tables):
+    """The mission the firmware accepted, from the log's CAN0 frames (None without an upload)."""
+    from ..mission_block import accepted_mission
+    return accepted_mission((r["message"], r) for r in tables.rows.get("CAN0", []) if r.get("status") == "ok")
+
+
 def replay(tables, target: str, speed: float = 1.0, vehicle: str | None = None, linger_s: float = 0.0,
            **kw) -> dict:
     """Stream a read log (LogTables); speed = sim seconds per wall second (inf: as fast as the
@@ -407,7 +456,7 @@ def replay(tables, target: str, speed: float = 1.0, vehicle: str | None = None, 
     the last sample (a ground station connecting late still gets its parameters)."""
     if not (speed > 0):
         raise ValueError(f"--speed must be positive, got {speed}")
-    b = Bridge(target, vehicle=vehicle, **kw)
+    b = Bridge(target, vehicle=vehicle, mission=logged_mission(tables), **kw)
     truth = {round(r["sim_time"], 3): r for r in tables.rows.get("TRUTH", [])}
     guid = {round(r["sim_time"], 3): r for r in tables.rows.get("GUIDANCE", [])}
     times = sorted(set(truth) | set(guid))
@@ -440,8 +489,24 @@ def live(target: str, lcm_url: str | None = None, duration_s: float | None = Non
     def on_guidance(_c, data):
         g = _fields(guidance_state_t.decode(data))
         b.send_state(g["sim_time"], state["truth"], g)
+    from gg_lcm import can_batch_t
+    from ..can_codec import load_db
+    from ..mission_block import ACK, BAND, HEADER, WAYPOINT, accepted_mission
+    db, upload = load_db(), []
+
+    def on_can(_c, data):  # the mission as uploaded and acknowledged on the bus
+        for f in can_batch_t.decode(data).frames:
+            try:
+                msg = db.get_message_by_frame_id(f.id)
+            except KeyError:
+                continue
+            if msg.name in (HEADER, BAND, WAYPOINT, ACK):
+                upload.append((msg.name, msg.decode(bytes(f.data[:8]), decode_choices=False)))
+                if msg.name == ACK:
+                    b.mission = accepted_mission(upload) or b.mission
     lc.subscribe("TRUTH", on_truth)
     lc.subscribe("GUIDANCE", on_guidance)
+    lc.subscribe("CAN0", on_can)
     t_end = None if duration_s is None else time.monotonic() + duration_s
     try:
         while t_end is None or time.monotonic() < t_end:

@@ -1,0 +1,94 @@
+#include "mission_upload.hpp"
+
+#include "crc16.hpp"
+#include "glider.h"
+#include "params.hpp"
+
+namespace gg::bus {
+
+bool is_mission_frame(std::uint32_t id) {
+    return id == GLIDER_MISSION_HEADER_FRAME_ID || id == GLIDER_MISSION_BAND_FRAME_ID || id == GLIDER_MISSION_WAYPOINT_FRAME_ID;
+}
+
+bool MissionLoader::refuse(Refusal r, MissionAck& ack) {
+    state_ = State::REFUSED;
+    ack_.reason = r;
+    ack = ack_;
+    return true;
+}
+
+bool MissionLoader::feed(const CanFrame& f, const Config& base, bool started, MissionAck& ack) {
+    if (f.id == GLIDER_MISSION_HEADER_FRAME_ID) {  // a new block, whatever came before
+        glider_mission_header_t h;
+        glider_mission_header_unpack(&h, f.data, 8);
+        ack_ = MissionAck{Refusal::ACCEPTED, h.version, h.waypoints, h.block_crc};
+        for (int i = 0; i < 4; ++i) header_[i] = f.data[i];
+        seen_ = 0;
+        have_band_ = false;
+        state_ = State::RECEIVING;
+        if (started) return refuse(Refusal::STARTED, ack);
+        if (h.version != params::mission_format_version) return refuse(Refusal::VERSION, ack);
+        if (h.waypoints > NavConfig::max_waypoints) return refuse(Refusal::WAYPOINT_COUNT, ack);
+        return complete(base, ack);
+    }
+    if (state_ != State::RECEIVING) return false;  // no block open: a stray frame, not used
+    if (f.id == GLIDER_MISSION_BAND_FRAME_ID) {
+        for (int i = 0; i < payload; ++i) band_[i] = f.data[i];
+        have_band_ = true;
+    } else {
+        glider_mission_waypoint_t w;
+        glider_mission_waypoint_unpack(&w, f.data, 8);
+        if (w.index >= ack_.waypoints) return refuse(Refusal::WAYPOINT_INDEX, ack);
+        for (int i = 0; i < payload; ++i) waypoints_[w.index][i] = f.data[i];
+        seen_ |= 1u << w.index;
+    }
+    return complete(base, ack);
+}
+
+// The block is complete once the band and every waypoint are in: then its CRC, then the mission's rules.
+bool MissionLoader::complete(const Config& base, MissionAck& ack) {
+    const int n = ack_.waypoints;
+    if (!have_band_ || seen_ != (n >= 32 ? 0xFFFFFFFFu : (1u << n) - 1u)) return false;
+    std::uint16_t crc = crc16_ccitt(header_, 4);
+    crc = crc16_ccitt(band_, payload, crc);
+    for (int i = 0; i < n; ++i) crc = crc16_ccitt(waypoints_[i], payload, crc);
+    if (crc != ack_.block_crc) return refuse(Refusal::BLOCK_CRC, ack);
+
+    glider_mission_header_t h;
+    std::uint8_t frame[8] = {header_[0], header_[1], header_[2], header_[3], 0, 0, 0, 0};
+    glider_mission_header_unpack(&h, frame, 8);
+    glider_mission_band_t b;
+    for (int i = 0; i < payload; ++i) frame[i] = band_[i];
+    glider_mission_band_unpack(&b, frame, 8);
+    Config c = base;
+    c.target_depth = glider_mission_band_depth_max_decode(b.depth_max);
+    c.depth_min = glider_mission_band_depth_min_decode(b.depth_min);
+    c.nav.capture_radius = glider_mission_band_capture_radius_decode(b.capture_radius);
+    c.dives = h.dives;
+    c.yos_per_surfacing = h.yos;
+    c.guidance = static_cast<Guidance>(h.guidance);
+    c.nav.straight = h.steering == GLIDER_MISSION_HEADER_STEERING_STRAIGHT_CHOICE;
+    c.nav.count = n;
+    for (int i = 0; i < n; ++i) {
+        glider_mission_waypoint_t w;
+        for (int k = 0; k < payload; ++k) frame[k] = waypoints_[i][k];
+        glider_mission_waypoint_unpack(&w, frame, 8);
+        c.nav.waypoints[i].east = glider_mission_waypoint_east_decode(w.east);
+        c.nav.waypoints[i].north = glider_mission_waypoint_north_decode(w.north);
+    }
+    const Refusal r = check_mission(c);
+    if (r != Refusal::ACCEPTED) return refuse(r, ack);
+    mission_ = c;
+    state_ = State::ACCEPTED;
+    ack_.reason = Refusal::ACCEPTED;
+    ack = ack_;
+    return true;
+}
+
+bool MissionLoader::blocks_flight(MissionAck& ack) {
+    if (state_ == State::RECEIVING) refuse(Refusal::INCOMPLETE, ack);
+    ack = ack_;
+    return state_ == State::REFUSED;
+}
+
+}  // namespace gg::bus
