@@ -161,12 +161,19 @@ void GuidanceLoop::estimate(Step& s) {
     // reckon with their schedule's expected flight (the steady model has no solution there).
     const bool manoeuvre = mode_ == Mode::PULLUP || mode_ == Mode::PUSHOVER;
     depth_moving_ = gliding && std::fabs(s.W_m) > params::depth_moving_weight * vp::W_m_nominal;
-    if (s.att_ok && ss.ok && underwater && !manoeuvre) {
-        est_.dead_reckon(ss.V_r, ss.gamma_r, dt);
-        reckon_position(s, ss.V_r, ss.gamma_r);
+    if (s.att_ok && ss.ok && underwater && !manoeuvre) est_.dead_reckon(ss.V_r, ss.gamma_r, dt);
+    // Near the top of theta(alpha) (a tail current's glide) the pitch noise crosses the peak and no
+    // steady glide has the measured pitch in about a third of the steps: the navigation then keeps
+    // the last steady glide of this mode. Skipping those steps reckoned 0.20 m/s for 0.30 m/s.
+    if (ss.ok) {
+        nav_ss_ = ss;
+        nav_ss_mode_ = mode_;
     }
+    const bool held = !ss.ok && nav_ss_.ok && nav_ss_mode_ == mode_;
+    const SteadyState& nav_ss = held ? nav_ss_ : ss;
+    if (s.att_ok && nav_ss.ok && underwater && !manoeuvre) reckon_position(s, nav_ss.V_r, nav_ss.gamma_r);
     if (nav_.active() && underwater) nav_.submerged();
-    nav_v_h_ = ss.ok ? ss.V_r * std::cos(ss.gamma_r) : 0.0f;  // the crab's speed through the water (navigate)
+    nav_v_h_ = nav_ss.ok ? nav_ss.V_r * std::cos(nav_ss.gamma_r) : 0.0f;  // the crab's speed through the water (navigate)
     watch_depth_rate_steadiness(t);
     if (gliding && s.depth_ok && s.att_ok && ss.ok && t - mode_since_ > params::settle_time && t >= next_w_update_ &&
         std::fabs(last_q_) < params::level_pitch_rate) {
@@ -571,9 +578,9 @@ PitchState GuidanceLoop::measured_pitch_state(Step& s, const GlideTarget& g, flo
 }
 
 float GuidanceLoop::glide_mass_command(Step& s, float W_m, bool climb, Outputs& out, float pitch_offset) {
-    // A waypoint mission's along-track current is the DAC along the course (issue 12); the vertical
-    // plane's is the estimator's.
-    const float u_c = nav_.active() ? nav_cmd_.along_current : est_.u_c();
+    // A waypoint mission's along-track current is the DAC's along the course with the cost of its
+    // cross component (navigation.cpp, issue 12); the vertical plane's is the estimator's.
+    const float u_c = nav_.active() ? nav_cmd_.tangent_current : est_.u_c();
     GlideTarget g = glide_target(u_c, est_, cfg_.guidance, polar_, W_m, climb, s.flags);
     g.theta = theta_ref_.follow(g.theta + pitch_offset, climb, steep_start_, cfg_.dt);
     out.C_L_target = g.C_L;

@@ -114,6 +114,8 @@ private:
     NavCommand nav_cmd_{};
     float last_heading_ = 0.0f, rudder_cmd_ = 0.0f;
     float nav_v_h_ = 0.0f;             // m/s, horizontal speed through the water of this step's steady glide
+    SteadyState nav_ss_{};             // the last steady glide with the measured pitch, and its mode
+    Mode nav_ss_mode_ = Mode::INIT;
     float gps_stamp_ = -1e9f;          // the last fix given to the navigator
     int pullups_since_surface_ = 0, surfacings_ = 0;
     bool pitch_off_ = false;           // the pitch reading has left the mass balance

@@ -25,7 +25,7 @@ void Navigator::fix(float east, float north, float t) {
     if (!std::isfinite(east) || !std::isfinite(north)) return;
     const float prev_fix_e = fix_e_, prev_fix_n = fix_n_;
     bool closed = false;  // this fix closed a dive with a DAC
-    if (have_fix_ && dived_ && t > last_fix_t_ + 1.0f) {
+    if (have_fix_ && dived_ && t > last_fix_t_ + params::nav_dac_min_time) {
         // The current over the dive: where the fix is against where the water alone took it.
         const float elapsed = t - last_fix_t_;
         const float e = (east - (fix_e_ + water_e_)) / elapsed, n = (north - (fix_n_ + water_n_)) / elapsed;
@@ -71,17 +71,9 @@ void Navigator::fix(float east, float north, float t) {
     captured_since_fix_ = false;
 }
 
-NavCommand Navigator::guide(float v_h, float t) {
-    NavCommand c = last_;
-    if (!active()) return c;
-    if (done()) return c;  // the last course is held to the surfacing, which comes at once (on_glide_down)
-    if (!leg_started_) {
-        leg_e_ = start_e_ = east_;
-        leg_n_ = start_n_ = north_;
-        leg_started_ = true;
-    }
-    // Waypoints within the capture radius are reached, in order; the next leg starts at the one
-    // reached (the track it was meant to follow, not where the vehicle happened to be).
+// Waypoints within the capture radius are reached, in order; the next leg starts at the one
+// reached (the track it was meant to follow, not where the vehicle happened to be).
+void Navigator::capture(float t) {
     while (!done()) {
         const Waypoint& w = cfg_.waypoints[active_];
         if (std::hypot(w.east - east_, w.north - north_) > cfg_.capture_radius) break;
@@ -95,6 +87,18 @@ NavCommand Navigator::guide(float v_h, float t) {
             captured_since_fix_ = true;
         }
     }
+}
+
+NavCommand Navigator::guide(float v_h, float t) {
+    NavCommand c = last_;
+    if (!active()) return c;
+    if (done()) return c;  // the last course is held to the surfacing, which comes at once (on_glide_down)
+    if (!leg_started_) {
+        leg_e_ = start_e_ = east_;
+        leg_n_ = start_n_ = north_;
+        leg_started_ = true;
+    }
+    capture(t);
     const Waypoint& w = cfg_.waypoints[waypoint()];
     const float le = w.east - leg_e_, ln = w.north - leg_n_;
     const float leg = std::hypot(le, ln);
@@ -125,6 +129,19 @@ NavCommand Navigator::guide(float v_h, float t) {
     if (v_h > params::nav_min_speed && !cfg_.straight) crab = -std::asin(clampf(c_right / v_h, -1.0f, 1.0f));
     crab = clampf(crab, -params::nav_crab_max, params::nav_crab_max);
     c.heading = wrap_2pi(c.course + crab);
+    // The cross component's cost (seed 3.4: crabbing "loses effective forward ground speed"): of
+    // the speed through the water V_h, s = sqrt(V_h^2 - c_right^2) goes along the course, so the
+    // range per depth is (s + a) / V_z, a the along-course current. On the polar it is stationary
+    // where the tangent of the table's problem, max (V_h + u) / V_z, is for
+    //   u = (s + a) s / V_h - V_h,
+    // so the table's optimum at that u is the exact one (a fixed point in V_h, the glide's own;
+    // checked against the direct optimum in tests/host_tools/test_polar.py). Without a cross
+    // component u = a; beyond V_h = |c_right| no course is made good and u = a - V_h asks for speed.
+    c.tangent_current = c.along_current;
+    if (v_h > params::nav_min_speed && !cfg_.straight) {
+        const float s = std::sqrt(std::fmax(v_h * v_h - c_right * c_right, 0.0f));
+        c.tangent_current = (s + c.along_current) * s / v_h - v_h;
+    }
     last_ = c;
     return c;
 }

@@ -28,7 +28,9 @@ struct NavCommand {
     float heading = 0.0f;       // rad, the heading to fly (the crab included)
     float course = 0.0f;        // rad, the course over ground to make good
     float cross_track = 0.0f;   // m, right of the leg > 0
-    float along_current = 0.0f; // m/s, the DAC's component along the course (for the polar-tangent target)
+    float along_current = 0.0f; // m/s, the DAC's component along the course
+    float tangent_current = 0.0f;  // m/s, the along-track current whose polar tangent is the range optimum
+                                   // with the cross component's cost (the crab) counted: see guide()
     float distance = 0.0f;      // m, to the active waypoint
 };
 
@@ -65,6 +67,7 @@ public:
     int reopened() const { return reopened_; }  // times a fix took back the last waypoint's capture
 
 private:
+    void capture(float t);  // reach the waypoints within the capture radius, in order
     NavConfig cfg_{};
     NavCommand last_{};
     int active_ = 0;

@@ -84,8 +84,8 @@ TEST(Navigator, CapturesWaypointsInOrderAndHoldsTheLastCourse) {
     EXPECT_TRUE(nav.done());
 }
 
-// Dead reckoning moves the estimate with the water and the current estimated so far; a fix that
-// comes less than a second after the last one, or an implausible current, is no estimate.
+// Dead reckoning moves the estimate with the water and the current estimated so far; a dive shorter
+// than nav_dac_min_time, or an implausible current, is no estimate.
 TEST(Navigator, DeadReckonsWithTheWaterAndTheEstimatedCurrentAndRejectsBadFixes) {
     gg::Navigator nav = leg_east();
     nav.submerged();
@@ -96,7 +96,12 @@ TEST(Navigator, DeadReckonsWithTheWaterAndTheEstimatedCurrentAndRejectsBadFixes)
     nav.submerged();
     for (int i = 0; i < 100; ++i) nav.dead_reckon(0.0f, 0.0f, 1.0f);
     EXPECT_NEAR(nav.east(), 110.0f, 0.01f);  // the current estimate carries it
-    nav.fix(1e5f, 300.0f, 1100.0f);  // 1000 m/s: a bad fix
+    nav.fix(200.0f, 300.0f, 1100.0f);  // a 100 s dive: shorter than nav_dac_min_time, no estimate
+    EXPECT_EQ(nav.dac_count(), 1);
+    EXPECT_NEAR(nav.dac_east(), 0.1f, 1e-4f);
+    nav.submerged();
+    for (int i = 0; i < 1000; ++i) nav.dead_reckon(0.0f, 0.0f, 1.0f);
+    nav.fix(1e6f, 300.0f, 2100.0f);  // 1000 m/s: a bad fix
     EXPECT_EQ(nav.dac_count(), 1);
     EXPECT_NEAR(nav.dac_east(), 0.1f, 1e-4f);
 }
@@ -134,4 +139,31 @@ TEST(Navigator, AFixTakesBackAWrongCaptureOfTheLastWaypointOnly) {
         EXPECT_TRUE(nav.done());
         EXPECT_EQ(nav.reopened(), 0);
     }
+}
+
+// The cross component's cost: leg east, 0.15 m/s north (across) at V_h = 0.345 m/s (the range
+// optimum's, tests/host_tools/test_polar.py): the equivalent along-track current is
+// (s + a) s / V_h - V_h with s = sqrt(V_h^2 - c^2), -0.0652 m/s; with no cross component it is the
+// along-track current itself; heading straight at the waypoint (no crab) counts no cost.
+TEST(Navigator, ACrossCurrentCostsLikeAHeadCurrentInThePolarTangent) {
+    gg::Navigator nav = leg_east();
+    nav.submerged();
+    nav.fix(0.0f, 150.0f, 1000.0f);  // DAC 0.15 m/s north
+    nav.fix(0.0f, 0.0f, 1001.0f);
+    const float v_h = 0.345f, s = std::sqrt(v_h * v_h - 0.15f * 0.15f);
+    const gg::NavCommand c = nav.guide(v_h, 1001.0f);
+    EXPECT_NEAR(c.along_current, 0.0f, 1e-4f);
+    EXPECT_NEAR(c.tangent_current, s * s / v_h - v_h, 1e-4f);
+    EXPECT_NEAR(c.tangent_current, -0.0652f, 5e-4f);
+
+    gg::NavConfig straight;
+    straight.waypoints[0] = {1500.0f, 0.0f};
+    straight.count = 1;
+    straight.straight = true;
+    gg::Navigator base;
+    base.configure(straight);
+    base.fix(0.0f, 0.0f, 0.0f);
+    base.submerged();
+    base.fix(0.0f, 150.0f, 1000.0f);
+    EXPECT_EQ(base.guide(v_h, 1000.0f).tangent_current, base.guide(v_h, 1000.0f).along_current);
 }

@@ -132,3 +132,23 @@ def test_minimum_sink_is_at_C_L_max(slocum):
 def test_erratum_tail_current_0_23_not_at_limit(slocum):
     # ERRATA: at +0.23 m/s the optimum is C_L of about 0.34, not the 0.55 limit.
     assert polar_optimum(slocum, 0.23).C_L == pytest.approx(0.34, abs=0.005)
+
+
+@pytest.mark.parametrize("cross, along", [(0.10, 0.0), (0.15, 0.0), (0.20, 0.0), (0.15, -0.10), (0.10, 0.10)])
+def test_a_cross_current_is_an_equivalent_along_track_current(slocum, cross, along):
+    """Seed 3.4: crabbing into a cross current c spends V_h of the speed through the water on
+    sqrt(V_h^2 - c^2) along the course, so the range per depth along the track is
+    (sqrt(V_h^2 - c^2) + a) / V_z. Its optimum on the polar is the table's polar tangent for the
+    along-track current u = (s + a) s / V_h - V_h (s = sqrt(V_h^2 - c^2), at the optimum's V_h):
+    the firmware's navigator (Navigator::guide, tangent_current) flies it from the 1-D table.
+    Checked against a direct search over the polar (2e5 points: C_L to 1e-5)."""
+    shape, c = PolarShape.of(slocum), slocum.speed_scale
+    cl = np.linspace(shape.C_L_min, shape.C_L_max, 200001)
+    h, s = shape.speeds(cl)
+    Vh, Vz = c * h, c * s
+    along_range = np.where(Vh > cross, (np.sqrt(np.maximum(Vh ** 2 - cross ** 2, 0.0)) + along) / Vz, -np.inf)
+    i = int(np.argmax(along_range))
+    sq = math.sqrt(Vh[i] ** 2 - cross ** 2)
+    u_eq = (sq + along) * sq / Vh[i] - Vh[i]
+    assert optimum_C_L_normalised(shape, u_eq / c, 0.0) == pytest.approx(cl[i], abs=2e-5)
+    assert u_eq < along  # the cross component costs like a head current: the optimum flies faster
