@@ -48,7 +48,7 @@ firmware-arm: setup
 ## test: every fast test (firmware ctest, then pytest)
 test: setup check-generated firmware firmware-arm
 	cd $(BUILD) && ctest --output-on-failure
-	@bash scripts/netns.sh $(PY) -m pytest -q
+	@bash scripts/netns.sh $(PY) -m pytest -q --durations=12
 
 ## test-all: the fast tests plus the slow sweeps and a one-minute fuzz run
 test-all: setup check-generated firmware firmware-arm

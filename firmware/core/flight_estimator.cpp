@@ -16,14 +16,17 @@ void FlightEstimator::reset() {
     P_(0, 0) = P_(1, 1) = params::current_initial_sigma * params::current_initial_sigma;
     const float sd = params::drag_initial_sigma * vp::C_D0;
     P_(2, 2) = sd * sd;
+    P_(3, 3) = params::ballast_initial_sigma * params::ballast_initial_sigma;
     rejected_in_a_row_ = 0;
 }
 
 void FlightEstimator::reacquire() {
     const float sw = params::current_initial_sigma, sd = params::drag_initial_sigma * vp::C_D0;
-    for (int i = 0; i < 3; ++i) { P_(1, i) = P_(i, 1) = 0.0f; P_(2, i) = P_(i, 2) = 0.0f; }
+    for (int i = 0; i < 4; ++i)
+        for (int j = 1; j < 4; ++j) P_(j, i) = P_(i, j) = 0.0f;
     P_(1, 1) = sw * sw;
     P_(2, 2) = sd * sd;
+    P_(3, 3) = params::ballast_initial_sigma * params::ballast_initial_sigma;
     rejected_in_a_row_ = 0;
 }
 
@@ -32,30 +35,33 @@ void FlightEstimator::predict(float dt) {
     P_(1, 1) += params::current_walk_w * params::current_walk_w * dt;
     const float wd = params::drag_walk * vp::C_D0;  // fouling grows over weeks, not minutes
     P_(2, 2) += wd * wd * dt;
+    P_(3, 3) += params::ballast_walk * params::ballast_walk * dt;
 }
 
 void FlightEstimator::update(int i, float z, float sigma) {
     if (!std::isfinite(z) || !std::isfinite(sigma) || sigma <= 0.0f || std::fabs(z) > params::current_max_abs) return;
     const float S = P_(i, i) + sigma * sigma;
-    const Eigen::Vector3f K = P_.col(i) / S;
+    const Eigen::Matrix<float, 4, 1> K = P_.col(i) / S;
     x_ += K * (z - x_(i));
     P_ -= K * P_.row(i);
     P_ = 0.5f * (P_ + P_.transpose());  // keep it symmetric in float
 }
 
-bool FlightEstimator::update_depth_rate(float r, float h, float dC_D0_model, float sigma) {
-    if (!std::isfinite(r) || !std::isfinite(h) || !std::isfinite(dC_D0_model) || !(sigma > 0.0f)) {
+bool FlightEstimator::update_depth_rate(float r, float h, float dC_D0_model, float h_b, float b_model, float sigma) {
+    if (!std::isfinite(r) || !std::isfinite(h) || !std::isfinite(dC_D0_model) || !std::isfinite(h_b) ||
+        !std::isfinite(b_model) || !(sigma > 0.0f)) {
         ++rejected_in_a_row_;
         return false;
     }
-    const Eigen::RowVector3f H(0.0f, 1.0f, h);
+    const Eigen::RowVector4f H(0.0f, 1.0f, h, h_b);
     const float S = (H * P_ * H.transpose())(0, 0) + sigma * sigma;
-    const float nu = r - (x_(1) + h * (x_(2) - dC_D0_model));  // the model flew at dC_D0_model
-    const Eigen::Vector3f K = P_ * H.transpose() / S;
-    const Eigen::Vector3f x = x_ + K * nu;
+    // the model flew at dC_D0_model and b_model
+    const float nu = r - (x_(1) + h * (x_(2) - dC_D0_model) + h_b * (x_(3) - b_model));
+    const Eigen::Matrix<float, 4, 1> K = P_ * H.transpose() / S;
+    const Eigen::Matrix<float, 4, 1> x = x_ + K * nu;
     const float lo = (params::drag_min_fraction - 1.0f) * vp::C_D0, hi = (params::drag_max_fraction - 1.0f) * vp::C_D0;
     if (!(nu * nu <= params::innovation_gate * params::innovation_gate * S) || !(x(2) >= lo && x(2) <= hi) ||
-        !(std::fabs(x(1)) <= params::current_max_abs)) {
+        !(std::fabs(x(1)) <= params::current_max_abs) || !(std::fabs(x(3)) <= params::ballast_max)) {
         ++rejected_in_a_row_;
         return false;
     }
@@ -71,6 +77,7 @@ void FlightEstimator::update_w(float w_c, float sigma) { update(1, w_c, sigma); 
 float FlightEstimator::sigma_u() const { return std::sqrt(P_(0, 0)); }
 float FlightEstimator::sigma_w() const { return std::sqrt(P_(1, 1)); }
 float FlightEstimator::sigma_drag() const { return std::sqrt(P_(2, 2)); }
+float FlightEstimator::sigma_ballast() const { return std::sqrt(P_(3, 3)); }
 bool FlightEstimator::finite() const { return x_.allFinite() && P_.allFinite(); }
 
 float FlightEstimator::filter_depth(float depth, float dt) {

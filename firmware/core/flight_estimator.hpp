@@ -1,19 +1,23 @@
-// What the glider learns in flight: the water current (u_c, w_c) and the offset of its parasite
-// drag from the vehicle file, dC_D0, jointly, in a 3-state Kalman filter (Eigen fixed size), with
-// their uncertainties. Measurements:
+// What the glider learns in flight: the water current (u_c, w_c), the offset of its parasite
+// drag from the vehicle file, dC_D0, and its ballast offset b (m^3 the hull displaces beyond the
+// file's: a ballasting error, or water lighter or denser than the file's rho), jointly, in a
+// 4-state Kalman filter (Eigen fixed size), with their uncertainties. Measurements:
 //  - the depth-rate residual in steady glides: z' = -V_r sin(gamma_r) + w_c (ERRATA sign) with
-//    V_r, gamma_r the steady glide (3.1)-(3.3) of the measured pitch on the identified polar;
-//    linearised in C_D0, H = [0, 1, d z'/d C_D0]. A current adds to the dive's and the climb's
-//    depth rate with the same sign, a drag error with opposite signs: the pair separates them;
-//    within one leg only the priors (and hints) split the residual.
+//    V_r, gamma_r the steady glide (3.1)-(3.3) of the measured pitch on the identified polar at
+//    the net weight of the pump's volume plus b (the buoyancy term of 2.41's force balance);
+//    linearised in C_D0 and b, H = [0, 1, d z'/d C_D0, d z'/d b]. A current adds to the dive's
+//    and the climb's depth rate with the same sign, a drag error with opposite signs: the pair
+//    separates them. A ballast error also adds with the same sign (lighter: a slower dive, a
+//    faster climb), so it is told from w_c by a vertical-current reference (CURRENT_HINT, or a
+//    flow sensor) and by staying constant while the current wanders, and from drag by the climb
+//    (the guidance loop learns it only once the vehicle has climbed, GuidanceLoop::
+//    update_from_depth_rate); within one leg only the priors (and hints) split the residual.
 //  - u_c at each surfacing: (GPS fix - fix at the dive start - dead reckoning) / time under water;
 //  - an external CURRENT_HINT, with its own sigma.
 // Why not alpha from the moving mass (the pitch-moment balance, 2.41 and 5.3): in a steady glide
 // it gives alpha V^2 = W cos(gamma) / (R_m C_L_alpha), i.e. only the lift = weight balance, and
 // its hydrodynamic part is 0.28 mm of a 31 mm mass position (the rest is the r1z pendulum):
 // between alpha 0.08 and 0.11 it moves 2 micrometres. Measured, not used.
-//  - u_c at each surfacing: (GPS fix - fix at the dive start - dead reckoning) / time under water;
-//  - an external CURRENT_HINT, with its own sigma.
 #pragma once
 
 #include <Eigen/Core>
@@ -27,20 +31,22 @@ public:
     void update_u(float u_c, float sigma);
     void update_w(float w_c, float sigma);
     // Depth-rate residual r = z'_measured - z'_model, z'_model on the polar with C_D0 offset
-    // dC_D0_model (the flying one), h = d z'_model / d C_D0 there. Gated: an innovation beyond
-    // params::innovation_gate sigmas, or an update that would take C_D0 outside its bounds, is
-    // rejected (returns false).
-    bool update_depth_rate(float r, float h, float dC_D0_model, float sigma);
+    // dC_D0_model and ballast b_model (the flying ones), h = d z'_model / d C_D0 and
+    // h_b = d z'_model / d b there. Gated: an innovation beyond params::innovation_gate sigmas, or
+    // an update that would take C_D0 or b outside its bounds, is rejected (returns false).
+    bool update_depth_rate(float r, float h, float dC_D0_model, float h_b, float b_model, float sigma);
     float u_c() const { return x_(0); }
     float w_c() const { return x_(1); }
     float drag_offset() const { return x_(2); }  // identified C_D0 - the vehicle file's
+    float ballast() const { return x_(3); }      // m^3, identified: the hull displaces this beyond the file's
+    float sigma_ballast() const;
     float sigma_u() const;
     float sigma_w() const;
     float sigma_drag() const;
     int rejected_in_a_row() const { return rejected_in_a_row_; }
     bool finite() const;
     void reset();
-    // After a divergence: the vertical current and the drag are as uncertain as at start again
+    // After a divergence: the vertical current, the drag and the ballast are as uncertain as at start again
     // (their values kept), so the next residuals are taken up instead of gated away forever.
     void reacquire();
 
@@ -59,8 +65,8 @@ public:
 
 private:
     void update(int i, float z, float sigma);
-    Eigen::Vector3f x_;
-    Eigen::Matrix3f P_;
+    Eigen::Matrix<float, 4, 1> x_;
+    Eigen::Matrix4f P_;
     int rejected_in_a_row_ = 0;
     float z_ = 0.0f, zdot_ = 0.0f;
     bool depth_init_ = false;

@@ -108,8 +108,9 @@ void GuidanceLoop::validate(Step& s) {
     if (s.act_ok) last_act_ok_ = t; else s.flags = set(s.flags, FLAG_ACTUATOR_STALE);
     s.holding = !s.depth_ok || !s.att_ok;
     // The pump's volume in the frame of its commands: the feedback less its learned offset (the
-    // buoyancy the vehicle has is the one its servo made, which follows the command).
-    s.volume = s.act_ok ? in.pump_volume.value - pump_jam_.offset() : pump_cmd_;
+    // buoyancy the vehicle has is the one its servo made, which follows the command), plus the
+    // ballast offset identified in flight, once flown: the volume the net weight comes from.
+    s.volume = (s.act_ok ? in.pump_volume.value - pump_jam_.offset() : pump_cmd_) + ballast_flown_;
     s.W_m = net_weight(s.volume);
 }
 
@@ -184,6 +185,7 @@ void GuidanceLoop::estimate(Step& s) {
         std::fabs(last_q_) < params::level_pitch_rate)
         watch_pitch(s, ss);
     follow_identified_polar(s);
+    follow_identified_ballast();
 }
 
 // The steady glide's aerodynamic moment arm (eq. 2.41's C_m qbar S c over the mass's weight m_1 g,
@@ -203,15 +205,26 @@ void GuidanceLoop::update_from_depth_rate(Step& s, const SteadyState& ss) {
     // mass) moves the residual more than drag does (a tail +0.2 m/s row drove C_D0 to its bound and
     // stalled), and the dive entry's phugoid read as -50 % drag. Elsewhere the residual is the
     // current's alone, as before identification.
-    float h = 0.0f;
+    // The ballast is learnt where drag is, for the same reasons (its residual, at the top of
+    // theta(alpha), is the plant's fidelity as much as buoyancy), and only once the vehicle has
+    // climbed: within a dive, drag, lightness and a vertical current all slow the sink, and a third
+    // state there only drifts along what the dive cannot see (an induced-drag error +15 % read as
+    // 19 cc light and +27 % C_D0 at the pull-up, and stalled). The climb tells them apart.
+    if (mode_ == Mode::GLIDE_UP) climbed_ = true;
+    float h = 0.0f, h_b = 0.0f;
     if (depth_rate_steady_ && std::fabs(ss.alpha) <= params::drag_id_alpha_fraction * polar_.alpha_pitch_limit) {
+        const bool high = std::fabs(alpha_target_) > polar_.alpha_peak;
         const float dC = params::drag_sensitivity_step * vp::C_D0;
         Polar perturbed = polar_;
         perturbed.C_D0 += dC;
-        const SteadyState sp = steady_from_pitch(last_theta_, s.W_m, std::fabs(alpha_target_) > polar_.alpha_peak, perturbed);
+        const SteadyState sp = steady_from_pitch(last_theta_, s.W_m, high, perturbed);
         if (sp.ok) h = (-sp.V_r * std::sin(sp.gamma_r) - zdot_model) / dC;
+        const float db = params::ballast_sensitivity_step;  // more displacement: lighter
+        const SteadyState sb = steady_from_pitch(last_theta_, net_weight(s.volume + db), high, polar_);
+        if (sb.ok && climbed_) h_b = (-sb.V_r * std::sin(sb.gamma_r) - zdot_model) / db;
     }
-    if (est_.update_depth_rate(est_.depth_rate() - zdot_model, h, polar_.C_D0 - vp::C_D0, params::w_meas_sigma))
+    if (est_.update_depth_rate(est_.depth_rate() - zdot_model, h, polar_.C_D0 - vp::C_D0, h_b, ballast_flown_,
+                               params::w_meas_sigma))
         diverged_ = false;  // explained again
     else
         s.flags = set(s.flags, FLAG_ESTIMATE_REJECTED);
@@ -255,6 +268,25 @@ void GuidanceLoop::follow_identified_polar(Step& s) {
         builder_.start(goal, vp::K);  // flown a few steps later, once its landmarks are found
     }
     if (polar_.C_D0 != vp::C_D0) s.flags = set(s.flags, FLAG_DRAG_IDENTIFIED);
+}
+
+// The identified ballast offset is flown the same way: once significant, the net weight of every
+// model comes from the pump's volume plus it, and the pump trims it out in flight (its targets are
+// the buoyancy the tables and the pull-up schedule were built for). The (L/D)max baseline and a
+// diverged estimator fly the file's ballast.
+void GuidanceLoop::follow_identified_ballast() {
+    const float engage = std::fmax(params::ballast_fly_volume, params::ballast_fly_sigmas * est_.sigma_ballast());
+    flying_ballast_ = std::fabs(est_.ballast()) > (flying_ballast_ ? 0.5f * engage : engage);
+    const bool use = cfg_.guidance == Guidance::OPTIMAL && !diverged_ && flying_ballast_;
+    ballast_flown_ = use ? est_.ballast() : 0.0f;
+}
+
+// In the flight modes the pump's targets are buoyancies (the volume with the flown ballast); at
+// the surface and in an abort they are the pump's own volumes.
+float GuidanceLoop::pump_trim() const {
+    const bool flying = mode_ == Mode::DIVE || mode_ == Mode::GLIDE_DOWN || mode_ == Mode::PULLUP ||
+                        mode_ == Mode::PUSHOVER || mode_ == Mode::GLIDE_UP;
+    return flying ? ballast_flown_ : 0.0f;
 }
 
 void GuidanceLoop::degrade(Step& s) {
@@ -311,7 +343,8 @@ void GuidanceLoop::command(const Step& s, Outputs& out) {
     std::uint16_t flags = s.flags;
     if (s.holding && mode_ != Mode::ABORT) flags = set(flags, FLAG_HOLDING);
     out.mass_cmd = mass_.step(s.mass_target, dt);
-    const float pt = std::isfinite(pump_target_) ? clampf(pump_target_, vp::pump_volume_min, vp::pump_volume_max) : pump_cmd_;
+    const float target = pump_target_ - pump_trim();
+    const float pt = std::isfinite(target) ? clampf(target, vp::pump_volume_min, vp::pump_volume_max) : pump_cmd_;
     const float dv = vp::pump_rate_max * dt;
     pump_cmd_ = clampf(pump_cmd_ + clampf(pt - pump_cmd_, -dv, dv), vp::pump_volume_min, vp::pump_volume_max);
     out.pump_volume_cmd = pump_cmd_;
@@ -326,6 +359,8 @@ void GuidanceLoop::command(const Step& s, Outputs& out) {
     out.w_c_sigma = est_.sigma_w();
     out.C_D0_est = vp::C_D0 + est_.drag_offset();
     out.C_D0_sigma = est_.sigma_drag();
+    out.ballast_est = est_.ballast();
+    out.ballast_sigma = est_.sigma_ballast();
     out.dive_index = static_cast<std::uint8_t>(dives_done_);
     out.navigating = nav_.active();
     out.rudder_cmd = rudder_cmd_;
@@ -410,7 +445,7 @@ void GuidanceLoop::on_dive(Step& s, Outputs& out) {
                                                                      : params::dive_volume;
     // Waiting holds the command where it is, not the feedback: a pump reading 30 cc high, held at
     // its reading each step, ran to full buoyancy in 8 s (the servo follows the command).
-    pump_target_ = nose_down || s.t - mode_since_ > params::dive_wait_max ? volume : pump_cmd_;
+    pump_target_ = nose_down || s.t - mode_since_ > params::dive_wait_max ? volume : pump_cmd_ + pump_trim();
     if (std::fabs(s.volume - params::dive_volume) < params::volume_tolerance && last_depth_ > leave_depth)
         set_mode(Mode::GLIDE_DOWN, Reason::SPEED_SETTLED, s);
 }

@@ -52,6 +52,8 @@ private:
     void estimate(Step& s);
     void update_from_depth_rate(Step& s, const SteadyState& ss);
     void follow_identified_polar(Step& s);
+    void follow_identified_ballast();
+    float pump_trim() const;  // m^3 the pump adds to a buoyancy target (flight modes)
     void watch_depth_rate_steadiness(float t);
     void watch_pitch(const Step& s, const SteadyState& ss);
     void degrade(Step& s);
@@ -87,6 +89,9 @@ private:
     PolarBuilder builder_;     // the next identified polar, built over a few steps
     bool diverged_ = false;
     bool flying_identified_ = false;  // the identified drag is significant enough to fly
+    bool flying_ballast_ = false;     // and the identified ballast offset
+    float ballast_flown_ = 0.0f;      // m^3, the ballast offset the models and the pump use (0: the file's)
+    bool climbed_ = false;            // a climb has been flown: the ballast can be told from drag
     float zdot_ref_ = 0.0f, zdot_ref_t_ = -1e9f;  // depth rate one steadiness window ago
     bool depth_rate_steady_ = false;
     PitchController pitch_;

@@ -52,6 +52,8 @@ struct Outputs {
     float V_r_est = 0.0f;           // m/s, flow-relative speed (steady glide of the measured pitch)
     float C_D0_est = 0.0f;          // parasite drag identified in flight
     float C_D0_sigma = 0.0f;
+    float ballast_est = 0.0f;       // m^3, ballast offset identified in flight (the hull displaces this beyond the file's)
+    float ballast_sigma = 0.0f;
     std::uint8_t dive_index = 0;
     // Waypoint missions (issue 12)
     bool navigating = false;        // a waypoint mission: the frames below are sent

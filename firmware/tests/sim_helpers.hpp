@@ -13,6 +13,7 @@ struct Kinematic {
     float t = 0.0f, depth = 0.0f, x = 0.0f, theta = -0.3245f, q = 0.0f, mass = 0.0266f;
     float volume = -gg::generated::vehicle::m_net_nominal / gg::generated::vehicle::rho;
     float w_c = 0.0f;  // m/s, vertical current (downdraft > 0)
+    float ballast = 0.0f;  // m^3 the hull displaces beyond the vehicle file's (lighter > 0)
     gg::Polar polar = gg::Polar::compiled();  // the vehicle in the water (its drag may not be the file's)
 
     gg::Inputs inputs() const {
@@ -33,7 +34,8 @@ struct Kinematic {
         const float dtheta = 0.2f * (out.theta_target - theta);
         theta += dtheta;
         q = dtheta / dt;
-        const float W = -gg::generated::vehicle::rho * volume * gg::generated::vehicle::g / gg::generated::vehicle::m_eff;
+        const float W = -gg::generated::vehicle::rho * (volume + ballast) * gg::generated::vehicle::g /
+                        gg::generated::vehicle::m_eff;
         const gg::SteadyState s = gg::steady_from_pitch(theta, W, false, polar);
         depth += w_c * dt;
         if (s.ok) {

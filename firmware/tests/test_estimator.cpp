@@ -77,16 +77,19 @@ float steady_zdot(float theta, float W, const gg::Polar& p) {
     const gg::SteadyState s = gg::steady_from_pitch(theta, W, false, p);
     return s.ok ? -s.V_r * std::sin(s.gamma_r) : NAN;
 }
+// Net weight (m/s^2) of b m^3 more displacement than the file's at weight W.
+float lighter(float W, float b) { return W - vp::rho * b * vp::g / vp::m_eff; }
 // One depth-rate update as the guidance loop makes it: the residual against the compiled model
-// and its C_D0 sensitivity by a finite difference.
+// and its C_D0 and ballast sensitivities by finite differences.
 bool feed(gg::FlightEstimator& est, float theta, float W, float zdot_measured) {
     const gg::Polar& p = gg::Polar::compiled();
     gg::Polar q = p;
-    const float dC = 0.05f * vp::C_D0;
+    const float dC = 0.05f * vp::C_D0, db = gg::params::ballast_sensitivity_step;
     q.C_D0 += dC;
     const float model = steady_zdot(theta, W, p);
     const float h = (steady_zdot(theta, W, q) - model) / dC;
-    return est.update_depth_rate(zdot_measured - model, h, 0.0f, 0.01f);
+    const float h_b = (steady_zdot(theta, lighter(W, db), p) - model) / db;
+    return est.update_depth_rate(zdot_measured - model, h, 0.0f, h_b, 0.0f, 0.01f);
 }
 }  // namespace
 
@@ -117,9 +120,9 @@ TEST(FlightEstimator, GateAndBoundsRejectUpdates) {
     gg::FlightEstimator est;
     for (int k = 0; k < 10; ++k) est.update_w(0.0f, 0.005f);  // the current known to ~2 mm/s
     const float w0 = est.w_c();
-    EXPECT_FALSE(est.update_depth_rate(0.5f, -1.0f, 0.0f, 0.01f));                 // ~30 sigma
-    EXPECT_FALSE(est.update_depth_rate(NAN, -1.0f, 0.0f, 0.01f));
-    EXPECT_FALSE(est.update_depth_rate(0.01f, INFINITY, 0.0f, 0.01f));
+    EXPECT_FALSE(est.update_depth_rate(0.5f, -1.0f, 0.0f, 0.0f, 0.0f, 0.01f));                 // ~30 sigma
+    EXPECT_FALSE(est.update_depth_rate(NAN, -1.0f, 0.0f, 0.0f, 0.0f, 0.01f));
+    EXPECT_FALSE(est.update_depth_rate(0.01f, INFINITY, 0.0f, 0.0f, 0.0f, 0.01f));
     EXPECT_EQ(est.rejected_in_a_row(), 3);
     EXPECT_EQ(est.drag_offset(), 0.0f);
     EXPECT_EQ(est.w_c(), w0);
@@ -127,9 +130,9 @@ TEST(FlightEstimator, GateAndBoundsRejectUpdates) {
     // half the file's): inside the gate (4.2 sigma), outside physics.
     gg::FlightEstimator tight;
     for (int k = 0; k < 50; ++k) tight.update_w(0.0f, 0.002f);
-    EXPECT_FALSE(tight.update_depth_rate(0.03f, -0.5f, 0.0f, 0.001f));
+    EXPECT_FALSE(tight.update_depth_rate(0.03f, -0.5f, 0.0f, 0.0f, 0.0f, 0.001f));
     EXPECT_EQ(tight.drag_offset(), 0.0f);
-    EXPECT_TRUE(est.update_depth_rate(0.002f, -1.0f, 0.0f, 0.01f));
+    EXPECT_TRUE(est.update_depth_rate(0.002f, -1.0f, 0.0f, 0.0f, 0.0f, 0.01f));
     EXPECT_EQ(est.rejected_in_a_row(), 0);
 }
 

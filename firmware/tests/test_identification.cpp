@@ -22,11 +22,16 @@ struct DraggyDive {
     test::Kinematic k;
     gg::Outputs out;
     bool hints = true;
-    explicit DraggyDive(float drag = 1.25f) : cfg(make_cfg()), loop(cfg) {
+    explicit DraggyDive(float drag = 1.25f, int dives = 1) : cfg(make_cfg(dives)), loop(cfg) {
         k.polar = gg::Polar::make(drag * vp::C_D0, vp::K);
         k.theta = -0.37f;
     }
-    static gg::Config make_cfg() { gg::Config c; c.target_depth = 100.0f; return c; }
+    static gg::Config make_cfg(int dives) {
+        gg::Config c;
+        c.target_depth = 100.0f;
+        c.dives = dives;
+        return c;
+    }
     void step() {
         gg::Inputs in = k.inputs();
         if (hints && static_cast<int>(k.t * 10.0f + 0.5f) % 100 == 0) {  // a CURRENT_HINT every 10 s: still water
@@ -49,6 +54,33 @@ TEST(Identification, LearnsTheDragOfTheVehicleInTheWaterAndFliesIt) {
     EXPECT_NEAR(d.loop.polar().C_D0, d.out.C_D0_est, gg::params::polar_refresh_fraction * vp::C_D0);
     EXPECT_LT(d.loop.polar().alpha_peak, gg::Polar::compiled().alpha_peak + 0.05f);
     EXPECT_TRUE(std::isfinite(d.out.mass_cmd) && std::isfinite(d.out.pump_volume_cmd));
+}
+
+// A vehicle 30 cc lighter than its file (ballasted for denser water), the file's drag, hints of
+// still water. The dive's slow sink is taken for drag (the ballast is not learnt before a climb:
+// within a dive drag and lightness look the same); the climb's fast rise tells them apart (drag
+// slows the climb, lightness speeds it). By the second pull-up the ballast is known within 6 cc
+// and flown: the pump trims it out, so the second dive flies the buoyancy the tables were built
+// for. What the first dive put into drag comes back slowly: within 8 % of the file's by then.
+TEST(Identification, LearnsABallastErrorFromTheDiveClimbPairAndTrimsItOut) {
+    DraggyDive d(1.0f, 2);
+    d.k.ballast = 30e-6f;
+    int pullups = 0;
+    gg::Mode last = d.loop.mode();
+    float volume_in_glide = 0.0f;
+    for (int i = 0; i < 60000 && pullups < 2; ++i) {
+        d.step();
+        if (d.loop.mode() == gg::Mode::PULLUP && last != gg::Mode::PULLUP) ++pullups;
+        if (d.loop.mode() == gg::Mode::GLIDE_DOWN) volume_in_glide = d.out.pump_volume_cmd;
+        last = d.loop.mode();
+        ASSERT_TRUE(std::isfinite(d.out.mass_cmd) && std::isfinite(d.out.pump_volume_cmd));
+    }
+    ASSERT_EQ(pullups, 2) << gg::mode_name(d.loop.mode());
+    EXPECT_NEAR(d.out.ballast_est, 30e-6f, 6e-6f) << d.out.ballast_est;
+    EXPECT_LT(d.out.ballast_sigma, 0.5f * gg::params::ballast_initial_sigma);
+    EXPECT_NEAR(d.out.C_D0_est, vp::C_D0, 0.08f * vp::C_D0);
+    // The second dive's pump: the file's dive volume less the identified ballast.
+    EXPECT_NEAR(volume_in_glide, gg::params::dive_volume - d.out.ballast_est, 1e-6f);
 }
 
 // A sudden 0.4 m/s sink nothing in the model explains: every update is gated away, the estimator

@@ -21,21 +21,23 @@ def _rms(xs: list[float]) -> float | None:
     return math.sqrt(sum(x * x for x in xs) / len(xs)) if xs else None
 
 
-def estimator_errors(log_path: str | Path, true_C_D0: float) -> dict | None:
+def estimator_errors(log_path: str | Path, true_C_D0: float, true_ballast: float = 0.0) -> dict | None:
     """RMS of alpha, V_r and w_c errors after settling, the samples they are over, and the
-    identified C_D0 (at the end, and at the start of each pull-up, i.e. per dive) with the truth.
-    None when the log has no guidance state (the Cortex-M image sends none over the bus)."""
+    identified C_D0 and ballast offset (m^3; at the end, and at the start of each pull-up, i.e. per
+    dive) with the truth (the scenario's ballast_offset). None when the log has no guidance state
+    (the Cortex-M image sends none over the bus)."""
     t = read_log(log_path, {"TRUTH", "GUIDANCE"})
     G, T = t.rows.get("GUIDANCE", []), t.rows.get("TRUTH", [])
     if not G or not T:
         return None
     truth = {r["step"]: r for r in T}
-    ea, ev, ew, per_dive = [], [], [], []
+    ea, ev, ew, per_dive, ballast_per_dive = [], [], [], [], []
     mode, since = None, 0.0
     for g in G:
         if g["mode"] != mode:
             if g["mode"] == _PULLUP:
                 per_dive.append(g["x_C_D0"])
+                ballast_per_dive.append(g["x_ballast"])
             mode, since = g["mode"], g["sim_time"]
         tr = truth.get(g["step"])
         if tr is None or mode not in _GLIDES or g["sim_time"] - since < SETTLE_S:
@@ -46,4 +48,6 @@ def estimator_errors(log_path: str | Path, true_C_D0: float) -> dict | None:
     last = G[-1]
     return {"samples": len(ea), "alpha_rms_rad": _rms(ea), "V_r_rms_mps": _rms(ev), "w_c_rms_mps": _rms(ew),
             "C_D0": {"identified": last["x_C_D0"], "sigma": last["x_C_D0_sigma"], "true": true_C_D0,
-                     "error_fraction": last["x_C_D0"] / true_C_D0 - 1.0, "at_each_pullup": per_dive}}
+                     "error_fraction": last["x_C_D0"] / true_C_D0 - 1.0, "at_each_pullup": per_dive},
+            "ballast_m3": {"identified": last["x_ballast"], "sigma": last["x_ballast_sigma"], "true": true_ballast,
+                           "error": last["x_ballast"] - true_ballast, "at_each_pullup": ballast_per_dive}}

@@ -16,6 +16,7 @@ from glider_sil import report
 from glider_sil.estimator_report import estimator_errors
 from glider_sil.runner import run
 from glider_sil.scenario import load_scenario, plant_vehicle
+from glider_tools.mission_spec import spec
 
 FAST = {  # make test
     "mismatch_drag_plus25": 0.98,   # [0.991] before 0.927
@@ -36,6 +37,7 @@ STALLS = {  # not solved: the glide sits past the true vehicle's top of theta(al
     "mismatch_combo_tail": "stalls 50 s into the first glide (alpha 0.232), in the dive entry, before drag is learnt",
 }
 C_D0_ONLY = {"mismatch_drag_plus25", "mismatch_drag_minus25"}
+BALLAST_FLY_VOLUME = spec().params["ballast_fly_volume"].value  # m^3: beyond it the firmware flies its ballast
 
 
 def _fly(tmp_path, name):
@@ -93,3 +95,26 @@ def test_estimator_accuracy_on_the_file_vehicle(firmware, tmp_path):
     assert est["V_r_rms_mps"] <= 0.01
     assert est["w_c_rms_mps"] <= 0.005
     assert abs(est["C_D0"]["error_fraction"]) <= 0.02
+    assert abs(est["ballast_m3"]["identified"]) < BALLAST_FLY_VOLUME  # nor ballast: never flown [-1.1 +- 7.2 cc]
+
+
+@pytest.mark.slow
+def test_a_ballast_error_is_learnt_from_the_dive_climb_pair_and_trimmed_out(firmware, tmp_path):
+    """30 cc light, three dives. Not learnt in the first dive (drag and lightness look alike
+    there), learnt from its climb, flown from the second dive (the pump trims it out). Measured
+    [34.6 cc at the second pull-up, 35.3 +- 2.9 cc at the end; alpha RMS 0.27 deg, w_c 7.5 mm/s,
+    V_r 2.5 cm/s; C_D0 +4.7 %: what the first dive put into drag comes back slowly]. Without the
+    ballast state (7ed08a8) the same case stalled: max alpha 0.250 rad against 0.172."""
+    sc = load_scenario("mismatch_ballast_light30.toml")
+    v = plant_vehicle(sc)
+    main = run(sc, tmp_path / "main")
+    est = estimator_errors(tmp_path / "main" / "run.lcmlog", v.C_D0, sc.ballast_offset)
+    b = est["ballast_m3"]
+    print({k: est[k] for k in ("alpha_rms_rad", "V_r_rms_mps", "w_c_rms_mps")}, b, est["C_D0"])
+    assert not main.stalled, f"stalled: max alpha {main.max_alpha:.3f} rad against {v.alpha_stall:.3f}"
+    assert main.surfaced and not main.aborted
+    assert b["at_each_pullup"][0] == 0.0 and len(b["at_each_pullup"]) == 3
+    assert abs(b["at_each_pullup"][1] - 30e-6) <= 8e-6          # by the second pull-up
+    assert abs(b["identified"] - 30e-6) <= 8e-6 and b["sigma"] < 5e-6
+    assert est["alpha_rms_rad"] <= math.radians(0.5)
+    assert est["w_c_rms_mps"] <= 0.01

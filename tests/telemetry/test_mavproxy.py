@@ -62,7 +62,9 @@ def test_mavproxy_shows_our_modes_and_gets_its_parameters_and_streams(netns, div
     assert f"Received {len(want)} parameters" in out, out
     saved = dict(line.split()[:2] for line in (tmp_path / "state" / "mav.parm").read_text().splitlines() if line)
     assert len(saved) == len(want)
-    assert all(float(saved[n]) == pytest.approx(v, rel=1e-6, abs=1e-12) for n, v in want)
+    # pymavlink's mavparm.save writes a float as "%f", six decimals: 5e-7 is the file's own
+    # resolution (PRM_BALLAST_WALK, 2e-8 m^3/sqrt(s), is saved as 0.000000)
+    assert all(float(saved[n]) == pytest.approx(v, rel=1e-6, abs=5e-7) for n, v in want)
     a = answered["answered"]
     assert a["PARAM_REQUEST_LIST"] >= 1 and a["REQUEST_DATA_STREAM"] >= 1 and a["COMMAND_LONG"] >= 1
     assert not any(re.search(rf"\bMode {n}\b", out) for n in ARDUSUB_NAMES), out

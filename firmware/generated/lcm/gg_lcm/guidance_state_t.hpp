@@ -130,6 +130,16 @@ class guidance_state_t
         /**
          * its 1-sigma
          */
+        float      x_ballast;
+
+        /**
+         * m^3, ballast offset identified in flight (the hull displaces this beyond the vehicle file's)
+         */
+        float      x_ballast_sigma;
+
+        /**
+         * its 1-sigma
+         */
         float      x_u_c;
 
         float      x_w_c;
@@ -377,6 +387,12 @@ int guidance_state_t::_encodeNoHash(void *buf, int offset, int maxlen) const
     tlen = __float_encode_array(buf, offset + pos, maxlen - pos, &this->x_C_D0_sigma, 1);
     if(tlen < 0) return tlen; else pos += tlen;
 
+    tlen = __float_encode_array(buf, offset + pos, maxlen - pos, &this->x_ballast, 1);
+    if(tlen < 0) return tlen; else pos += tlen;
+
+    tlen = __float_encode_array(buf, offset + pos, maxlen - pos, &this->x_ballast_sigma, 1);
+    if(tlen < 0) return tlen; else pos += tlen;
+
     tlen = __float_encode_array(buf, offset + pos, maxlen - pos, &this->x_u_c, 1);
     if(tlen < 0) return tlen; else pos += tlen;
 
@@ -531,6 +547,12 @@ int guidance_state_t::_decodeNoHash(const void *buf, int offset, int maxlen)
     tlen = __float_decode_array(buf, offset + pos, maxlen - pos, &this->x_C_D0_sigma, 1);
     if(tlen < 0) return tlen; else pos += tlen;
 
+    tlen = __float_decode_array(buf, offset + pos, maxlen - pos, &this->x_ballast, 1);
+    if(tlen < 0) return tlen; else pos += tlen;
+
+    tlen = __float_decode_array(buf, offset + pos, maxlen - pos, &this->x_ballast_sigma, 1);
+    if(tlen < 0) return tlen; else pos += tlen;
+
     tlen = __float_decode_array(buf, offset + pos, maxlen - pos, &this->x_u_c, 1);
     if(tlen < 0) return tlen; else pos += tlen;
 
@@ -638,6 +660,8 @@ int guidance_state_t::_getEncodedSizeNoHash() const
     enc_size += __float_encoded_array_size(NULL, 1);
     enc_size += __float_encoded_array_size(NULL, 1);
     enc_size += __float_encoded_array_size(NULL, 1);
+    enc_size += __float_encoded_array_size(NULL, 1);
+    enc_size += __float_encoded_array_size(NULL, 1);
     enc_size += __int32_t_encoded_array_size(NULL, 1);
     enc_size += __int32_t_encoded_array_size(NULL, 1);
     enc_size += __int32_t_encoded_array_size(NULL, 1);
@@ -663,7 +687,7 @@ int guidance_state_t::_getEncodedSizeNoHash() const
 
 uint64_t guidance_state_t::_computeHash(const __lcm_hash_ptr *)
 {
-    uint64_t hash = 0x23f602301a5fd589LL;
+    uint64_t hash = 0x5b33ed17fb639541LL;
     return (hash<<1) + ((hash>>63)&1);
 }
 
