@@ -72,9 +72,9 @@ def three_legs(firmware, tmp_path_factory):
 def test_three_legs_across_a_cross_current_crab_against_straight(three_legs):
     """Issue 12's mission: legs of 1.2-1.6 km with a 0.15 m/s north current across them, 3 yos of
     5-100 m per surfacing. Both steerings reach every waypoint; the DAC is within 2 cm/s RMS from the
-    second surfacing on [crab 0.33 cm/s, straight 0.59 cm/s]; the crab holds the leg better than
-    heading straight at each waypoint [RMS after the second surfacing 18 m against 104 m] on a
-    shorter path in less time [path 0.977, time 0.973 of straight's]."""
+    second surfacing on [crab 0.43 cm/s, straight 0.50 cm/s]; the crab holds the leg better than
+    heading straight at each waypoint [RMS after the second surfacing 19.3 m against 98.4 m] on a
+    shorter path in less time [path 0.984, time 0.980 of straight's; measured on 42279f3]."""
     (rc, sc_, navc), (rs, ss, navs) = three_legs
     for r, s, nav in three_legs:
         _flown_well(r, s)
@@ -86,7 +86,7 @@ def test_three_legs_across_a_cross_current_crab_against_straight(three_legs):
 
 @pytest.mark.slow
 def test_three_legs_hold_the_leg_within_25_m(three_legs):
-    """Issue 12's bound, after the second surfacing [18.3 m RMS, 64 m before the navigation kept
+    """Issue 12's bound, after the second surfacing [19.3 m RMS on 42279f3 (18.3 before the ballast state), 64 m before the navigation kept
     reckoning through the steps whose pitch has no steady glide: near the top of theta(alpha), on the
     tail-current leg, a third of them, and the reckoning made 0.20 m/s of 0.30]."""
     (rc, sc_, navc), _ = three_legs
