@@ -86,7 +86,8 @@ def test_three_legs_across_a_cross_current_crab_against_straight(three_legs):
 
 @pytest.mark.slow
 def test_three_legs_hold_the_leg_within_25_m(three_legs):
-    """Issue 12's bound, after the second surfacing [19.3 m RMS on 42279f3 (18.3 before the ballast state), 64 m before the navigation kept
+    """Issue 12's bound, after the second surfacing [19.3 m RMS on 42279f3, 18.3 m before the
+    ballast state; 64 m before the navigation kept
     reckoning through the steps whose pitch has no steady glide: near the top of theta(alpha), on the
     tail-current leg, a third of them, and the reckoning made 0.20 m/s of 0.30]."""
     (rc, sc_, navc), _ = three_legs
