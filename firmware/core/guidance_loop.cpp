@@ -22,6 +22,10 @@ bool in_signal_range(float x, float lo, float hi, float lsb) { return finite_in(
 std::uint16_t set(std::uint16_t f, Flag b) { return static_cast<std::uint16_t>(f | b); }
 float net_weight(float pump_volume) { return -vp::rho * pump_volume * vp::g / vp::m_eff; }  // W_m, m/s^2
 // Valid, finite, and measured within `timeout` before t (never in its future).
+// The modes of a vehicle under way, diving or climbing (not at the surface, not in an abort).
+bool under_way(Mode m) {
+    return m == Mode::DIVE || m == Mode::GLIDE_DOWN || m == Mode::PULLUP || m == Mode::PUSHOVER || m == Mode::GLIDE_UP;
+}
 bool fresh(const Sample& s, float t, float timeout) {
     return s.valid && std::isfinite(s.value) && std::isfinite(s.stamp) && t - s.stamp <= timeout &&
            s.stamp <= t + params::future_stamp_tolerance;
@@ -219,9 +223,11 @@ void GuidanceLoop::update_from_depth_rate(Step& s, const SteadyState& ss) {
         perturbed.C_D0 += dC;
         const SteadyState sp = steady_from_pitch(last_theta_, s.W_m, high, perturbed);
         if (sp.ok) h = (-sp.V_r * std::sin(sp.gamma_r) - zdot_model) / dC;
-        const float db = params::ballast_sensitivity_step;  // more displacement: lighter
-        const SteadyState sb = steady_from_pitch(last_theta_, net_weight(s.volume + db), high, polar_);
-        if (sb.ok && climbed_) h_b = (-sb.V_r * std::sin(sb.gamma_r) - zdot_model) / db;
+        if (climbed_) {
+            const float db = params::ballast_sensitivity_step;  // more displacement: lighter
+            const SteadyState sb = steady_from_pitch(last_theta_, net_weight(s.volume + db), high, polar_);
+            if (sb.ok) h_b = (-sb.V_r * std::sin(sb.gamma_r) - zdot_model) / db;
+        }
     }
     if (est_.update_depth_rate(est_.depth_rate() - zdot_model, h, polar_.C_D0 - vp::C_D0, h_b, ballast_flown_,
                                params::w_meas_sigma))
@@ -283,11 +289,7 @@ void GuidanceLoop::follow_identified_ballast() {
 
 // In the flight modes the pump's targets are buoyancies (the volume with the flown ballast); at
 // the surface and in an abort they are the pump's own volumes.
-float GuidanceLoop::pump_trim() const {
-    const bool flying = mode_ == Mode::DIVE || mode_ == Mode::GLIDE_DOWN || mode_ == Mode::PULLUP ||
-                        mode_ == Mode::PUSHOVER || mode_ == Mode::GLIDE_UP;
-    return flying ? ballast_flown_ : 0.0f;
-}
+float GuidanceLoop::pump_trim() const { return under_way(mode_) ? ballast_flown_ : 0.0f; }
 
 void GuidanceLoop::degrade(Step& s) {
     if (mode_ == Mode::ABORT || mode_ == Mode::COMPLETE) return;
@@ -582,9 +584,7 @@ void GuidanceLoop::navigate(const Step& s) {
     if (nav_.active()) {
         const float v_h = nav_v_h_;  // this step's steady glide, from estimate()
         nav_cmd_ = nav_.guide(v_h, s.t);
-        const bool under_way = mode_ == Mode::DIVE || mode_ == Mode::GLIDE_DOWN || mode_ == Mode::PULLUP ||
-                               mode_ == Mode::PUSHOVER || mode_ == Mode::GLIDE_UP;
-        if (under_way && s.heading_ok && last_depth_ > params::underwater_depth && v_h > params::nav_min_speed) {
+        if (under_way(mode_) && s.heading_ok && last_depth_ > params::underwater_depth && v_h > params::nav_min_speed) {
             const float error = std::remainder(nav_cmd_.heading - last_heading_, params::two_pi);
             target = clampf(params::nav_heading_gain * error, -vp::rudder_angle_max, vp::rudder_angle_max);
         }

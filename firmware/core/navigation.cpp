@@ -44,11 +44,7 @@ void Navigator::fix(float east, float north, float t) {
     water_e_ = water_n_ = 0.0f;
     east_ = east;
     north_ = north;
-    if (!leg_started_) {  // the first leg starts where the mission does
-        leg_e_ = start_e_ = east;
-        leg_n_ = start_n_ = north;
-        leg_started_ = true;
-    }
+    if (!leg_started_) start_leg();  // the first leg starts where the mission does
     // The last waypoint reached by dead reckoning, which the fix says was not: before the first DAC
     // a 0.2 m/s head current put the reckoning 800 m ahead in three yos. Where the vehicle was when
     // it counted the waypoint reached is known now: the water-relative track to that moment plus
@@ -69,6 +65,12 @@ void Navigator::fix(float east, float north, float t) {
         }
     }
     captured_since_fix_ = false;
+}
+
+void Navigator::start_leg() {
+    leg_e_ = start_e_ = east_;
+    leg_n_ = start_n_ = north_;
+    leg_started_ = true;
 }
 
 // Waypoints within the capture radius are reached, in order; the next leg starts at the one
@@ -93,11 +95,7 @@ NavCommand Navigator::guide(float v_h, float t) {
     NavCommand c = last_;
     if (!active()) return c;
     if (done()) return c;  // the last course is held to the surfacing, which comes at once (on_glide_down)
-    if (!leg_started_) {
-        leg_e_ = start_e_ = east_;
-        leg_n_ = start_n_ = north_;
-        leg_started_ = true;
-    }
+    if (!leg_started_) start_leg();
     capture(t);
     const Waypoint& w = cfg_.waypoints[waypoint()];
     const float le = w.east - leg_e_, ln = w.north - leg_n_;

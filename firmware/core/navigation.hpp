@@ -68,6 +68,7 @@ public:
 
 private:
     void capture(float t);  // reach the waypoints within the capture radius, in order
+    void start_leg();       // the first leg, from where the vehicle is
     NavConfig cfg_{};
     NavCommand last_{};
     int active_ = 0;
