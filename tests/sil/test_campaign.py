@@ -38,6 +38,7 @@ def summaries(out: Path) -> dict:
     return {p.stem: identical_view(json.loads(p.read_text())["summary"]) for p in sorted((out / "results").glob("*.json"))}
 
 
+@pytest.mark.slow  # a campaign (98 s and 65 s here): `make test-all`, as the brief puts campaigns
 def test_smoke_campaign_on_a_local_cluster_lands_every_member_with_a_report(firmware, tmp_path):
     """The shipped smoke campaign through a real LocalCluster of 2 workers: every member completes
     with its summary, a re-run of one member alone with `glider-sil run` gives the same summary,
@@ -70,6 +71,7 @@ def test_smoke_campaign_on_a_local_cluster_lands_every_member_with_a_report(firm
     assert identical_view(json.loads((alone / "summary.json").read_text())) == identical_view(recs["smoke-0001"]["summary"])
 
 
+@pytest.mark.slow  # a campaign (98 s and 65 s here): `make test-all`, as the brief puts campaigns
 def test_one_worker_two_workers_and_a_tcp_scheduler_give_identical_summaries(firmware, tmp_path):
     c = load_campaign(small_campaign(tmp_path))
     one = run_campaign(c, tmp_path / "one", workers=1, progress=False)

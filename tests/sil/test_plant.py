@@ -37,6 +37,31 @@ def test_steady_glide_matches_table_3_2(slocum):
     assert p.s.r1x == pytest.approx(0.0266, abs=5e-5)  # same mass position as sec. 5.3 (no Munk term)
 
 
+def _alpha_after_a_nudge(slocum, alpha, nudge, seconds=300.0):
+    """alpha after `seconds` at the trimmed mass position of the steady glide at `alpha`, started
+    `nudge` rad off it (same speed and pitch)."""
+    p = trimmed(slocum, alpha)
+    s = p.s
+    V = s.V_r
+    s.u, s.w = V * math.cos(alpha + nudge), V * math.sin(alpha + nudge)
+    for _ in range(int(seconds / 0.1)):
+        p.step(0.1)
+    return p.s.alpha
+
+
+def test_the_high_alpha_glide_is_a_saddle_and_the_low_one_is_stable(slocum):
+    """Why pitch (or mass position) alone cannot hold a glide beyond the top of theta(alpha)
+    (alpha_peak, 0.11 rad): the steady family folds there, and at a held mass position the glide
+    beyond the fold diverges while the one before it returns (issue 10, measured on the plant: a
+    nudge of 0.005 rad at alpha 0.14 grew to 0.02 rad in 200 s, then stalled or fell back to the
+    low branch). Tolerances: the low glide returns to within a fifth of the nudge; the high one is
+    at least four nudges away from where it started after 300 s, in the nudge's direction."""
+    low, high, nudge = 0.0814, 0.14, 0.005
+    for sign in (1.0, -1.0):
+        assert abs(_alpha_after_a_nudge(slocum, low, sign * nudge) - low) < 0.2 * nudge
+        assert sign * (_alpha_after_a_nudge(slocum, high, sign * nudge) - high) > 4 * nudge
+
+
 def test_munk_moment_makes_the_pitch_mode_unstable(slocum):
     # Why it is off by default (plant/dynamics.py): with it, a 0.01 rad pitch kick grows.
     import numpy as np
