@@ -166,16 +166,19 @@ void GuidanceLoop::estimate(Step& s) {
     // reckon with their schedule's expected flight (the steady model has no solution there).
     const bool manoeuvre = mode_ == Mode::PULLUP || mode_ == Mode::PUSHOVER;
     depth_moving_ = gliding && std::fabs(s.W_m) > params::depth_moving_weight * vp::W_m_nominal;
-    if (s.att_ok && ss.ok && underwater && !manoeuvre) est_.dead_reckon(ss.V_r, ss.gamma_r, dt);
     // Near the top of theta(alpha) (a tail current's glide) the pitch noise crosses the peak and no
     // steady glide has the measured pitch in about a third of the steps: the navigation then keeps
-    // the last steady glide of this mode. Skipping those steps reckoned 0.20 m/s for 0.30 m/s.
+    // the last steady glide of this mode (skipping those steps reckoned 0.20 m/s for 0.30 m/s), and
+    // so does the vertical plane's water track in the glides (its dive entry from rest, where no
+    // glide is steady yet, still reckons nothing).
     if (ss.ok) {
         nav_ss_ = ss;
         nav_ss_mode_ = mode_;
     }
     const bool held = !ss.ok && nav_ss_.ok && nav_ss_mode_ == mode_;
     const SteadyState& nav_ss = held ? nav_ss_ : ss;
+    const SteadyState& track_ss = gliding ? nav_ss : ss;
+    if (s.att_ok && track_ss.ok && underwater && !manoeuvre) est_.dead_reckon(track_ss.V_r, track_ss.gamma_r, dt);
     if (s.att_ok && nav_ss.ok && underwater && !manoeuvre) reckon_position(s, nav_ss.V_r, nav_ss.gamma_r);
     if (nav_.active() && underwater) nav_.submerged();
     nav_v_h_ = nav_ss.ok ? nav_ss.V_r * std::cos(nav_ss.gamma_r) : 0.0f;  // the crab's speed through the water (navigate)

@@ -137,6 +137,21 @@ def test_hint_withheld_estimate_converges_and_next_dive_gains(firmware, tmp_path
     assert gain > 0.08  # measured +15 %
 
 
+def test_a_tail_current_is_learnt_at_the_surfacings_without_a_hint(firmware, tmp_path):
+    """The water track is dead-reckoned through the steps whose pitch has no steady glide (next to
+    the top of theta(alpha), a third of a tail current's glide steps): skipping them reckoned too
+    little water track, and the GPS fix read the shortfall as current (+0.2045 after the first
+    surfacing, +0.2328 at the end, truth +0.2; now +0.1970 and +0.1946, measured). Tolerance
+    1 cm/s: twice what the fixes' noise (3 m over a 900 s dive cycle, 3 mm/s) and the
+    speed model leave, a third of the error skipping made at the end."""
+    r = run(load_scenario("tail_withheld.toml"), tmp_path)
+    tr = r.trace
+    i_surface = next(i for i, m in enumerate(tr.mode) if m == "SURFACE")
+    i_dive2 = next(i for i in range(i_surface, len(tr.mode)) if tr.mode[i] == "GLIDE_DOWN")
+    assert tr.u_c_est[i_dive2] == pytest.approx(0.2, abs=0.01)
+    assert tr.u_c_est[-1] == pytest.approx(0.2, abs=0.01)
+
+
 def _masked_log(path):
     """The event log with the wall-clock step cost (a measurement of the machine, in the
     telemetry and in STEP_DONE frames) zeroed; everything else must be identical."""
