@@ -15,7 +15,7 @@ set(CMAKE_C_FLAGS_RELEASE "-O2")
 find_path(EIGEN3_INCLUDE_DIR Eigen/Core PATHS /usr/include/eigen3 /usr/local/include/eigen3 REQUIRED)
 
 set(GG_CORE_SOURCES
-  core/polar_table.cpp core/moving_mass.cpp core/singular_arc.cpp core/flight_model.cpp
+  core/polar_table.cpp core/moving_mass.cpp core/singular_arc.cpp core/flight_model.cpp core/alpha_hold.cpp
   core/flight_estimator.cpp core/pullup.cpp core/pitch_reference.cpp core/fault_monitor.cpp core/mission.cpp
   core/navigation.cpp core/guidance_loop.cpp)
 set(GG_BUS_SOURCES bus/frames.cpp bus/crc8.cpp bus/crc16.cpp bus/mission_upload.cpp bus/slcan.cpp generated/glider.c)

@@ -50,7 +50,8 @@ struct SteadyState {
 SteadyState steady_from_pitch(float theta, float W_m, bool high_branch = false, const Polar& p = Polar::compiled());
 // The compiled polar's landmarks. alpha_pitch_limit: d theta / d alpha >= params::min_pitch_sensitivity
 // (about 0.098 rad, C_L 0.315, for the Slocum file). Between it and alpha_peak C_L 0.31..0.35 all
-// lie within 0.1 deg of pitch, so pitch-only control cannot hold one of them; the glides are capped here.
+// lie within 0.1 deg of pitch, so pitch-only control cannot hold one of them: the glides are capped
+// here unless their alpha is held from the sink rate (alpha_hold.hpp).
 float alpha_peak();
 float alpha_pitch_limit();
 

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "../generated/dbc_ranges.hpp"
+#include "alpha_hold.hpp"
 #include "flight_model.hpp"
 #include "clamp.hpp"
 #include "params.hpp"
@@ -32,12 +33,14 @@ bool fresh(const Sample& s, float t, float timeout) {
 }
 
 // The glide to fly: the polar-tangent optimum for the estimated current (or (L/D)max), capped
-// where pitch control can no longer hold it (closer to stall, or to the top of theta(alpha)).
+// where it can no longer be held (closer to stall; beyond the top of theta(alpha) unless alpha is
+// held from the sink rate).
+// alpha_cap: the pitch limit, or the held glide's limit where alpha is held from the sink rate.
 GlideTarget glide_target(float u_c, const FlightEstimator& est, Guidance guidance, const Polar& polar, float W_m,
-                         bool climb, std::uint16_t& flags) {
+                         bool climb, float alpha_cap, std::uint16_t& flags) {
     GlideTarget g = polar_target(u_c, est.w_c(), std::fabs(W_m), climb, est.finite() ? guidance : Guidance::LDMAX, polar);
     if (g.clamped) flags = set(flags, FLAG_TABLE_CLAMPED);
-    const float C_L_cap = std::fmin(params::glide_C_L_max, vp::C_L_alpha * polar.alpha_pitch_limit);
+    const float C_L_cap = std::fmin(params::glide_C_L_max, vp::C_L_alpha * alpha_cap);
     if (std::fabs(g.C_L) > C_L_cap) {
         g = steady_glide(C_L_cap, std::fabs(W_m), climb, polar);
         flags = set(flags, FLAG_C_L_CAPPED);
@@ -183,7 +186,9 @@ void GuidanceLoop::estimate(Step& s) {
     if (nav_.active() && underwater) nav_.submerged();
     nav_v_h_ = nav_ss.ok ? nav_ss.V_r * std::cos(nav_ss.gamma_r) : 0.0f;  // the crab's speed through the water (navigate)
     watch_depth_rate_steadiness(t);
-    if (gliding && s.depth_ok && s.att_ok && ss.ok && t - mode_since_ > params::settle_time && t >= next_w_update_ &&
+    // A glide held beyond the pitch limit reads its alpha from the depth rate less the vertical
+    // current: the residual cannot learn that current there (it would read back the pitch's alpha).
+    if (gliding && !hold_beyond_ && s.depth_ok && s.att_ok && ss.ok && t - mode_since_ > params::settle_time && t >= next_w_update_ &&
         std::fabs(last_q_) < params::level_pitch_rate) {
         update_from_depth_rate(s, ss);
         next_w_update_ = t + params::w_update_period;
@@ -397,6 +402,8 @@ void GuidanceLoop::enter(Mode m, Step& s) {
     // Every mode: the pitch loop starts afresh, its reference where the vehicle is, and a climb's
     // progress is checked from where it began.
     pitch_.reset();
+    hold_.reset();
+    holding_alpha_ = hold_beyond_ = false;
     theta_ref_.reset(last_theta_);
     climb_check_t_ = s.t;
     climb_check_depth_ = last_depth_;
@@ -598,6 +605,32 @@ void GuidanceLoop::navigate(const Step& s) {
 
 // --- the glide's pitch control --------------------------------------------------------------
 
+// The pitch offset of a held glide (0 when not held): alpha read from the sink rate through the
+// water, the depth rate less the vertical current (estimate() learns that current only where it
+// is not held beyond the pitch limit).
+float GuidanceLoop::hold_alpha(bool hold_ok, const GlideTarget& g, float W_m, bool climb) {
+    holding_alpha_ = hold_ok && std::fabs(g.alpha) > params::alpha_hold_from_fraction * polar_.alpha_pitch_limit;
+    hold_beyond_ = holding_alpha_ && std::fabs(g.alpha) > polar_.alpha_pitch_limit;
+    if (!holding_alpha_) {
+        hold_.reset();
+        return 0.0f;
+    }
+    const float sink = climb ? est_.w_c() - est_.depth_rate() : est_.depth_rate() - est_.w_c();
+    alpha_sink_ = alpha_from_sink(sink, std::fabs(W_m), polar_);
+    return hold_.step(alpha_sink_, std::fabs(g.alpha), climb, cfg_.dt);
+}
+
+// The optimal glides hold alpha from the sink rate once the depth-rate filter has settled in the
+// glide, with a sane depth and estimator; the (L/D)max baseline flies its pitch (what a pilot flies).
+// Not gated on the drag being known, though a draggier vehicle than the model sinks faster and
+// reads as less alpha (about 0.45 rad per unit fraction of C_D0 near alpha 0.1): gated at 3 %
+// sigma, the tail +0.15 and +0.2 rows and C_L_alpha +10 % stalled unheld (alpha 0.19; SIL, measured).
+bool GuidanceLoop::alpha_hold_allowed(const Step& s) const {
+    const bool gliding = mode_ == Mode::GLIDE_DOWN || mode_ == Mode::GLIDE_UP;
+    return gliding && cfg_.guidance == Guidance::OPTIMAL && est_.finite() && !diverged_ && s.depth_ok &&
+           s.t - mode_since_ > params::alpha_hold_start;
+}
+
 // Flow-relative state of the vehicle for the pitch law: the steady glide at net weight W_m (the
 // glide's, not always the measured one: see on_dive) that has the measured pitch, on the target's
 // branch of theta(alpha); or the flow sensor where it is fitted and sane.
@@ -619,8 +652,13 @@ float GuidanceLoop::glide_mass_command(Step& s, float W_m, bool climb, Outputs& 
     // A waypoint mission's along-track current is the DAC's along the course with the cost of its
     // cross component (navigation.cpp, issue 12); the vertical plane's is the estimator's.
     const float u_c = nav_.active() ? nav_cmd_.tangent_current : est_.u_c();
-    GlideTarget g = glide_target(u_c, est_, cfg_.guidance, polar_, W_m, climb, s.flags);
-    g.theta = theta_ref_.follow(g.theta + pitch_offset, climb, steep_start_, cfg_.dt);
+    // Beyond the pitch limit only with the vertical current known: the held alpha is read from it.
+    const bool hold_ok = alpha_hold_allowed(s);
+    const float alpha_cap =
+        hold_ok && est_.sigma_w() <= params::alpha_hold_w_sigma ? params::alpha_hold_max : polar_.alpha_pitch_limit;
+    GlideTarget g = glide_target(u_c, est_, cfg_.guidance, polar_, W_m, climb, alpha_cap, s.flags);
+    const float hold_offset = hold_alpha(hold_ok, g, W_m, climb);
+    g.theta = theta_ref_.follow(g.theta + pitch_offset + hold_offset, climb, steep_start_, cfg_.dt);
     out.C_L_target = g.C_L;
     out.alpha_target = g.alpha;
     out.theta_target = g.theta;
@@ -628,12 +666,20 @@ float GuidanceLoop::glide_mass_command(Step& s, float W_m, bool climb, Outputs& 
     out.V_target = g.V_r;
     alpha_target_ = g.alpha;
     const PitchState ps = measured_pitch_state(s, g, W_m);
-    const PitchState reference{g.V_r, g.gamma_r, g.theta, 0.0f};
+    // The law is evaluated on the target glide: the hold's offset moves where the pitch is asked to
+    // be, not the glide the singular arc holds (an offset reference is off the arc, and its law
+    // pushed the nose 0.04 rad above the target for 70 s, into a stall; SIL, measured).
+    const PitchState reference{g.V_r, g.gamma_r, g.theta - hold_offset, 0.0f};
     const float U_pitch = pitch_.step(ps, reference, g.theta, g.alpha, W_m, est_.u_c(), est_.w_c(), cfg_.dt, s.flags);
-    const float alpha_est = last_theta_ - ps.gamma_r;
+    // A held glide's alpha is the sink rate's; the stall guard takes the larger of the two readings.
+    const float alpha_pitch = last_theta_ - ps.gamma_r;
+    const float alpha_held = climb ? -hold_.filtered() : hold_.filtered();  // a transient's reading is not a stall
+    const float alpha_est = holding_alpha_ ? alpha_held : alpha_pitch;
     out.alpha_est = alpha_est;
+    out.alpha_held = holding_alpha_;
     out.V_r_est = ps.V_r;
-    out.U_q = U_pitch + stall_guard(alpha_est, params::glide_alpha_limit, s.flags);
+    const float alpha_guarded = holding_alpha_ && std::fabs(alpha_held) > std::fabs(alpha_pitch) ? alpha_held : alpha_pitch;
+    out.U_q = U_pitch + stall_guard(alpha_guarded, params::glide_alpha_limit, s.flags);
     return mass_from_uq(out.U_q, last_theta_);
 }
 

@@ -6,6 +6,7 @@
 // handler; what happens once when a mode is entered or left is in enter() and leave().
 #pragma once
 
+#include "alpha_hold.hpp"
 #include "flight_estimator.hpp"
 #include "fault_monitor.hpp"
 #include "flight_model.hpp"
@@ -78,6 +79,8 @@ private:
 
     float glide_mass_command(Step& s, float W_m, bool climb, Outputs& out, float pitch_offset = 0.0f);
     PitchState measured_pitch_state(Step& s, const GlideTarget& g, float W_m);
+    bool alpha_hold_allowed(const Step& s) const;
+    float hold_alpha(bool hold_ok, const GlideTarget& g, float W_m, bool climb);
 
     Config cfg_;
     Mode mode_ = Mode::INIT;
@@ -96,6 +99,9 @@ private:
     bool depth_rate_steady_ = false;
     PitchController pitch_;
     PitchReference theta_ref_;  // slew-limited glide pitch reference
+    AlphaHold hold_;            // alpha from the sink rate, near the top of theta(alpha)
+    bool holding_alpha_ = false, hold_beyond_ = false;  // held; beyond the pitch limit (w_c is not learnt)
+    float alpha_sink_ = 0.0f;   // rad, |alpha| of the held glide's sink rate
     PullupPlayer player_;
     MassCommand mass_;
     float pump_cmd_;

@@ -7,6 +7,7 @@
 #include "flight_model.hpp"
 #include "guidance_loop.hpp"
 #include "heap_guard.hpp"
+#include "params.hpp"
 #include "pullup_schedule.hpp"
 #include "sim_helpers.hpp"
 
@@ -244,27 +245,33 @@ TEST(HeapGuard, StepAllocatesNothing) {
     EXPECT_GT(heap_guard::allocations() - before, 0);
 }
 
-TEST(Mission, GlidesNeverTargetMoreLiftThanPitchControlHolds) {
+// The 0.1 m/s updraft's optimum is C_L 0.524, beyond the top of theta(alpha): pitch alone holds
+// at most the pitch limit (C_L 0.315); a glide whose alpha is held from the sink rate (known
+// vertical current) at most alpha_hold_max; never beyond the glides' stall margin.
+TEST(Mission, GlidesNeverTargetMoreLiftThanTheyCanHold) {
     gg::Config cfg;
     cfg.target_depth = 30.0f;
     gg::GuidanceLoop loop(cfg);
     test::Kinematic k;
     gg::Outputs out;
     const float cap = vp::C_L_alpha * gg::alpha_pitch_limit();
-    bool capped = false;
+    const float held_cap = std::fmin(gg::params::glide_C_L_max, vp::C_L_alpha * gg::params::alpha_hold_max);
+    bool capped = false, held = false;
     for (int i = 0; i < 4000; ++i) {
         gg::Inputs in = k.inputs();
         in.hint_u_c = {0.0f, k.t, true};
-        in.hint_w_c = {-0.1f, k.t, true};  // a 0.1 m/s updraft: the optimum is C_L = 0.524
+        in.hint_w_c = {-0.1f, k.t, true};
         in.hint_sigma = 0.01f;
         loop.step(in, out);
         if (out.mode == gg::Mode::GLIDE_DOWN) {
-            EXPECT_LE(std::fabs(out.C_L_target), cap + 1e-5f);
+            EXPECT_LE(std::fabs(out.C_L_target), (out.alpha_held ? held_cap : cap) + 1e-5f);
             capped = capped || (out.flags & gg::FLAG_C_L_CAPPED);
+            held = held || (out.alpha_held && std::fabs(out.C_L_target) > cap + 1e-3f);
         }
         k.advance(out, cfg.dt);
     }
     EXPECT_TRUE(capped);
+    EXPECT_TRUE(held);
 }
 
 // Each missing input: the commands are held (depth, attitude) and the mission aborts with that

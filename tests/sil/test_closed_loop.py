@@ -288,16 +288,21 @@ def test_cli_json(firmware, tmp_path):
     assert bad.returncode == 2 and "not found" in bad.stderr
 
 
-def test_updraft_glide_is_capped_below_stall_and_still_gains(firmware, tmp_path):
-    """Table 3.5's 0.1 m/s updraft: the optimum C_L is 0.524, 95 % of C_L_max, where pitch cannot
-    tell alpha apart (a 0.5 deg pitch band covers C_L 0.3..0.5). Flown uncapped it stalled every
-    ~170 s; capped at the pitch limit (C_L 0.315) it flies steady."""
+def test_updraft_glide_holds_alpha_from_the_sink_rate_below_stall(firmware, tmp_path):
+    """Table 3.5's 0.1 m/s updraft: the optimum C_L is 0.524 (alpha 0.164, 95 % of C_L_max), beyond
+    the top of theta(alpha), where pitch cannot tell alpha apart (C_L 0.315..0.525 within 1 deg)
+    and a held pitch is a saddle. Capped at the pitch limit (C_L 0.315) it flew 972.8 m, 74.5 % of
+    the achievable optimum; now the glide holds alpha 0.145 from the sink rate through the water
+    (alpha_hold.hpp) and flies 1261.4 m, 96.5 % (the sweep test judges that against the optimum).
+    Bounds: no stall, no abort; alpha stays below 0.95 of stall (measured 0.151 of 0.172: the
+    climb over the fold's overshoot); at least 1.5 times the (L/D)max baseline (measured 1.58,
+    1261.4 m against 799.6 m; the capped glide's 1.23 fails it)."""
     sc = load_scenario("table35_up010.toml")
     main = run(sc, tmp_path / "main")
     base = run(sc, tmp_path / "base", guidance="ldmax")
     assert not main.stalled and main.surfaced and not main.aborted
-    assert main.max_alpha < 0.75 * load_vehicle(sc.vehicle).alpha_stall   # measured 5.7 deg of 9.8
-    assert main.range_m >= 1.15 * base.range_m                            # measured 972.8 m against 789.3 m
+    assert main.max_alpha < 0.95 * load_vehicle(sc.vehicle).alpha_stall
+    assert main.range_m >= 1.5 * base.range_m
 
 
 def test_malformed_datagrams_are_counted_and_dropped_on_both_sides(firmware, tmp_path):

@@ -25,16 +25,16 @@ FAST = {  # make test
 SLOW = {  # make test-all
     "mismatch_drag_minus25": 0.985,            # [0.993]
     "mismatch_induced_plus15": 0.935,          # [0.946] before 0.716 and a stall
-    "mismatch_induced_minus15": 0.93,          # [0.941] before 0.937
+    "mismatch_induced_minus15": 0.93,          # [0.941; 0.938 on 2026-12-17] before 0.937
     "mismatch_lift_minus10": 0.99,             # [0.997]
     "mismatch_pitch_stiffness_minus20": 0.99,  # [0.999]
     "mismatch_pitch_stiffness_plus20": 0.99,   # [1.000]
-    "mismatch_combo_updraft": 0.925,           # [0.937]
+    "mismatch_combo_updraft": 0.955,           # [0.937; 0.965 on 2026-12-17, alpha held]
+    "mismatch_lift_plus10": 0.985,             # [0.997 on 2026-12-17, alpha held] before 0.903 and a stall
 }
 STALLS = {  # not solved: the glide sits past the true vehicle's top of theta(alpha)
-    "mismatch_lift_plus10": "stalls on the high-alpha branch at the capped pitch (alpha 0.190 against 0.156), "
-                            "0.903; before 0.917 and a stall",
-    "mismatch_combo_tail": "stalls 50 s into the first glide (alpha 0.232), in the dive entry, before drag is learnt",
+    "mismatch_combo_tail": "stalls 50 s into the first glide (alpha 0.232; 0.264 on 2026-12-17, 0.968), in the dive "
+                           "entry, before drag is learnt",
 }
 C_D0_ONLY = {"mismatch_drag_plus25", "mismatch_drag_minus25"}
 BALLAST_FLY_VOLUME = spec().params["ballast_fly_volume"].value  # m^3: beyond it the firmware flies its ballast

@@ -3,7 +3,9 @@
 Per row: the real firmware, the (L/D)max baseline in the same SIL, and the achievable optimum
 (pitch dynamics and servo limits, glider_tools.optimal_rigid) from the tables' inertial start.
 Floors are the measured fraction of the achievable optimum less about half a percent
-(measured 2026-12-14 in brackets). No row may stall.
+(measured 2026-12-14 in brackets, then 2026-12-17 where the alpha hold and the faster pitch
+reference changed a row). No row may stall. Issue 10 asks >= 0.98 per row, mean >= 0.99, and the
+0.1 m/s updraft >= 0.95: the 2026-12-17 figures meet them (mean 0.997, least 0.965).
 """
 import pytest
 
@@ -20,15 +22,15 @@ FLOORS = {  # scenario: least fraction of the achievable optimum
     "table33_um025": 0.99,    # [0.998]
     "table33_up000": 0.995,   # [1.000]
     "table33_up005": 0.995,   # [1.000]
-    "table33_up010": 0.995,   # [0.999]
-    "table33_up015": 0.99,    # [0.994]
-    "table33_up020": 0.96,    # [0.966] slow bleed of excess speed near the peak of theta(alpha)
+    "table33_up010": 0.995,   # [0.999; 0.999 on 2026-12-17, held]
+    "table33_up015": 0.99,    # [0.994; 0.997 on 2026-12-17: held, the reference at the servo's pace]
+    "table33_up020": 0.99,    # [0.966; 0.995 on 2026-12-17] was 44 s at alpha 0.04, flattening at 0.01 rad/s
     "table35_down005": 0.995, # [1.000]
     "table35_down010": 0.995, # [1.000]
     "table35_down015": 0.995, # [0.998]
     "table35_down020": 0.995, # [1.001]
-    "table35_up005": 0.99,    # [0.993]
-    "table35_up010": 0.74,    # [0.745] C_L capped at 0.315 where pitch still sets alpha (optimum 0.524)
+    "table35_up005": 0.99,    # [0.993; 0.997 on 2026-12-17, held]
+    "table35_up010": 0.955,   # [0.745 capped at C_L 0.315; 0.965 on 2026-12-17: alpha 0.145 held from the sink rate]
 }
 
 

@@ -106,6 +106,7 @@ void publish_state(lcm::LCM& lcm, const std::string& channel, const gg::Lockstep
     m.x_V_target = o.V_target;
     m.x_U_q = o.U_q;
     m.x_alpha = o.alpha_est;
+    m.x_alpha_held = o.alpha_held;
     m.x_V_r = o.V_r_est;
     m.x_C_D0 = o.C_D0_est;
     m.x_C_D0_sigma = o.C_D0_sigma;

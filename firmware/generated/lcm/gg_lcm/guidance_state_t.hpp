@@ -113,7 +113,12 @@ class guidance_state_t
         float      x_alpha;
 
         /**
-         * rad, estimated
+         * rad, estimated (from the sink rate while x_alpha_held)
+         */
+        int8_t     x_alpha_held;
+
+        /**
+         * the glide holds alpha from the sink rate (near the top of theta(alpha))
          */
         float      x_V_r;
 
@@ -378,6 +383,9 @@ int guidance_state_t::_encodeNoHash(void *buf, int offset, int maxlen) const
     tlen = __float_encode_array(buf, offset + pos, maxlen - pos, &this->x_alpha, 1);
     if(tlen < 0) return tlen; else pos += tlen;
 
+    tlen = __boolean_encode_array(buf, offset + pos, maxlen - pos, &this->x_alpha_held, 1);
+    if(tlen < 0) return tlen; else pos += tlen;
+
     tlen = __float_encode_array(buf, offset + pos, maxlen - pos, &this->x_V_r, 1);
     if(tlen < 0) return tlen; else pos += tlen;
 
@@ -538,6 +546,9 @@ int guidance_state_t::_decodeNoHash(const void *buf, int offset, int maxlen)
     tlen = __float_decode_array(buf, offset + pos, maxlen - pos, &this->x_alpha, 1);
     if(tlen < 0) return tlen; else pos += tlen;
 
+    tlen = __boolean_decode_array(buf, offset + pos, maxlen - pos, &this->x_alpha_held, 1);
+    if(tlen < 0) return tlen; else pos += tlen;
+
     tlen = __float_decode_array(buf, offset + pos, maxlen - pos, &this->x_V_r, 1);
     if(tlen < 0) return tlen; else pos += tlen;
 
@@ -653,6 +664,7 @@ int guidance_state_t::_getEncodedSizeNoHash() const
     enc_size += __float_encoded_array_size(NULL, 1);
     enc_size += __float_encoded_array_size(NULL, 1);
     enc_size += __float_encoded_array_size(NULL, 1);
+    enc_size += __boolean_encoded_array_size(NULL, 1);
     enc_size += __float_encoded_array_size(NULL, 1);
     enc_size += __float_encoded_array_size(NULL, 1);
     enc_size += __float_encoded_array_size(NULL, 1);
@@ -687,7 +699,7 @@ int guidance_state_t::_getEncodedSizeNoHash() const
 
 uint64_t guidance_state_t::_computeHash(const __lcm_hash_ptr *)
 {
-    uint64_t hash = 0x5b33ed17fb639541LL;
+    uint64_t hash = 0x51e4ecb51b0f49b6LL;
     return (hash<<1) + ((hash>>63)&1);
 }
 

@@ -1,0 +1,49 @@
+#include "alpha_hold.hpp"
+
+#include <cmath>
+
+#include "clamp.hpp"
+#include "params.hpp"
+
+namespace gg {
+
+namespace vp = gg::generated::vehicle;
+
+float steady_sink(float alpha_abs, float W_m_abs, const Polar& p) {
+    const float C_L = vp::C_L_alpha * alpha_abs;                  // (2.45)
+    const float C_D = p.C_D(C_L);                                 // (2.46)
+    const float n = std::sqrt(C_L * C_L + C_D * C_D);
+    const float V_r = std::sqrt(W_m_abs / (vp::R_m * n));        // (3.1)-(3.2)
+    return V_r * C_D / n;                                         // V_r sin|gamma_r|, (3.3)
+}
+
+float alpha_from_sink(float sink_abs, float W_m_abs, const Polar& p) {
+    float lo = 0.0f, hi = params::alpha_hold_read_max;
+    if (!std::isfinite(sink_abs)) return lo;
+    for (int i = 0; i < 24; ++i) {  // 2^-24 of the bracket: below float's resolution of alpha
+        const float m = 0.5f * (lo + hi);
+        if (steady_sink(m, W_m_abs, p) > sink_abs) lo = m; else hi = m;  // m sinks faster: alpha is above m
+    }
+    return 0.5f * (lo + hi);
+}
+
+// The target is taken at once, not ramped: the glide must cross the fold (the saddle-node at
+// alpha_peak, where the low glide's own return is slowest) quickly. A target ramped from the reading
+// at 0.0005 rad/s sat at the fold and oscillated by +-0.02 rad (0.1 m/s updraft, SIL, measured).
+float AlphaHold::step(float alpha_meas, float alpha_target, bool climb, float dt) {
+    if (!started_) {
+        alpha_f_ = alpha_meas;
+        started_ = true;
+    }
+    alpha_f_ += (alpha_meas - alpha_f_) * dt / (params::alpha_hold_filter_time + dt);
+    const float e = clampf(alpha_f_ - alpha_target, -params::alpha_hold_error_max, params::alpha_hold_error_max);
+    // The integral trims the model's errors near the target; it does not climb the fold: run all the
+    // way up, it overshot a 0.15 rad target to 0.19 rad, past stall (SIL, measured).
+    if (std::fabs(e) < params::alpha_hold_integrate_band)
+        integral_ = clampf(integral_ + params::alpha_hold_ki * e * dt, -params::alpha_hold_integral_max,
+                           params::alpha_hold_integral_max);
+    const float offset = -params::alpha_hold_kp * e - integral_;  // alpha too high: nose down
+    return climb ? -offset : offset;
+}
+
+}  // namespace gg
