@@ -141,7 +141,8 @@ def test_a_tail_current_is_learnt_at_the_surfacings_without_a_hint(firmware, tmp
     """The water track is dead-reckoned through the steps whose pitch has no steady glide (next to
     the top of theta(alpha), a third of a tail current's glide steps): skipping them reckoned too
     little water track, and the GPS fix read the shortfall as current (+0.2045 after the first
-    surfacing, +0.2328 at the end, truth +0.2; now +0.1970 and +0.1946, measured). Tolerance
+    surfacing, +0.2328 at the end, truth +0.2; +0.1970 and +0.1946 with the fix, +0.1970 and
+    +0.1901 once its glides also hold alpha from the sink rate, measured). Tolerance
     1 cm/s: twice what the fixes' noise (3 m over a 900 s dive cycle, 3 mm/s) and the
     speed model leave, a third of the error skipping made at the end."""
     r = run(load_scenario("tail_withheld.toml"), tmp_path)
