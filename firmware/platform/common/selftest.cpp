@@ -38,12 +38,37 @@ void str(char*& p, const char* s) { while (*s) *p++ = *s++; }
 
 // The recorded input sequence: a synthetic dive (depth ramp with a pull-up, pitch oscillation,
 // LCG noise), identical on every target because it uses only integer arithmetic and exact
-// float operations on small integers. The vehicle sinks 15 % slower than the file's steady glide
-// at that pitch (0.120 against 0.1405 m/s) and CURRENT_HINTs say the water is still: the firmware
-// identifies a higher C_D0 and flies it (DRAG_IDENTIFIED from about step 3000), so the step cost
-// includes identification, the polar rebuilds and the onboard tangent.
+// float operations on small integers (Kind::RECORDED: what the host and the Cortex-M compare).
+// Its pitch is prescribed while the mass feedback follows the commands, which issue 11's pitch
+// monitor reads as a pitch sensor off its mass balance: it aborts (PITCH_IMPLAUSIBLE) at about
+// step 1100, and from there on its steps are ABORT steps.
+//
+// Kind::FLOWN is the same dive with the pitch following the commanded mass through the moment
+// balance (a first-order lag), so it is flown whole: the vehicle sinks 15 % slower than the
+// file's steady glide (0.120 against 0.1405 m/s), the firmware identifies a higher C_D0 and flies
+// it, and from step 4000 to the turn a 0.1 m/s updraft hint puts the glide beyond the top of
+// theta(alpha), where it holds alpha from the sink rate. Its step cost is the bench's figure.
+// Its outputs are not compared across targets: the pitch follows the commands, so float libm
+// differences grow through the loop (1.6 mm of mass within the held phase, measured).
 struct Sequence {
+    Kind kind = Kind::RECORDED;
     std::uint32_t seed = 0xC0FFEEu;
+    float theta = -0.3245f;  // rad, the flown sequence's pitch
+    // The flown sequence's pitch: the balance r1x cos + r1z sin = eps (eps: the glide's aerodynamic
+    // arm, 0.3 mm) of the commanded mass, approached with a 5 s lag, plus a small sawtooth.
+    float flown_pitch(int k, const Outputs& last) {
+        if (k > 0) {
+            const float eps = k < 6000 ? -3e-4f : 3e-4f;
+            float th = theta;
+            for (int i = 0; i < 3; ++i) {  // Newton on f(th) = r1x cos th + r1z sin th - eps
+                const float f = last.mass_cmd * std::cos(th) + vp::mm_r1z * std::sin(th) - eps;
+                const float df = -last.mass_cmd * std::sin(th) + vp::mm_r1z * std::cos(th);
+                th -= f / df;
+            }
+            if (std::isfinite(th)) theta += (th - theta) * 0.1f / 5.0f;
+        }
+        return theta + 0.002f * static_cast<float>((k % 200) - 100) / 100.0f;
+    }
     float noise() { seed = seed * 1664525u + 1013904223u; return static_cast<float>(static_cast<int>(seed >> 20) - 2048) / 204800.0f; }
     // The actuators echo the last commands (a servo that follows): a fixed feedback reads as a jam
     // and the whole sequence would be flown in ABORT.
@@ -53,27 +78,33 @@ struct Sequence {
         const float depth = k < 6000 ? static_cast<float>(k) * per_step : static_cast<float>(12000 - k) * per_step;
         in.t = t;
         in.depth = {depth + noise(), t, true};
-        in.pitch = {(k < 6000 ? -0.3245f : 0.3245f) + 0.01f * static_cast<float>((k % 200) - 100) / 100.0f, t, true};
+        const float recorded_pitch = (k < 6000 ? -0.3245f : 0.3245f) + 0.01f * static_cast<float>((k % 200) - 100) / 100.0f;
+        in.pitch = {kind == Kind::FLOWN ? flown_pitch(k, last) : recorded_pitch, t, true};
         in.pitch_rate = {noise() * 0.1f, t, true};
         in.mass_position = {k == 0 ? 0.02f : last.mass_cmd, t, true};
         in.pump_volume = {k == 0 ? -2.434e-4f : last.pump_volume_cmd, t, true};
         in.gps_x = {0.0f, t, depth < 0.5f};
-        if (k >= 1000 && k % 100 == 0) {  // a CURRENT_HINT every 10 s, as the SIL plant sends: still water
-            in.hint_u_c = {-0.2f, t, true};
-            in.hint_w_c = {0.0f, t, true};
-            in.hint_sigma = 0.02f;
+        if (k >= 1000 && k % 100 == 0) {  // a CURRENT_HINT every 10 s, as the SIL plant sends
+            const bool updraft = kind == Kind::FLOWN && k >= 4000 && k < 6000;
+            in.hint_u_c = {updraft ? 0.0f : -0.2f, t, true};
+            in.hint_w_c = {updraft ? -0.1f : 0.0f, t, true};
+            in.hint_sigma = updraft ? 0.002f : 0.02f;
         }
         if (k == 3000) in.depth.value = NAN;  // a bad sample must not propagate
     }
 };
 }  // namespace
 
-Result run(Print print, Timer timer, int steps) {
+Result run(Print print, Timer timer, int steps, Kind kind) {
     Result r{0, 0};
     Config cfg;
     cfg.target_depth = 70.0f;  // the ramp turns at 72 m
-    static GuidanceLoop loop(cfg);  // static: no large object on a small stack
+    // static: no large object on a small stack; one per kind, each run from its start
+    static GuidanceLoop recorded_loop(cfg), flown_loop(cfg);
+    GuidanceLoop& loop = kind == Kind::FLOWN ? flown_loop : recorded_loop;
     Sequence seq;
+    seq.kind = kind;
+    const char* prefix = kind == Kind::FLOWN ? "flown " : "";
     Inputs in;
     Outputs out;
     char line[160];
@@ -89,10 +120,15 @@ Result run(Print print, Timer timer, int steps) {
         if (!finite || !bounded) ++r.failures;
         if (k % 500 == 0 || k == steps - 1) {
             char* p = line;
+            str(p, prefix);
             str(p, "step ");
             fmt_int(p, k);
             str(p, " mode ");
             fmt_int(p, static_cast<long>(out.mode));
+            str(p, " reason ");
+            fmt_int(p, static_cast<long>(out.last_reason));
+            str(p, " held ");
+            fmt_int(p, out.alpha_held ? 1 : 0);
             str(p, " mass ");
             fmt(p, out.mass_cmd);
             str(p, " pump ");
@@ -125,6 +161,7 @@ Result run(Print print, Timer timer, int steps) {
     Inputs probe;
     if (!rx.accept(tx.nav_depth(42.0f, true), 1.0f, probe, tick) || std::fabs(probe.depth.value - 42.0f) > 0.01f) ++r.failures;
     char* p = line;
+    str(p, prefix);
     str(p, "selftest steps ");
     fmt_int(p, static_cast<long>(r.steps));
     str(p, " failures ");

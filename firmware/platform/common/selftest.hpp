@@ -16,6 +16,9 @@ struct Result {
 // `cost` is called around each step (start = true, then false) so a target can time it.
 using Timer = void (*)(bool start);
 
-Result run(Print print, Timer timer, int steps);
+// RECORDED: the open-loop sequence both targets compare; FLOWN: the same dive flown whole (its
+// pitch follows the commands), whose step cost the Cortex-M image reports (selftest.cpp).
+enum class Kind { RECORDED, FLOWN };
+Result run(Print print, Timer timer, int steps, Kind kind = Kind::RECORDED);
 
 }  // namespace gg::selftest

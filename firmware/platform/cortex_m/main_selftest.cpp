@@ -1,4 +1,4 @@
-// Self-test image: runs the core over the recorded input sequence, prints the report over
+// Self-test image: runs the core over the recorded and the flown input sequences, prints the reports over
 // semihosting with the per-step cost from SysTick, and exits with the failure count.
 #include "board.hpp"
 #include "selftest.hpp"
@@ -25,14 +25,18 @@ void print_u(const char* label, std::uint32_t v) {
     buf[n] = 0;
     board::semihost_write(buf);
 }
+void no_timer(bool) {}
 }  // namespace
 
+// The recorded sequence first (its report is the one the host's is compared with), then the
+// flown one, timed: the step cost of a whole dive with identification and a held glide.
 int main() {
     board::systick_start();
-    const gg::selftest::Result r = gg::selftest::run(board::semihost_write, timer, 12000);
+    const gg::selftest::Result recorded = gg::selftest::run(board::semihost_write, no_timer, 12000);
+    const gg::selftest::Result r = gg::selftest::run(board::semihost_write, timer, 12000, gg::selftest::Kind::FLOWN);
     const auto per_step = static_cast<std::uint32_t>(total_ticks * board::instructions_per_tick / r.steps);
     print_u("instructions_per_step_mean ", per_step);
     print_u("instructions_per_step_max ", max_ticks * board::instructions_per_tick);
     print_u("instructions_per_step_max_after_init ", max_after_init * board::instructions_per_tick);
-    return r.failures;
+    return recorded.failures + r.failures;
 }
