@@ -97,7 +97,7 @@ SteadyState steady_from_pitch(float theta, float W_m, bool high_branch, const Po
     const float sgn = climb ? -1.0f : 1.0f;
     s.alpha = sgn * a;
     s.gamma_r = -sgn * std::atan2(C_D, C_L);
-    s.V_r = std::sqrt(std::fabs(W_m) / (vp::R_m * std::sqrt(C_L * C_L + C_D * C_D)));
+    s.V_r = steady_speed(std::sqrt(C_L * C_L + C_D * C_D), std::fabs(W_m));
     s.ok = true;
     return s;
 }

@@ -3,6 +3,10 @@
 // vehicle's or the one identified in flight (flight_estimator.hpp): a Polar.
 #pragma once
 
+#include <cmath>
+
+#include "../generated/vehicle_params.hpp"
+
 namespace gg {
 
 // Drag polar C_D = C_D0 + K C_L^2 (2.46) with the two pitch landmarks of its steady family.
@@ -35,6 +39,10 @@ private:
     Polar p_{};
     float a_ = 0.0f, b_ = 0.0f;
 };
+
+// The steady glide's speed through the water at net weight |W_m| where |(C_L, C_D)| = norm
+// (3.1)-(3.2): the one place the relation is written (glide targets, the pitch's glide, the sink's).
+inline float steady_speed(float norm, float W_m_abs) { return std::sqrt(W_m_abs / (generated::vehicle::R_m * norm)); }
 
 struct SteadyState {
     float alpha;    // rad

@@ -22,11 +22,13 @@ bool finite_in(float x, float lo, float hi) { return std::isfinite(x) && x >= lo
 bool in_signal_range(float x, float lo, float hi, float lsb) { return finite_in(x, lo - 0.5f * lsb, hi + 0.5f * lsb); }
 std::uint16_t set(std::uint16_t f, Flag b) { return static_cast<std::uint16_t>(f | b); }
 float net_weight(float pump_volume) { return -vp::rho * pump_volume * vp::g / vp::m_eff; }  // W_m, m/s^2
-// Valid, finite, and measured within `timeout` before t (never in its future).
+// The steady glides (not the dive entry, the manoeuvres, the surface or an abort).
+bool gliding(Mode m) { return m == Mode::GLIDE_DOWN || m == Mode::GLIDE_UP; }
 // The modes of a vehicle under way, diving or climbing (not at the surface, not in an abort).
 bool under_way(Mode m) {
     return m == Mode::DIVE || m == Mode::GLIDE_DOWN || m == Mode::PULLUP || m == Mode::PUSHOVER || m == Mode::GLIDE_UP;
 }
+// Valid, finite, and measured within `timeout` before t (never in its future).
 bool fresh(const Sample& s, float t, float timeout) {
     return s.valid && std::isfinite(s.value) && std::isfinite(s.stamp) && t - s.stamp <= timeout &&
            s.stamp <= t + params::future_stamp_tolerance;
@@ -164,11 +166,11 @@ void GuidanceLoop::estimate(Step& s) {
     }
     const bool underwater = last_depth_ > params::underwater_depth;
     const SteadyState ss = steady_from_pitch(last_theta_, s.W_m, std::fabs(alpha_target_) > polar_.alpha_peak, polar_);
-    const bool gliding = mode_ == Mode::GLIDE_DOWN || mode_ == Mode::GLIDE_UP;
+    const bool glide = gliding(mode_);
     // Dead reckoning of the water track: the steady model in glides; the pull-up and push-over
     // reckon with their schedule's expected flight (the steady model has no solution there).
     const bool manoeuvre = mode_ == Mode::PULLUP || mode_ == Mode::PUSHOVER;
-    depth_moving_ = gliding && std::fabs(s.W_m) > params::depth_moving_weight * vp::W_m_nominal;
+    depth_moving_ = glide && std::fabs(s.W_m) > params::depth_moving_weight * vp::W_m_nominal;
     // Near the top of theta(alpha) (a tail current's glide) the pitch noise crosses the peak and no
     // steady glide has the measured pitch in about a third of the steps: the navigation then keeps
     // the last steady glide of this mode (skipping those steps reckoned 0.20 m/s for 0.30 m/s), and
@@ -180,7 +182,7 @@ void GuidanceLoop::estimate(Step& s) {
     }
     const bool held = !ss.ok && nav_ss_.ok && nav_ss_mode_ == mode_;
     const SteadyState& nav_ss = held ? nav_ss_ : ss;
-    const SteadyState& track_ss = gliding ? nav_ss : ss;
+    const SteadyState& track_ss = glide ? nav_ss : ss;
     if (s.att_ok && track_ss.ok && underwater && !manoeuvre) est_.dead_reckon(track_ss.V_r, track_ss.gamma_r, dt);
     if (s.att_ok && nav_ss.ok && underwater && !manoeuvre) reckon_position(s, nav_ss.V_r, nav_ss.gamma_r);
     if (nav_.active() && underwater) nav_.submerged();
@@ -188,12 +190,12 @@ void GuidanceLoop::estimate(Step& s) {
     watch_depth_rate_steadiness(t);
     // A glide held beyond the pitch limit reads its alpha from the depth rate less the vertical
     // current: the residual cannot learn that current there (it would read back the pitch's alpha).
-    if (gliding && !hold_beyond_ && s.depth_ok && s.att_ok && ss.ok && t - mode_since_ > params::settle_time && t >= next_w_update_ &&
+    if (glide && !hold_beyond_ && s.depth_ok && s.att_ok && ss.ok && t - mode_since_ > params::settle_time && t >= next_w_update_ &&
         std::fabs(last_q_) < params::level_pitch_rate) {
         update_from_depth_rate(s, ss);
         next_w_update_ = t + params::w_update_period;
     }
-    if (gliding && s.att_ok && s.act_ok && !s.holding && ss.ok && t - mode_since_ > params::settle_time &&
+    if (glide && s.att_ok && s.act_ok && !s.holding && ss.ok && t - mode_since_ > params::settle_time &&
         std::fabs(last_q_) < params::level_pitch_rate)
         watch_pitch(s, ss);
     follow_identified_polar(s);
@@ -626,8 +628,7 @@ float GuidanceLoop::hold_alpha(bool hold_ok, const GlideTarget& g, float W_m, bo
 // reads as less alpha (about 0.45 rad per unit fraction of C_D0 near alpha 0.1): gated at 3 %
 // sigma, the tail +0.15 and +0.2 rows and C_L_alpha +10 % stalled unheld (alpha 0.19; SIL, measured).
 bool GuidanceLoop::alpha_hold_allowed(const Step& s) const {
-    const bool gliding = mode_ == Mode::GLIDE_DOWN || mode_ == Mode::GLIDE_UP;
-    return gliding && cfg_.guidance == Guidance::OPTIMAL && est_.finite() && !diverged_ && s.depth_ok &&
+    return gliding(mode_) && cfg_.guidance == Guidance::OPTIMAL && est_.finite() && !diverged_ && s.depth_ok &&
            s.t - mode_since_ > params::alpha_hold_start;
 }
 

@@ -87,7 +87,7 @@ GlideTarget steady_glide(float C_L_abs, float W_m_abs, bool climb, const Polar& 
     const float s = climb ? -1.0f : 1.0f;
     g.C_L = s * C_L_abs;
     g.alpha = g.C_L / vp::C_L_alpha;                                  // (2.45)
-    g.V_r = std::sqrt(W_m_abs / (vp::R_m * norm));                   // (3.1)-(3.2)
+    g.V_r = steady_speed(norm, W_m_abs);                               // (3.1)-(3.2)
     g.gamma_r = -s * std::atan2(C_D, C_L_abs);                        // (3.3), < 0 diving
     g.theta = g.gamma_r + g.alpha;                                    // (3.6)
     return g;
