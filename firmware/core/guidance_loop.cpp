@@ -247,12 +247,19 @@ void GuidanceLoop::update_from_depth_rate(Step& s, const SteadyState& ss) {
 }
 
 // A glide is steady when its depth rate has not moved by drag_steady_tolerance over the last
-// drag_steady_window: a phugoid (the dive entry's speed transient) is not a drag change.
+// drag_steady_window and its pitch rate stayed below level_pitch_rate all through it: a phugoid
+// (the dive entry's speed transient) is not a drag change. The pitch rate is watched over the whole
+// window, not only at the update: at the turn of the dive entry's pitch overshoot it is zero for a
+// moment, and a tail +0.15 m/s row (nominal vehicle, noise seed 3) learnt +84 % C_D0 there in one
+// update, held alpha on that polar and flew 0.88 of the achievable optimum.
 void GuidanceLoop::watch_depth_rate_steadiness(float t) {
+    if (std::isfinite(last_q_)) q_max_ = std::fmax(q_max_, std::fabs(last_q_));
     if (t - zdot_ref_t_ < params::drag_steady_window) return;
-    depth_rate_steady_ = std::fabs(est_.depth_rate() - zdot_ref_) <= params::drag_steady_tolerance;
+    depth_rate_steady_ = std::fabs(est_.depth_rate() - zdot_ref_) <= params::drag_steady_tolerance &&
+                         q_max_ < params::level_pitch_rate;
     zdot_ref_ = est_.depth_rate();
     zdot_ref_t_ = t;
+    q_max_ = 0.0f;
 }
 
 // The glide flies the identified polar once it is significant, rebuilt when it has moved by

@@ -96,6 +96,7 @@ private:
     float ballast_flown_ = 0.0f;      // m^3, the ballast offset the models and the pump use (0: the file's)
     bool climbed_ = false;            // a climb has been flown: the ballast can be told from drag
     float zdot_ref_ = 0.0f, zdot_ref_t_ = -1e9f;  // depth rate one steadiness window ago
+    float q_max_ = 0.0f;                           // largest |pitch rate| in this steadiness window
     bool depth_rate_steady_ = false;
     PitchController pitch_;
     PitchReference theta_ref_;  // slew-limited glide pitch reference

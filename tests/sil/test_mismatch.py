@@ -8,6 +8,7 @@ from the same start), with the default sensor noise. A floor is the measured fra
 flew, where it was measured. Issue 10 asks >= 0.95 and no stall everywhere; the cases that do not
 reach it yet are strict xfails with the reason, so they turn into failures the day they pass.
 """
+import dataclasses
 import math
 
 import pytest
@@ -118,3 +119,22 @@ def test_a_ballast_error_is_learnt_from_the_dive_climb_pair_and_trimmed_out(firm
     assert abs(b["identified"] - 30e-6) <= 8e-6 and b["sigma"] < 5e-6
     assert est["alpha_rms_rad"] <= math.radians(0.5)
     assert est["w_c_rms_mps"] <= 0.01
+
+
+def test_the_dive_entry_teaches_no_drag(firmware, tmp_path):
+    """The file's own vehicle in the 0.15 m/s tail row, noise seed 3: the dive entry's pitch
+    overshoot turns at about 40 s, where the pitch rate is zero for a moment and alpha is 0.12 rad
+    (past the top of theta(alpha)). A depth-rate residual taken there read as +84 % C_D0 in one
+    update; the glide then held alpha on that polar and flew 301.35 m, 0.88 of the achievable
+    optimum (341.48 m). The steadiness window now needs the pitch rate low all through it. Measured
+    after: 340.53 m (0.997), C_D0 +2.2 %. Asserted: within the fidelity band the loop flies the
+    file's polar in (drag_fly_fraction, 6 %), and the sweep's own 0.98 floor."""
+    sc = dataclasses.replace(load_scenario("table33_up015.toml"), seed=3)
+    v = plant_vehicle(sc)
+    main = run(sc, tmp_path / "main")
+    est = estimator_errors(tmp_path / "main" / "run.lcmlog", v.C_D0)
+    ach = report.achievable_optimum(sc, v)
+    print(main.range_m, ach.range_m, est["C_D0"])
+    assert abs(est["C_D0"]["error_fraction"]) < spec().params["drag_fly_fraction"].value
+    assert not main.stalled
+    assert main.range_m / ach.range_m >= 0.98
