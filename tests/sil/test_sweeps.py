@@ -1,4 +1,5 @@
-"""The shipped sweeps of Tables 3.3 and 3.5 in the SIL (slow: `make test-all`, about 6 minutes).
+"""The shipped sweeps of Tables 3.3 and 3.5 in the SIL (slow: `make test-all`, about 12 minutes, and
+4 more for the rows near the top of theta(alpha) with other noise seeds).
 
 Per row: the real firmware, the (L/D)max baseline in the same SIL, and the achievable optimum
 (pitch dynamics and servo limits, glider_tools.optimal_rigid) from the tables' inertial start.
@@ -7,6 +8,8 @@ Floors are the measured fraction of the achievable optimum less about half a per
 reference changed a row). No row may stall. Issue 10 asks >= 0.98 per row, mean >= 0.99, and the
 0.1 m/s updraft >= 0.95: the 2026-12-17 figures meet them (mean 0.997, least 0.965).
 """
+import dataclasses
+
 import pytest
 
 from glider_sil import report
@@ -48,3 +51,25 @@ def test_sweep_row(firmware, tmp_path, name):
     assert not main.stalled and not base.stalled
     assert s["fraction_of_achievable"] >= FLOORS[name]
     assert main.range_m >= base.range_m - 0.5   # never worse than holding (L/D)max (0.5 m: noise)
+
+
+# The rows whose glides sit near the top of theta(alpha) (tail currents, updrafts), where one
+# depth-rate residual can move the identified drag most, flown again with other sensor-noise seeds:
+# the floors above are seed 1's. Measured 2026-12-21 with seeds 2 and 3: up010 0.999, up015 0.997,
+# up020 0.995, 3.5 up005 0.997, 3.5 up010 0.965 (each seed within 0.001 of the other). Before the
+# steadiness window watched the pitch rate all through it, up015 with seed 3 flew 0.8825 (+84 %
+# C_D0 learnt at the turn of the dive entry's pitch overshoot).
+NEAR_THE_TOP = ["table33_up010", "table33_up015", "table33_up020", "table35_up005", "table35_up010"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [2, 3])
+@pytest.mark.parametrize("name", NEAR_THE_TOP)
+def test_sweep_row_with_other_noise(firmware, tmp_path, name, seed):
+    sc = dataclasses.replace(load_scenario(f"{name}.toml"), seed=seed)
+    v = load_vehicle(sc.vehicle)
+    main = run(sc, tmp_path / "main")
+    frac = main.range_m / report.achievable_optimum(sc, v).range_m
+    print(name, seed, main.range_m, frac)
+    assert not main.stalled
+    assert frac >= FLOORS[name]
