@@ -25,7 +25,9 @@ FAST = {  # make test
 }
 SLOW = {  # make test-all
     "mismatch_drag_minus25": 0.985,            # [0.993]
-    "mismatch_induced_plus15": 0.935,          # [0.946] before 0.716 and a stall
+    # [0.946] before 0.716 and a stall. Noise seed 2 flies 0.919 (2026-12-21): its target's pitch
+    # is flatter than the true vehicle's top of theta(alpha), alpha drifts up until drag is learnt
+    "mismatch_induced_plus15": 0.935,
     "mismatch_induced_minus15": 0.93,          # [0.941; 0.938 on 2026-12-17] before 0.937
     "mismatch_lift_minus10": 0.99,             # [0.997]
     "mismatch_pitch_stiffness_minus20": 0.99,  # [0.999]
