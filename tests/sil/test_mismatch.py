@@ -43,8 +43,10 @@ C_D0_ONLY = {"mismatch_drag_plus25", "mismatch_drag_minus25"}
 BALLAST_FLY_VOLUME = spec().params["ballast_fly_volume"].value  # m^3: beyond it the firmware flies its ballast
 
 
-def _fly(tmp_path, name):
+def _fly(tmp_path, name, seed=None):
     sc = load_scenario(f"{name}.toml")
+    if seed is not None:  # another sensor-noise seed than the scenario's
+        sc = dataclasses.replace(sc, seed=seed)
     v = plant_vehicle(sc)
     main = run(sc, tmp_path / "main")
     ach = report.achievable_optimum(sc, v)
@@ -131,12 +133,7 @@ def test_the_dive_entry_teaches_no_drag(firmware, tmp_path):
     optimum (341.48 m). The steadiness window now needs the pitch rate low all through it. Measured
     after: 340.53 m (0.997), C_D0 +2.2 %. Asserted: within the fidelity band the loop flies the
     file's polar in (drag_fly_fraction, 6 %), and the sweep's own 0.98 floor."""
-    sc = dataclasses.replace(load_scenario("table33_up015.toml"), seed=3)
-    v = plant_vehicle(sc)
-    main = run(sc, tmp_path / "main")
-    est = estimator_errors(tmp_path / "main" / "run.lcmlog", v.C_D0)
-    ach = report.achievable_optimum(sc, v)
-    print(main.range_m, ach.range_m, est["C_D0"])
+    main, v, est, frac = _fly(tmp_path, "table33_up015", seed=3)
     assert abs(est["C_D0"]["error_fraction"]) < spec().params["drag_fly_fraction"].value
     assert not main.stalled
-    assert main.range_m / ach.range_m >= 0.98
+    assert frac >= 0.98
