@@ -224,9 +224,17 @@ void GuidanceLoop::update_from_depth_rate(Step& s, const SteadyState& ss) {
     // climbed: within a dive, drag, lightness and a vertical current all slow the sink, and a third
     // state there only drifts along what the dive cannot see (an induced-drag error +15 % read as
     // 19 cc light and +27 % C_D0 at the pull-up, and stalled). The climb tells them apart.
+    // Where alpha is pinned is judged on the glide's target, not on the alpha of the measured pitch:
+    // near the pitch limit a pitch noise of 0.002 rad moves that alpha across the gate, and the
+    // residuals it let through were those of the steeper-reading pitches (a nominal tail +0.10 m/s
+    // row, noise seeds 2 and 3, read +22 % C_D0 from them).
+    // An unsteady glide updates nothing, the current included: its residual is the glide's own
+    // transient (the dive entry's, a re-trim's), and a current that took it left the drag too little
+    // of the steady residual to learn within the leg (C_D0 +25 %: 0.990 of the optimum, 0.995 not).
     if (mode_ == Mode::GLIDE_UP) climbed_ = true;
+    if (!depth_rate_steady_) return;
     float h = 0.0f, h_b = 0.0f;
-    if (depth_rate_steady_ && std::fabs(ss.alpha) <= params::drag_id_alpha_fraction * polar_.alpha_pitch_limit) {
+    if (std::fabs(alpha_target_) <= params::drag_id_alpha_fraction * polar_.alpha_pitch_limit) {
         const bool high = std::fabs(alpha_target_) > polar_.alpha_peak;
         const float dC = params::drag_sensitivity_step * vp::C_D0;
         Polar perturbed = polar_;

@@ -20,14 +20,17 @@ from glider_sil.scenario import load_scenario, plant_vehicle
 from glider_tools.mission_spec import spec
 
 FAST = {  # make test
-    "mismatch_drag_plus25": 0.98,   # [0.991] before 0.927
-    "mismatch_combo": 0.97,         # [0.982] before 0.658 and a stall (alpha 0.192 against 0.172)
+    # [0.998; 0.991 before the drag gate judged alpha on the target (2026-12-21)] before 0.927
+    "mismatch_drag_plus25": 0.985,
+    # [0.995; 0.982 before the gate] before 0.658 and a stall (alpha 0.192 against 0.172)
+    "mismatch_combo": 0.985,
 }
 SLOW = {  # make test-all
-    "mismatch_drag_minus25": 0.985,            # [0.993]
-    # [0.946] before 0.716 and a stall. Noise seed 2 flies 0.919 (2026-12-21): its target's pitch
-    # is flatter than the true vehicle's top of theta(alpha), alpha drifts up until drag is learnt
-    "mismatch_induced_plus15": 0.935,
+    "mismatch_drag_minus25": 0.985,            # [0.994]
+    # [0.983, seeds 2/3 0.982/0.983; 0.946 and seed 2 0.919 before the drag gate judged alpha on
+    # the target] before 0.716 and a stall. Its target's pitch is flatter than the true vehicle's
+    # top of theta(alpha): alpha drifts up until drag is learnt, so the sooner it is flown the better
+    "mismatch_induced_plus15": 0.97,
     "mismatch_induced_minus15": 0.93,          # [0.941; 0.938 on 2026-12-17] before 0.937
     "mismatch_lift_minus10": 0.99,             # [0.997]
     "mismatch_pitch_stiffness_minus20": 0.99,  # [0.999]
@@ -68,10 +71,11 @@ def _check(tmp_path, name, floor):
 @pytest.mark.parametrize("name", sorted(FAST))
 def test_mismatch(firmware, tmp_path, name):
     est = _check(tmp_path, name, FAST[name])
-    # Issue 10's estimator accuracy on the mismatched vehicle: alpha [0.30, 0.34 deg] and w_c
-    # [2.8, 3.8 mm/s] meet it; V_r [1.8, 1.9 cm/s] does not reach 1 cm/s yet (learning takes the
-    # first minutes of the glide), so it is reported, not asserted.
+    # Issue 10's estimator accuracy on the mismatched vehicle: alpha <= 0.5 deg [0.07, 0.08 deg],
+    # V_r <= 1 cm/s [0.45, 0.46 cm/s; 1.8, 1.9 before the identified drag was flown at 1 sigma],
+    # w_c <= 5 mm/s [1.7, 1.9 mm/s].
     assert est["alpha_rms_rad"] <= math.radians(0.5)
+    assert est["V_r_rms_mps"] <= 0.01
     assert est["w_c_rms_mps"] <= 0.005
 
 
@@ -125,15 +129,20 @@ def test_a_ballast_error_is_learnt_from_the_dive_climb_pair_and_trimmed_out(firm
     assert est["w_c_rms_mps"] <= 0.01
 
 
-def test_the_dive_entry_teaches_no_drag(firmware, tmp_path):
+@pytest.mark.parametrize("name, seed", [("table33_up015", 3), ("table33_up010", 2)])
+def test_the_dive_entry_teaches_no_drag(firmware, tmp_path, name, seed):
     """The file's own vehicle in the 0.15 m/s tail row, noise seed 3: the dive entry's pitch
     overshoot turns at about 40 s, where the pitch rate is zero for a moment and alpha is 0.12 rad
     (past the top of theta(alpha)). A depth-rate residual taken there read as +84 % C_D0 in one
     update; the glide then held alpha on that polar and flew 301.35 m, 0.88 of the achievable
     optimum (341.48 m). The steadiness window now needs the pitch rate low all through it. Measured
     after: 340.53 m (0.997), C_D0 +2.2 %. Asserted: within the fidelity band the loop flies the
-    file's polar in (drag_fly_fraction, 6 %), and the sweep's own 0.98 floor."""
-    main, v, est, frac = _fly(tmp_path, "table33_up015", seed=3)
+    file's polar in (drag_fly_fraction, 6 %), and the sweep's own 0.98 floor.
+    The 0.10 m/s tail row, seed 2: its glide's target alpha (0.093 rad) is past the drag gate
+    (0.9 of the pitch limit, 0.088), but the alpha read from the measured pitch crossed the gate
+    with the pitch noise, and the residuals of the steep-reading pitches read +22 % C_D0; flown at
+    1 sigma (at 2 too) that was 0.957. The gate now judges the target: C_D0 +0.0 %, 0.999."""
+    main, v, est, frac = _fly(tmp_path, name, seed=seed)
     assert abs(est["C_D0"]["error_fraction"]) < spec().params["drag_fly_fraction"].value
     assert not main.stalled
     assert frac >= 0.98
