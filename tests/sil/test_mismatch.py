@@ -39,8 +39,9 @@ SLOW = {  # make test-all
     "mismatch_lift_plus10": 0.985,             # [0.997 on 2026-12-17, alpha held] before 0.903 and a stall
 }
 STALLS = {  # not solved: the glide sits past the true vehicle's top of theta(alpha)
-    "mismatch_combo_tail": "stalls 50 s into the first glide (alpha 0.232; 0.264 on 2026-12-17, 0.968), in the dive "
-                           "entry, before drag is learnt",
+    "mismatch_combo_tail": "stalls 30 s into the first glide (alpha 0.267, 0.983; 0.232 and 0.264 before): its top "
+                           "of theta(alpha) is 0.05 rad steeper than the target's pitch; it settles beyond stall "
+                           "(alpha 0.2) at pitch -0.319, read as 0.09 from the sink rate, past the drag gate",
 }
 C_D0_ONLY = {"mismatch_drag_plus25", "mismatch_drag_minus25"}
 BALLAST_FLY_VOLUME = spec().params["ballast_fly_volume"].value  # m^3: beyond it the firmware flies its ballast
@@ -111,8 +112,9 @@ def test_estimator_accuracy_on_the_file_vehicle(firmware, tmp_path):
 def test_a_ballast_error_is_learnt_from_the_dive_climb_pair_and_trimmed_out(firmware, tmp_path):
     """30 cc light, three dives. Not learnt in the first dive (drag and lightness look alike
     there), learnt from its climb, flown from the second dive (the pump trims it out). Measured
-    [34.6 cc at the second pull-up, 35.3 +- 2.9 cc at the end; alpha RMS 0.27 deg, w_c 7.5 mm/s,
-    V_r 2.5 cm/s; C_D0 +4.7 %: what the first dive put into drag comes back slowly]. Without the
+    [25.0 cc at the second pull-up, 28.5 +- 3.3 cc at the end; alpha RMS 0.26 deg, w_c 5.4 mm/s,
+    V_r 1.9 cm/s; C_D0 +2.3 %: what the first dive put into drag comes back slowly. 34.6, 35.3 +-
+    2.9 cc and w_c 7.5 mm/s before the current was learnt in steady glides only]. Without the
     ballast state (7ed08a8) the same case stalled: max alpha 0.250 rad against 0.172."""
     sc = load_scenario("mismatch_ballast_light30.toml")
     v = plant_vehicle(sc)
