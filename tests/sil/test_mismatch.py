@@ -143,7 +143,7 @@ def test_the_dive_entry_teaches_no_drag(firmware, tmp_path, name, seed):
     The 0.10 m/s tail row, seed 2: its glide's target alpha (0.093 rad) is past the drag gate
     (0.9 of the pitch limit, 0.088), but the alpha read from the measured pitch crossed the gate
     with the pitch noise, and the residuals of the steep-reading pitches read +22 % C_D0; flown at
-    1 sigma (at 2 too) that was 0.957. The gate now judges the target: C_D0 +0.0 %, 0.999."""
+    2 sigma that was 0.957, at 1 sigma 0.946. The gate now judges the target: C_D0 +0.0 %, 0.999."""
     main, v, est, frac = _fly(tmp_path, name, seed=seed)
     assert abs(est["C_D0"]["error_fraction"]) < spec().params["drag_fly_fraction"].value
     assert not main.stalled
