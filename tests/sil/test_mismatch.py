@@ -86,6 +86,24 @@ def test_mismatch_sweep(firmware, tmp_path, name):
     _check(tmp_path, name, SLOW[name])
 
 
+OTHER_SEEDS = {"mismatch_drag_plus25": FAST["mismatch_drag_plus25"], "mismatch_combo": FAST["mismatch_combo"],
+               "mismatch_induced_plus15": SLOW["mismatch_induced_plus15"]}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [2, 3])
+@pytest.mark.parametrize("name", sorted(OTHER_SEEDS))
+def test_mismatch_with_other_noise(firmware, tmp_path, name, seed):
+    """The cases whose drag is learnt and flown, with other sensor-noise seeds, against the same
+    floors: what is learnt must not hang on one noise draw (induced+15 with seed 2 flew 0.919 when
+    the drag gate read the measured pitch's alpha). Measured 2026-12-21, seeds 2/3: drag+25
+    0.9977/0.9976, combo 0.9938/0.9944, induced+15 0.9822/0.9827."""
+    main, v, est, frac = _fly(tmp_path, name, seed=seed)
+    assert not main.stalled, f"stalled: max alpha {main.max_alpha:.3f} rad against {v.alpha_stall:.3f}"
+    assert frac >= OTHER_SEEDS[name]
+    assert est["V_r_rms_mps"] <= (0.01 if name in FAST else 0.02)  # [0.43-0.55 cm/s; induced+15 1.32-1.39]
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(STALLS))
 def test_mismatch_that_still_stalls(firmware, tmp_path, name):
