@@ -230,7 +230,7 @@ void GuidanceLoop::update_from_depth_rate(Step& s, const SteadyState& ss) {
     // row, noise seeds 2 and 3, read +22 % C_D0 from them).
     // An unsteady glide updates nothing, the current included: its residual is the glide's own
     // transient (the dive entry's, a re-trim's), and a current that took it left the drag too little
-    // of the steady residual to learn within the leg (C_D0 +25 %: 0.990 of the optimum, 0.995 not).
+    // of the steady residual to learn within the leg (C_D0 +25 %: 0.990 of the optimum, 0.998 not).
     if (mode_ == Mode::GLIDE_UP) climbed_ = true;
     if (!depth_rate_steady_) return;
     float h = 0.0f, h_b = 0.0f;
