@@ -200,6 +200,7 @@ void GuidanceLoop::estimate(Step& s) {
         watch_pitch(s, ss);
     follow_identified_polar(s);
     follow_identified_ballast();
+    follow_identified_trim();
 }
 
 // The steady glide's aerodynamic moment arm (eq. 2.41's C_m qbar S c over the mass's weight m_1 g,
@@ -312,6 +313,27 @@ void GuidanceLoop::follow_identified_ballast() {
     ballast_flown_ = use ? est_.ballast() : 0.0f;
 }
 
+// The learned pitch trim (PitchMonitor: the mass position the steady glide's moment balance needs,
+// eq. 2.41 and 5.3, less the one measured; a centre of gravity off, a mis-zeroed mass servo) is
+// flown the same way: once learned, significant and physical, every model's mass position (the
+// singular arc's, the pull-up schedule's) is commanded that much aft of where the model puts it.
+// Unflown, the pitch loop's integral holds it in a glide (0.019 rad/s^2 for 10 mm), but not in the
+// pull-up, whose schedule is a feed-forward, nor at a climb's start, where the integral starts from
+// zero: 10 mm forward lagged the climb's pitch 0.12 rad for a minute (alpha 0.142; SIL, measured).
+// When it starts to be flown, the integral gives back what it held, so the pitch sees no step.
+void GuidanceLoop::follow_identified_trim() {
+    const float learned = pitch_mon_.learned() ? pitch_mon_.trim() : 0.0f;
+    const float a = std::fabs(learned);
+    const bool use = cfg_.guidance == Guidance::OPTIMAL && !pitch_off_ && a > params::trim_fly_min &&
+                     a <= params::trim_fly_max;
+    const float next = use ? learned : 0.0f;
+    if (next != trim_flown_) pitch_.shift_integral(uq_from_mass(next - trim_flown_, last_theta_) - uq_from_mass(0.0f, last_theta_));
+    trim_flown_ = next;
+    pitch_.set_mass_trim(mass_trim());
+}
+
+float GuidanceLoop::mass_trim() const { return under_way(mode_) ? trim_flown_ : 0.0f; }
+
 // In the flight modes the pump's targets are buoyancies (the volume with the flown ballast); at
 // the surface and in an abort they are the pump's own volumes.
 float GuidanceLoop::pump_trim() const { return under_way(mode_) ? ballast_flown_ : 0.0f; }
@@ -388,6 +410,8 @@ void GuidanceLoop::command(const Step& s, Outputs& out) {
     out.C_D0_sigma = est_.sigma_drag();
     out.ballast_est = est_.ballast();
     out.ballast_sigma = est_.sigma_ballast();
+    out.mass_trim_est = pitch_mon_.learned() ? pitch_mon_.trim() : 0.0f;
+    out.mass_trim_flown = mass_trim();
     out.dive_index = static_cast<std::uint8_t>(dives_done_);
     out.navigating = nav_.active();
     out.rudder_cmd = rudder_cmd_;
@@ -504,7 +528,7 @@ void GuidanceLoop::on_manoeuvre(Step& s, Outputs& out) {
     out.gamma_target = sp.gamma;
     out.V_target = sp.V;
     out.U_q = c.U_q;
-    if (!s.holding) s.mass_target = c.mass;
+    if (!s.holding) s.mass_target = c.mass - mass_trim();
 }
 
 void GuidanceLoop::on_glide_up(Step& s, Outputs& out) {
@@ -696,7 +720,7 @@ float GuidanceLoop::glide_mass_command(Step& s, float W_m, bool climb, Outputs& 
     out.V_r_est = ps.V_r;
     const float alpha_guarded = holding_alpha_ && std::fabs(alpha_held) > std::fabs(alpha_pitch) ? alpha_held : alpha_pitch;
     out.U_q = U_pitch + stall_guard(alpha_guarded, params::glide_alpha_limit, s.flags);
-    return mass_from_uq(out.U_q, last_theta_);
+    return mass_from_uq(out.U_q, last_theta_) - mass_trim();
 }
 
 }  // namespace gg

@@ -54,6 +54,8 @@ private:
     void update_from_depth_rate(Step& s, const SteadyState& ss);
     void follow_identified_polar(Step& s);
     void follow_identified_ballast();
+    void follow_identified_trim();
+    float mass_trim() const;  // m the mass commands are moved by (flight modes)
     float pump_trim() const;  // m^3 the pump adds to a buoyancy target (flight modes)
     void watch_depth_rate_steadiness(float t);
     void watch_pitch(const Step& s, const SteadyState& ss);
@@ -94,6 +96,7 @@ private:
     bool flying_identified_ = false;  // the identified drag is significant enough to fly
     bool flying_ballast_ = false;     // and the identified ballast offset
     float ballast_flown_ = 0.0f;      // m^3, the ballast offset the models and the pump use (0: the file's)
+    float trim_flown_ = 0.0f;         // m, the pitch trim the mass commands are moved by (0: the file's balance)
     bool climbed_ = false;            // a climb has been flown: the ballast can be told from drag
     float zdot_ref_ = 0.0f, zdot_ref_t_ = -1e9f;  // depth rate one steadiness window ago
     float q_max_ = 0.0f;                           // largest |pitch rate| in this steadiness window

@@ -22,9 +22,9 @@ float mass_from_uq(float U_q, float theta) {
     return (-U_q / gain - vp::mm_r1z * std::sin(theta)) / safe_c;
 }
 
-void uq_limits(float theta, float& lo, float& hi) {
-    const float a = uq_from_mass(vp::mm_r1x_max, theta);
-    const float b = uq_from_mass(vp::mm_r1x_min, theta);
+void uq_limits(float theta, float& lo, float& hi, float trim) {
+    const float a = uq_from_mass(vp::mm_r1x_max + trim, theta);
+    const float b = uq_from_mass(vp::mm_r1x_min + trim, theta);
     lo = a < b ? a : b;
     hi = a < b ? b : a;
 }

@@ -6,7 +6,9 @@ namespace gg {
 
 float uq_from_mass(float r1x, float theta);   // U_q = -m_1 g (r1x cos + r1z sin) / I_q
 float mass_from_uq(float U_q, float theta);   // its inverse at pitch theta
-void uq_limits(float theta, float& lo, float& hi);  // reachable U_q at theta (5.41)
+// Reachable U_q at theta (5.41); trim (m): the mass commands are moved by it (GuidanceLoop::
+// mass_trim), so the travel the model sees is [r1x_min + trim, r1x_max + trim].
+void uq_limits(float theta, float& lo, float& hi, float trim = 0.0f);
 
 // Moves the commanded position toward a target at no more than the servo speed, inside travel.
 class MassCommand {

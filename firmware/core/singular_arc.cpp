@@ -30,7 +30,7 @@ float PitchController::step(const PitchState& s, const PitchState& law_state, fl
     const float ff = feedforward(law_state, alpha_target, W_m, u_c, w_c, flags);
     const float e = theta_target - s.theta;
     float lo, hi;
-    uq_limits(s.theta, lo, hi);
+    uq_limits(s.theta, lo, hi, mass_trim_);
     const float unsat = ff + params::k_theta * e + params::k_i * integral_ - params::k_q * s.q;
     const float U = clampf(unsat, lo, hi);
     const bool saturated = U != unsat;
@@ -45,6 +45,12 @@ float PitchController::step(const PitchState& s, const PitchState& law_state, fl
         integral_ = clampf(integral_ + e * dt, -params::integral_limit / params::k_i, params::integral_limit / params::k_i);
     }
     return std::isfinite(U) ? U : ff;
+}
+
+void PitchController::shift_integral(float dU) {
+    if (!(params::k_i > 0.0f) || !std::isfinite(dU)) return;
+    integral_ = clampf(integral_ + dU / params::k_i, -params::integral_limit / params::k_i,
+                       params::integral_limit / params::k_i);
 }
 
 }  // namespace gg

@@ -32,8 +32,14 @@ public:
                              std::uint16_t& flags);
     void reset() { integral_ = 0.0f; }
     float integral() const { return integral_; }
+    // The mass trim the commands are moved by (the limits follow it), and the integral's share of
+    // U_q moved by dU (rad/s^2): when the trim starts to be flown, the integral that held it gives
+    // it back, so that the pitch does not see the step.
+    void set_mass_trim(float trim) { mass_trim_ = trim; }
+    void shift_integral(float dU);
 private:
     float integral_ = 0.0f;
+    float mass_trim_ = 0.0f;
 };
 
 }  // namespace gg

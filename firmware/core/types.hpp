@@ -55,6 +55,8 @@ struct Outputs {
     float C_D0_sigma = 0.0f;
     float ballast_est = 0.0f;       // m^3, ballast offset identified in flight (the hull displaces this beyond the file's)
     float ballast_sigma = 0.0f;
+    float mass_trim_est = 0.0f;     // m, the pitch trim learned in flight (moving-mass metres, + the centre of gravity forward)
+    float mass_trim_flown = 0.0f;   // m, the trim the mass commands are moved by (0: not flown)
     std::uint8_t dive_index = 0;
     // Waypoint missions (issue 12)
     bool navigating = false;        // a waypoint mission: the frames below are sent

@@ -125,3 +125,41 @@ TEST(Identification, TheLdmaxBaselineNeverFliesTheIdentifiedPolar) {
     EXPECT_GT(std::fabs(d.out.C_D0_est - vp::C_D0), gg::params::drag_fly_fraction * vp::C_D0);
     EXPECT_NEAR(theta_target, gg::steady_glide(gg::ldmax_C_L(), vp::W_m_nominal, false).theta, 1e-4f);
 }
+
+// A pitch trim (the centre of gravity forward of the file's, in moving-mass metres): the mass reads
+// where the steady glide's balance needs it less the trim. The trim is learnt within a tenth of a
+// millimetre and flown, the mass commands moved by it; one beyond trim_fly_max (unphysical for a
+// ballasted vehicle) is learnt and not flown.
+namespace {
+void fly_trimmed(DraggyDive& d, float trim) {
+    d.k.polar = gg::Polar::compiled();
+    d.k.balanced = true;
+    d.k.trim = trim;
+    for (int i = 0; i < 20000 && d.loop.mode() != gg::Mode::PULLUP; ++i) {
+        d.step();
+        ASSERT_TRUE(std::isfinite(d.out.mass_cmd) && std::isfinite(d.out.pump_volume_cmd));
+    }
+    ASSERT_EQ(d.loop.mode(), gg::Mode::PULLUP) << gg::mode_name(d.loop.mode());
+}
+}  // namespace
+
+TEST(Identification, LearnsAPitchTrimAndFliesIt) {
+    DraggyDive d;
+    fly_trimmed(d, 0.006f);
+    EXPECT_NEAR(d.out.mass_trim_est, 0.006f, 1e-4f);
+    EXPECT_EQ(d.out.mass_trim_flown, d.out.mass_trim_est);
+}
+
+TEST(Identification, AnUnphysicalTrimIsNotFlown) {
+    DraggyDive d;
+    fly_trimmed(d, 1.5f * gg::params::trim_fly_max);
+    EXPECT_NEAR(d.out.mass_trim_est, 1.5f * gg::params::trim_fly_max, 1e-4f);
+    EXPECT_EQ(d.out.mass_trim_flown, 0.0f);
+}
+
+TEST(Identification, ASmallTrimIsNotFlown) {
+    DraggyDive d;
+    fly_trimmed(d, 0.5f * gg::params::trim_fly_min);
+    EXPECT_NEAR(d.out.mass_trim_est, 0.5f * gg::params::trim_fly_min, 1e-4f);
+    EXPECT_EQ(d.out.mass_trim_flown, 0.0f);
+}

@@ -58,3 +58,27 @@ TEST(PitchController, SaturatesAtMassLimitsAndFlags) {
     for (int i = 0; i < 10000; ++i) pc.step(s, s, 0.9f, 0.0814f, vp::W_m_nominal, 0.0f, 0.0f, 0.1f, flags);
     EXPECT_LT(std::fabs(pc.integral()), 1e-6f);  // anti-windup: the integral never grew
 }
+
+// A flown trim moves the travel the model sees: its limits are those of [min + trim, max + trim].
+TEST(MovingMass, LimitsFollowTheFlownTrim) {
+    const float theta = -0.3245f, trim = 0.01f;
+    float lo, hi;
+    gg::uq_limits(theta, lo, hi, trim);
+    EXPECT_FLOAT_EQ(lo, gg::uq_from_mass(vp::mm_r1x_max + trim, theta));
+    EXPECT_FLOAT_EQ(hi, gg::uq_from_mass(vp::mm_r1x_min + trim, theta));
+}
+
+// When a trim starts to be flown the integral gives back its U_q share: the same state, the same
+// error, U_q moves by exactly dU (within the integral's authority).
+TEST(PitchController, ShiftingTheIntegralMovesUqByTheShift) {
+    gg::PitchController a, b;
+    std::uint16_t flags = 0;
+    const gg::PitchState s{0.356f, -0.406f, -0.3245f, 0.0f};
+    const float dU = -0.019f;  // 10 mm of mass at this pitch
+    b.shift_integral(dU);
+    const float Ua = a.step(s, s, -0.3245f, 0.0814f, vp::W_m_nominal, 0.0f, 0.0f, 0.1f, flags);
+    const float Ub = b.step(s, s, -0.3245f, 0.0814f, vp::W_m_nominal, 0.0f, 0.0f, 0.1f, flags);
+    EXPECT_NEAR(Ub - Ua, dU, 1e-6f);
+    b.shift_integral(NAN);  // never a NaN into the integral
+    EXPECT_TRUE(std::isfinite(b.integral()));
+}

@@ -53,7 +53,7 @@ def _run_one(path, out, guidance, compare, lcm_url, target="host", optimum_cache
             achievable = cached("achievable", report.achievable_optimum, sc, v, optimum_cache)
     s = report.summary(main, baseline, optimum, achievable)
     s["alpha_stall"] = v.alpha_stall
-    s["estimator"] = estimator_errors(out / "run.lcmlog", v.C_D0, sc.ballast_offset)
+    s["estimator"] = estimator_errors(out / "run.lcmlog", v.C_D0, sc.ballast_offset, sc.trim_offset)
     report.write_summary(out / "summary.json", s)
     report.plot(out / "trajectory.png", main, v, baseline, optimum, achievable)
     return s, str(out)

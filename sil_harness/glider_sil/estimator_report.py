@@ -21,11 +21,13 @@ def _rms(xs: list[float]) -> float | None:
     return math.sqrt(sum(x * x for x in xs) / len(xs)) if xs else None
 
 
-def estimator_errors(log_path: str | Path, true_C_D0: float, true_ballast: float = 0.0) -> dict | None:
+def estimator_errors(log_path: str | Path, true_C_D0: float, true_ballast: float = 0.0,
+                     true_trim: float = 0.0) -> dict | None:
     """RMS of alpha, V_r and w_c errors after settling, the samples they are over, and the
     identified C_D0 and ballast offset (m^3; at the end, and at the start of each pull-up, i.e. per
-    dive) with the truth (the scenario's ballast_offset). None when the log has no guidance state
-    (the Cortex-M image sends none over the bus)."""
+    dive) with the truth (the scenario's ballast_offset), and the learned pitch trim (m of moving
+    mass) with the truth (the scenario's trim_offset) and the largest trim flown. None when the log
+    has no guidance state (the Cortex-M image sends none over the bus)."""
     t = read_log(log_path, {"TRUTH", "GUIDANCE"})
     G, T = t.rows.get("GUIDANCE", []), t.rows.get("TRUTH", [])
     if not G or not T:
@@ -50,4 +52,7 @@ def estimator_errors(log_path: str | Path, true_C_D0: float, true_ballast: float
             "C_D0": {"identified": last["x_C_D0"], "sigma": last["x_C_D0_sigma"], "true": true_C_D0,
                      "error_fraction": last["x_C_D0"] / true_C_D0 - 1.0, "at_each_pullup": per_dive},
             "ballast_m3": {"identified": last["x_ballast"], "sigma": last["x_ballast_sigma"], "true": true_ballast,
-                           "error": last["x_ballast"] - true_ballast, "at_each_pullup": ballast_per_dive}}
+                           "error": last["x_ballast"] - true_ballast, "at_each_pullup": ballast_per_dive},
+            "mass_trim_m": {"identified": last["x_mass_trim"], "true": true_trim,
+                            "error": last["x_mass_trim"] - true_trim,
+                            "flown_max": max((abs(g["x_mass_trim_flown"]) for g in G), default=0.0)}}

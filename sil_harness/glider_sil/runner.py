@@ -52,7 +52,7 @@ def initial_state(plant: Plant, sc: Scenario) -> None:
     s.u = vx * math.cos(theta) - vz * math.sin(theta)
     s.w = vx * math.sin(theta) + vz * math.cos(theta)
     s.pump_volume = v.dive_volume
-    s.r1x = r1x
+    s.r1x = min(max(r1x - plant.trim_offset, v.mm_r1x_min), v.mm_r1x_max)  # the actuator where the trimmed glide needs it
 
 
 class _Run:
@@ -61,7 +61,8 @@ class _Run:
     def __init__(self, sc: Scenario, out: Path, guidance: str, firmware: Path, lcm_url: str | None,
                  step_timeout_s: float, target: str):
         self.sc, self.v = sc, plant_vehicle(sc)
-        self.plant = Plant(self.v, sc.current, munk_moment=sc.munk_moment, ballast_offset=sc.ballast_offset)
+        self.plant = Plant(self.v, sc.current, munk_moment=sc.munk_moment, ballast_offset=sc.ballast_offset,
+                           trim_offset=sc.trim_offset)
         initial_state(self.plant, sc)
         s = self.plant.s
         self.mass = actuators.moving_mass(self.v, s.r1x)

@@ -48,6 +48,8 @@ class Scenario:
     faults: list[Fault] = field(default_factory=list)
     seed: int = 1
     ballast_offset: float = 0.0          # m^3: the plant's hull displaces this much more than its vehicle file says
+    trim_offset: float = 0.0             # m: the plant's centre of gravity sits as if its moving mass were this much
+                                         # further forward than the actuator reads (a pitch-trim error, + nose down)
     epoch_s: float = DEFAULT_EPOCH_S     # UTC seconds of sim time 0: the CAN log's absolute timestamps
     munk_moment: bool = False           # see plant/dynamics.py: the seed's C_m already holds it
     max_sim_time: float | None = None    # s; None: time_limit() derives it from the mission
@@ -61,7 +63,7 @@ _INITIAL = ("seed_glide", "seed_glide_relative", "surface_rest")
 # Top-level numbers: (low, high, low included). Ranges say what the bench can fly, not physics.
 _NUMBERS = {"target_depth": (0.0, 600.0, False), "V0": (0.0, 2.0, False), "gamma0": (-1.5, 1.5, True),
             "hint_sigma": (0.002, 0.51, True), "max_sim_time": (0.0, 1e7, False),
-            "ballast_offset": (-300e-6, 300e-6, True), "heading0": (0.0, 2 * math.pi, True)}
+            "ballast_offset": (-300e-6, 300e-6, True), "trim_offset": (-0.02, 0.02, True), "heading0": (0.0, 2 * math.pi, True)}
 _INTS = {"dives": (1, 10000), "seed": (0, 2**31 - 1), "plant_substeps": (1, 100)}
 _BOOLS = ("current_hint", "munk_moment")
 # Coefficients a scenario may scale for the plant, and by how much (issue 10's mismatch sweep).

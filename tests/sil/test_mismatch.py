@@ -166,3 +166,26 @@ def test_the_dive_entry_teaches_no_drag(firmware, tmp_path, name, seed):
     assert abs(est["C_D0"]["error_fraction"]) < spec().params["drag_fly_fraction"].value
     assert not main.stalled
     assert frac >= 0.98
+
+
+def test_a_trim_error_is_learnt_and_flown(firmware, tmp_path):
+    """The centre of gravity 10 mm (of moving mass) forward of the file's. The trim is learnt from
+    the first steady minute's pitch-moment balance and every mass command is moved by it. Unflown
+    (the pitch loop's integral held it in the glide, not in the pull-up's feed-forward nor at the
+    climb's start), measured: max alpha 0.142 rad in the climb entry, V_r RMS 1.54 cm/s and w_c RMS
+    5.5 mm/s (past issue 10's 1 cm/s and 5 mm/s), 0.985 of the achievable optimum. Flown: learnt
+    9.94 mm, max alpha 0.077 (the nominal vehicle's), V_r 0.33 cm/s, w_c 1.1 mm/s, still 0.985: the
+    loss is the first minute, flown before anything is learnt (its pitch overshoots to -0.61 rad)."""
+    sc = load_scenario("mismatch_trim_forward10.toml")
+    main, v, est, frac = _fly(tmp_path, "mismatch_trim_forward10")
+    est = estimator_errors(tmp_path / "main" / "run.lcmlog", v.C_D0, sc.ballast_offset, sc.trim_offset)
+    trim = est["mass_trim_m"]
+    print(trim)
+    assert abs(trim["error"]) <= 0.0005            # 5 % of the offset [0.06 mm]
+    assert trim["flown_max"] >= 0.009
+    assert not main.stalled and main.surfaced and not main.aborted
+    assert main.max_alpha <= 0.10                  # [0.077; 0.142 unflown]
+    assert est["alpha_rms_rad"] <= math.radians(0.5)
+    assert est["V_r_rms_mps"] <= 0.01
+    assert est["w_c_rms_mps"] <= 0.005
+    assert frac >= 0.975                           # [0.985]

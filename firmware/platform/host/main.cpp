@@ -136,6 +136,8 @@ void publish_state(lcm::LCM& lcm, const std::string& channel, const gg::Lockstep
     m.x_north = o.north_est;
     m.x_dac_east = o.dac_east;
     m.x_dac_north = o.dac_north;
+    m.x_mass_trim = o.mass_trim_est;
+    m.x_mass_trim_flown = o.mass_trim_flown;
     lcm.publish(channel, &m);
 }
 

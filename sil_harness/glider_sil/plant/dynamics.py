@@ -87,13 +87,18 @@ def crossflow_force(v, u: float, w: float) -> float:
 
 
 class Plant:
-    def __init__(self, v: Vehicle, current: CurrentField, munk_moment: bool = False, ballast_offset: float = 0.0):
+    def __init__(self, v: Vehicle, current: CurrentField, munk_moment: bool = False, ballast_offset: float = 0.0,
+                 trim_offset: float = 0.0):
         self.v = v
         self.current = current
         self.munk = munk_moment
         # m^3 the hull displaces beyond what the vehicle file says (a ballasting error: + is lighter
         # at every pump volume; what `glider-tools calibrate` fits as the volume offset)
         self.ballast_offset = ballast_offset
+        # m: the centre of gravity sits as if the moving mass were this much further forward than
+        # its actuator (and its reading, PlantState.r1x) says: a trim error (ballast placed off, a
+        # mis-zeroed mass servo), + nose down. The pitch moment of eq. 2.41 sees r1x + trim_offset.
+        self.trim_offset = trim_offset
         self.s = PlantState()
         self.weight_dropped_at: float | None = None  # s; once released it stays released
         # The right-hand side runs 8 times a step (RK4, 2 substeps): the vehicle's constants are
@@ -131,7 +136,7 @@ class Plant:
         cross = cf_gain * excess * math.copysign(1.0, w) if excess > 0 else 0.0
         du = ((C_L * sa - C_D * ca) * qbarS - mg * st - m_w * q * w) / m_u
         dw = ((-C_L * ca - C_D * sa) * qbarS + mg * ct + m_u * q * u + cross) / m_w
-        moment = C_m * qbarS * chord - m1g * (r1x * ct + r1z * st)
+        moment = C_m * qbarS * chord - m1g * ((r1x + self.trim_offset) * ct + r1z * st)
         if self.munk:
             moment += munk_gain * u * w
         dq = moment / I_q
@@ -227,7 +232,7 @@ class Plant:
             u_c, _ = self.current.at(0.0)
             s.x += u_c * dt
             s.east += u_c * dt
-        theta_eq = math.atan2(-s.r1x, self.v.mm_r1z)
+        theta_eq = math.atan2(-(s.r1x + self.trim_offset), self.v.mm_r1z)
         s.theta += (theta_eq - s.theta) * (1.0 - math.exp(-dt / self.FLOAT_PITCH_TAU))
         s.t += dt
         if self.m_net(s.pump_volume) > 0.0:

@@ -221,6 +221,17 @@ class guidance_state_t
 
         float      x_dac_north;
 
+        /**
+         * m/s, depth-averaged current from the last surfacing
+         * Pitch trim learned in flight (issue 10): moving-mass metres, + the centre of gravity forward.
+         */
+        float      x_mass_trim;
+
+        /**
+         * m, learned (PitchMonitor; 0 until learned)
+         */
+        float      x_mass_trim_flown;
+
     public:
         /**
          * Encode a message into binary form.
@@ -473,6 +484,12 @@ int guidance_state_t::_encodeNoHash(void *buf, int offset, int maxlen) const
     tlen = __float_encode_array(buf, offset + pos, maxlen - pos, &this->x_dac_north, 1);
     if(tlen < 0) return tlen; else pos += tlen;
 
+    tlen = __float_encode_array(buf, offset + pos, maxlen - pos, &this->x_mass_trim, 1);
+    if(tlen < 0) return tlen; else pos += tlen;
+
+    tlen = __float_encode_array(buf, offset + pos, maxlen - pos, &this->x_mass_trim_flown, 1);
+    if(tlen < 0) return tlen; else pos += tlen;
+
     return pos;
 }
 
@@ -636,6 +653,12 @@ int guidance_state_t::_decodeNoHash(const void *buf, int offset, int maxlen)
     tlen = __float_decode_array(buf, offset + pos, maxlen - pos, &this->x_dac_north, 1);
     if(tlen < 0) return tlen; else pos += tlen;
 
+    tlen = __float_decode_array(buf, offset + pos, maxlen - pos, &this->x_mass_trim, 1);
+    if(tlen < 0) return tlen; else pos += tlen;
+
+    tlen = __float_decode_array(buf, offset + pos, maxlen - pos, &this->x_mass_trim_flown, 1);
+    if(tlen < 0) return tlen; else pos += tlen;
+
     return pos;
 }
 
@@ -694,12 +717,14 @@ int guidance_state_t::_getEncodedSizeNoHash() const
     enc_size += __float_encoded_array_size(NULL, 1);
     enc_size += __float_encoded_array_size(NULL, 1);
     enc_size += __float_encoded_array_size(NULL, 1);
+    enc_size += __float_encoded_array_size(NULL, 1);
+    enc_size += __float_encoded_array_size(NULL, 1);
     return enc_size;
 }
 
 uint64_t guidance_state_t::_computeHash(const __lcm_hash_ptr *)
 {
-    uint64_t hash = 0x51e4ecb51b0f49b6LL;
+    uint64_t hash = 0x23f520fb62bdccbaLL;
     return (hash<<1) + ((hash>>63)&1);
 }
 
