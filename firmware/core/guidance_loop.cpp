@@ -204,8 +204,12 @@ void GuidanceLoop::estimate(Step& s) {
 }
 
 // The steady glide's aerodynamic moment arm (eq. 2.41's C_m qbar S c over the mass's weight m_1 g,
-// q = 0) for the pitch-moment balance the PitchMonitor checks.
+// q = 0) for the pitch-moment balance the PitchMonitor checks. The trim is learnt only while the
+// depth rate holds still too (the steadiness window of the drag): the tail rows' first minute past
+// settle_time is still the entry's slow re-trim, and the nominal tail +0.15 m/s row learnt 0.95 mm
+// from it (0.08 mm with the window; SIL, measured).
 void GuidanceLoop::watch_pitch(const Step& s, const SteadyState& ss) {
+    if (!pitch_mon_.learned() && !depth_rate_steady_) return;
     const float eps = (vp::C_m0 + vp::C_m_alpha * ss.alpha) * 0.5f * vp::rho * ss.V_r * ss.V_r * vp::S * vp::chord /
                       (vp::mm_mass * vp::g);
     if (pitch_mon_.check(last_theta_, s.in.mass_position.value, eps, cfg_.dt)) pitch_off_ = true;

@@ -174,14 +174,14 @@ def test_a_trim_error_is_learnt_and_flown(firmware, tmp_path):
     (the pitch loop's integral held it in the glide, not in the pull-up's feed-forward nor at the
     climb's start), measured: max alpha 0.142 rad in the climb entry, V_r RMS 1.54 cm/s and w_c RMS
     5.5 mm/s (past issue 10's 1 cm/s and 5 mm/s), 0.985 of the achievable optimum. Flown: learnt
-    9.94 mm, max alpha 0.077 (the nominal vehicle's), V_r 0.33 cm/s, w_c 1.1 mm/s, still 0.985: the
+    10.007 mm, max alpha 0.077 (the nominal vehicle's), V_r 0.33 cm/s, w_c 1.1 mm/s, still 0.985: the
     loss is the first minute, flown before anything is learnt (its pitch overshoots to -0.61 rad)."""
     sc = load_scenario("mismatch_trim_forward10.toml")
     main, v, est, frac = _fly(tmp_path, "mismatch_trim_forward10")
     est = estimator_errors(tmp_path / "main" / "run.lcmlog", v.C_D0, sc.ballast_offset, sc.trim_offset)
     trim = est["mass_trim_m"]
     print(trim)
-    assert abs(trim["error"]) <= 0.0005            # 5 % of the offset [0.06 mm]
+    assert abs(trim["error"]) <= 0.0005            # 5 % of the offset [0.007 mm]
     assert trim["flown_max"] >= 0.009
     assert not main.stalled and main.surfaced and not main.aborted
     assert main.max_alpha <= 0.10                  # [0.077; 0.142 unflown]
@@ -189,3 +189,20 @@ def test_a_trim_error_is_learnt_and_flown(firmware, tmp_path):
     assert est["V_r_rms_mps"] <= 0.01
     assert est["w_c_rms_mps"] <= 0.005
     assert frac >= 0.975                           # [0.985]
+
+
+@pytest.mark.slow
+def test_a_pitch_reading_drifting_is_still_found_on_a_trimmed_vehicle(firmware, tmp_path):
+    """The fault library's pitch_drift (+0.1 mrad/s from the down glide on) on a vehicle 5 mm out
+    of trim: the trim is learnt first (5.00 mm) and flown, the drift is read against the learnt
+    balance as before, and the glide aborts on it to the surface [at 490 s; 494.7 s on the vehicle in
+    trim; no stall, max alpha 0.100 both]."""
+    from glider_sil.faults import Fault
+    sc = dataclasses.replace(load_scenario("default.toml"), trim_offset=0.005,
+                             faults=[Fault(kind="drift", sensor="pitch", from_step=3000, value=1e-4)])
+    main = run(sc, tmp_path / "main")
+    est = estimator_errors(tmp_path / "main" / "run.lcmlog", plant_vehicle(sc).C_D0, 0.0, sc.trim_offset)
+    assert abs(est["mass_trim_m"]["error"]) <= 0.0005 and est["mass_trim_m"]["flown_max"] > 0.004
+    aborts = [tr for tr in main.transitions if tr["to"] == "ABORT"]
+    assert aborts and aborts[0]["reason"] == "pitch disagrees with the mass balance", main.transitions
+    assert main.surfaced and not main.stalled
