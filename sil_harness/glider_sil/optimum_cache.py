@@ -27,8 +27,8 @@ def _source_hash() -> str:
 
 def _key(kind: str, sc, v) -> str:
     c = sc.current
-    from .scenario import inertial_start
-    parts = {"kind": kind, "vehicle": dataclasses.asdict(v), "target_depth": sc.target_depth,
+    from .scenario import at_dive_buoyancy, inertial_start
+    parts = {"kind": kind, "vehicle": dataclasses.asdict(at_dive_buoyancy(sc, v)), "target_depth": sc.target_depth,
              "start": inertial_start(sc), "current": [c.u_surface, c.u_bottom, c.z_bottom, c.w_c, bool(c.profile)],
              "code": _source_hash()}
     return hashlib.sha256(json.dumps(parts, sort_keys=True, default=repr).encode()).hexdigest()[:32]

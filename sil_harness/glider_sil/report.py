@@ -17,26 +17,27 @@ def offline_optimum(sc, v):
     from glider_tools.glide import Current
     from glider_tools.optimal import solve_optimal
 
-    from .scenario import inertial_start
+    from .scenario import at_dive_buoyancy, inertial_start
     c = sc.current
     if c.profile:
         return None
     V0, gamma0 = inertial_start(sc)
-    return solve_optimal(v, Current(c.u_surface, c.u_bottom, c.z_bottom, c.w_c), sc.target_depth, "steady", V0, gamma0)
+    return solve_optimal(at_dive_buoyancy(sc, v), Current(c.u_surface, c.u_bottom, c.z_bottom, c.w_c), sc.target_depth, "steady", V0, gamma0)
 
 
 def achievable_optimum(sc, v):
     """The best any pitch controller can do from the same start: the range-optimal dive leg with
-    the pitch dynamics (5.9) and the moving-mass servo limits (glider_tools.optimal_rigid)."""
+    the pitch dynamics (5.9) and the moving-mass servo limits (glider_tools.optimal_rigid), at the
+    buoyancy the dive flies (scenario.at_dive_buoyancy)."""
     from glider_tools.glide import Current
     from glider_tools.optimal_rigid import solve_optimal_rigid
 
-    from .scenario import inertial_start
+    from .scenario import at_dive_buoyancy, inertial_start
     c = sc.current
     if c.profile or c.u_surface != c.u_bottom:
         return None
     V0, gamma0 = inertial_start(sc)
-    return solve_optimal_rigid(v, Current.uniform(c.u_surface, c.w_c), sc.target_depth, V0, gamma0)
+    return solve_optimal_rigid(at_dive_buoyancy(sc, v), Current.uniform(c.u_surface, c.w_c), sc.target_depth, V0, gamma0)
 
 
 # The share of the optimum's gain over the baseline that a run captured is a ratio of two range

@@ -197,6 +197,19 @@ def plant_vehicle(sc: Scenario):
     return dataclasses.replace(v, **{k: getattr(v, k) * f for k, f in sc.vehicle_scale.items()}) if sc.vehicle_scale else v
 
 
+def at_dive_buoyancy(sc: Scenario, v):
+    """v at the net buoyancy its first dive flies, which the optima a run is judged against are
+    solved at: the firmware pumps to its own file's dive volume (firmware/core/params.hpp, -m_net /
+    rho of vehicles/slocum.toml, whatever the plant's vehicle says), and the plant's hull displaces
+    ballast_offset beyond it. The file's vehicle without a ballast offset: the file's m_net. 30 cc
+    light: 0.219 kg, not 0.25 (the pump trims it out once the ballast is learnt, from the second
+    dive); no glide at 0.219 kg reaches the range of one at 0.25, so that is not the optimum to
+    judge the first dive by. A vehicle_scale of m_net moves only the plant's first second (its
+    start volume), until the pump reaches the firmware's."""
+    firmware_dive_volume = load_vehicle(DEFAULT_VEHICLE).dive_volume
+    return v.with_net_mass(v.net_mass(firmware_dive_volume + sc.ballast_offset))
+
+
 GRADIENT_MAX = 1e-3  # 1/s: 1 m/s over a kilometre, far beyond an ocean current's horizontal shear
 
 

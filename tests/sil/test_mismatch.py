@@ -133,7 +133,10 @@ def test_a_ballast_error_is_learnt_from_the_dive_climb_pair_and_trimmed_out(firm
     [25.0 cc at the second pull-up, 28.5 +- 3.3 cc at the end; alpha RMS 0.26 deg, w_c 5.4 mm/s,
     V_r 1.9 cm/s; C_D0 +2.3 %: what the first dive put into drag comes back slowly. 34.6, 35.3 +-
     2.9 cc and w_c 7.5 mm/s before the current was learnt in steady glides only]. Without the
-    ballast state (7ed08a8) the same case stalled: max alpha 0.250 rad against 0.172."""
+    ballast state (7ed08a8) the same case stalled: max alpha 0.250 rad against 0.172.
+    The first dive is judged against the achievable optimum at the buoyancy it flies (0.219 kg
+    at the firmware's dive volume, scenario.at_dive_buoyancy) [0.9946; 0.931 of the optimum of a
+    vehicle 0.25 kg heavy, which no glide at 0.219 kg reaches]."""
     sc = load_scenario("mismatch_ballast_light30.toml")
     v = plant_vehicle(sc)
     main = run(sc, tmp_path / "main")
@@ -147,6 +150,7 @@ def test_a_ballast_error_is_learnt_from_the_dive_climb_pair_and_trimmed_out(firm
     assert abs(b["identified"] - 30e-6) <= 8e-6 and b["sigma"] < 5e-6
     assert est["alpha_rms_rad"] <= math.radians(0.5)
     assert est["w_c_rms_mps"] <= 0.01
+    assert main.range_m / report.achievable_optimum(sc, v).range_m >= 0.985
 
 
 @pytest.mark.parametrize("name, seed", [("table33_up015", 3), ("table33_up010", 2)])
