@@ -331,7 +331,10 @@ void GuidanceLoop::follow_identified_trim() {
     const bool use = cfg_.guidance == Guidance::OPTIMAL && !pitch_off_ && a > params::trim_fly_min &&
                      a <= params::trim_fly_max;
     const float next = use ? learned : 0.0f;
-    if (next != trim_flown_) pitch_.shift_integral(uq_from_mass(next - trim_flown_, last_theta_) - uq_from_mass(0.0f, last_theta_));
+    if (next != trim_flown_) {
+        const float mass_moved = next - trim_flown_;  // m the flown trim changes by
+        pitch_.shift_integral(uq_from_mass(mass_moved, last_theta_) - uq_from_mass(0.0f, last_theta_));
+    }
     trim_flown_ = next;
     pitch_.set_mass_trim(mass_trim());
 }
