@@ -81,7 +81,7 @@ public:
     // Returns true once the averaged residual is off the learned trim by more than the limit.
     bool check(float theta, float r1x, float eps, float dt);
     bool learned() const { return learned_; }
-    float trim() const { return trim_; }              // m
+    float trim() const { return trim_; }              // m, 0 until learned
     float residual() const { return mean_ - trim_; }  // m, averaged, from the trim
 private:
     float mean_ = 0.0f;      // m, residual averaged over pitch_residual_tau

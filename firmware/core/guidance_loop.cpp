@@ -203,16 +203,15 @@ void GuidanceLoop::estimate(Step& s) {
     follow_identified_trim();
 }
 
-// The steady glide's aerodynamic moment arm (eq. 2.41's C_m qbar S c over the mass's weight m_1 g,
-// q = 0) for the pitch-moment balance the PitchMonitor checks. The trim is learnt only while the
+// The pitch-moment balance the PitchMonitor checks, on the steady glide's moment arm (eq. 2.41,
+// moving_mass.hpp). The trim is learnt only while the
 // depth rate holds still too (the steadiness window of the drag): the tail rows' first minute past
 // settle_time is still the entry's slow re-trim, and the nominal tail +0.15 m/s row learnt 0.95 mm
 // from it (0.08 mm with the window; SIL, measured).
 void GuidanceLoop::watch_pitch(const Step& s, const SteadyState& ss) {
     if (!pitch_mon_.learned() && !depth_rate_steady_) return;
-    const float eps = (vp::C_m0 + vp::C_m_alpha * ss.alpha) * 0.5f * vp::rho * ss.V_r * ss.V_r * vp::S * vp::chord /
-                      (vp::mm_mass * vp::g);
-    if (pitch_mon_.check(last_theta_, s.in.mass_position.value, eps, cfg_.dt)) pitch_off_ = true;
+    if (pitch_mon_.check(last_theta_, s.in.mass_position.value, moment_arm(ss.alpha, ss.V_r), cfg_.dt))
+        pitch_off_ = true;
 }
 
 // The depth-rate residual against the steady glide of the measured pitch (z' = -V_r sin + w_c),
@@ -326,7 +325,7 @@ void GuidanceLoop::follow_identified_ballast() {
 // zero: 10 mm forward lagged the climb's pitch 0.12 rad for a minute (alpha 0.142; SIL, measured).
 // When it starts to be flown, the integral gives back what it held, so the pitch sees no step.
 void GuidanceLoop::follow_identified_trim() {
-    const float learned = pitch_mon_.learned() ? pitch_mon_.trim() : 0.0f;
+    const float learned = pitch_mon_.trim();
     const float a = std::fabs(learned);
     const bool use = cfg_.guidance == Guidance::OPTIMAL && !pitch_off_ && a > params::trim_fly_min &&
                      a <= params::trim_fly_max;
@@ -417,7 +416,7 @@ void GuidanceLoop::command(const Step& s, Outputs& out) {
     out.C_D0_sigma = est_.sigma_drag();
     out.ballast_est = est_.ballast();
     out.ballast_sigma = est_.sigma_ballast();
-    out.mass_trim_est = pitch_mon_.learned() ? pitch_mon_.trim() : 0.0f;
+    out.mass_trim_est = pitch_mon_.trim();
     out.mass_trim_flown = mass_trim();
     out.dive_index = static_cast<std::uint8_t>(dives_done_);
     out.navigating = nav_.active();

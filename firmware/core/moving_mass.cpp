@@ -22,6 +22,10 @@ float mass_from_uq(float U_q, float theta) {
     return (-U_q / gain - vp::mm_r1z * std::sin(theta)) / safe_c;
 }
 
+float moment_arm(float alpha, float V_r) {
+    return (vp::C_m0 + vp::C_m_alpha * alpha) * 0.5f * vp::rho * V_r * V_r * vp::S * vp::chord / (vp::mm_mass * vp::g);
+}
+
 void uq_limits(float theta, float& lo, float& hi, float trim) {
     const float a = uq_from_mass(vp::mm_r1x_max + trim, theta);
     const float b = uq_from_mass(vp::mm_r1x_min + trim, theta);

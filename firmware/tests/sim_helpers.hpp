@@ -5,6 +5,7 @@
 
 #include "flight_model.hpp"
 #include "guidance_loop.hpp"
+#include "moving_mass.hpp"
 #include "vehicle_params.hpp"
 
 namespace test {
@@ -39,8 +40,7 @@ struct Kinematic {
         const gg::SteadyState s = gg::steady_from_pitch(theta, W, false, polar);
         const float alpha = s.ok ? theta - s.gamma_r : 0.0f;
         const float V = s.ok ? s.V_r : 0.0f;
-        const float eps = (vp::C_m0 + vp::C_m_alpha * alpha) * 0.5f * vp::rho * V * V * vp::S * vp::chord /
-                          (vp::mm_mass * vp::g);
+        const float eps = gg::moment_arm(alpha, V);
         const float r = mass + trim;
         return std::asin(eps / std::hypot(vp::mm_r1z, r)) - std::atan2(r, vp::mm_r1z);
     }

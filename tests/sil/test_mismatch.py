@@ -54,7 +54,7 @@ def _fly(tmp_path, name, seed=None):
     v = plant_vehicle(sc)
     main = run(sc, tmp_path / "main")
     ach = report.achievable_optimum(sc, v)
-    est = estimator_errors(tmp_path / "main" / "run.lcmlog", v.C_D0)
+    est = estimator_errors(tmp_path / "main" / "run.lcmlog", v.C_D0, sc.ballast_offset, sc.trim_offset)
     frac = main.range_m / ach.range_m
     print(name, f"fraction {frac:.4f} stalled {main.stalled} max alpha {main.max_alpha:.3f}", est)
     return main, v, est, frac
@@ -180,9 +180,7 @@ def test_a_trim_error_is_learnt_and_flown(firmware, tmp_path):
     5.5 mm/s (past issue 10's 1 cm/s and 5 mm/s), 0.985 of the achievable optimum. Flown: learnt
     10.007 mm, max alpha 0.077 (the nominal vehicle's), V_r 0.33 cm/s, w_c 1.1 mm/s, still 0.985: the
     loss is the first minute, flown before anything is learnt (its pitch overshoots to -0.61 rad)."""
-    sc = load_scenario("mismatch_trim_forward10.toml")
     main, v, est, frac = _fly(tmp_path, "mismatch_trim_forward10")
-    est = estimator_errors(tmp_path / "main" / "run.lcmlog", v.C_D0, sc.ballast_offset, sc.trim_offset)
     trim = est["mass_trim_m"]
     print(trim)
     assert abs(trim["error"]) <= 0.0005            # 5 % of the offset [0.007 mm]
