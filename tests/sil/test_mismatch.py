@@ -172,6 +172,27 @@ def test_the_dive_entry_teaches_no_drag(firmware, tmp_path, name, seed):
     assert frac >= 0.98
 
 
+def test_the_first_dive_from_the_surface_teaches_no_drag(firmware, tmp_path):
+    """The file's own vehicle, waypoint_head_current's first yo (0.2 m/s head current, noise seed 3),
+    from the surface. Its pitch-held dive settles slowly near the pitch limit (target alpha 0.081):
+    52 s in, V_r still fell 1.2 mm/s each second, and the depth rate moved 4.5 mm/s per 10 s window,
+    within the old 1 cm/s steadiness tolerance. The residual of that deceleration read as -8 % C_D0
+    in one update; flown at once (6 %, 1 sigma), its pitch (-0.307) was flatter than the vehicle's
+    top of theta(alpha) (-0.312), and alpha crept to 0.192 over 540 s, a stall at 75 m (the slow
+    test_along_track_polar_tangent_beats_ldmax... failed on it). With the tolerance at 5 mm/s: no
+    stall, max alpha 0.103, C_D0 -4.3 % at the surfacing (never flown: under drag_fly_fraction);
+    measured. Before: a stall, max alpha 0.192, C_D0 -4.0 % at the surfacing."""
+    sc = load_scenario("waypoint_head_current.toml")
+    sc = dataclasses.replace(sc, dives=1, mission=dataclasses.replace(sc.mission, yos_per_surfacing=1))
+    v = plant_vehicle(sc)
+    main = run(sc, tmp_path / "main")
+    est = estimator_errors(tmp_path / "main" / "run.lcmlog", v.C_D0)
+    print(f"max alpha {main.max_alpha:.3f}", est["C_D0"])
+    assert not main.stalled, f"stalled: max alpha {main.max_alpha:.3f} rad against {v.alpha_stall:.3f}"
+    assert main.max_alpha <= 0.12  # the glide's own 0.08-0.10 and the pull-up's, with a margin
+    assert abs(est["C_D0"]["error_fraction"]) < spec().params["drag_fly_fraction"].value
+
+
 def test_a_trim_error_is_learnt_and_flown(firmware, tmp_path):
     """The centre of gravity 10 mm (of moving mass) forward of the file's. The trim is learnt from
     the first steady minute's pitch-moment balance and every mass command is moved by it. Unflown

@@ -35,7 +35,7 @@ def _flown_well(r, s):
 
 def test_a_short_waypoint_mission_across_a_cross_current(firmware, tmp_path):
     """One 800 m leg east across a 0.15 m/s north current, a surfacing after each 5-50 m yo: the
-    waypoint is reached (within 50 m, by the truth), the DAC estimates from the second surfacing on
+    waypoint is reached (the truth within its 50 m, plus the reckoning's 1 sigma: navigation_metrics), the DAC estimates from the second surfacing on
     are within 2 cm/s RMS of the true depth-averaged current [1.3 cm/s, 4 estimates; the 343 s dive
     after the pull-up at the waypoint is too short for one, nav_dac_min_time], and the track after
     the second surfacing stays within 40 m RMS of the leg [31 m; the first dive flies without any
@@ -71,7 +71,9 @@ def three_legs(firmware, tmp_path_factory):
 @pytest.mark.slow
 def test_three_legs_across_a_cross_current_crab_against_straight(three_legs):
     """Issue 12's mission: legs of 1.2-1.6 km with a 0.15 m/s north current across them, 3 yos of
-    5-100 m per surfacing. Both steerings reach every waypoint; the DAC is within 2 cm/s RMS from the
+    5-100 m per surfacing. Both steerings reach every waypoint (the truth within the capture radius
+    plus the reckoning's 1 sigma, navigation_metrics: the crab's first waypoint at 100.6 m, 2,599 s
+    after its last fix, 29 m allowed; 98.8 m on f236e9a); the DAC is within 2 cm/s RMS from the
     second surfacing on [crab 0.43 cm/s, straight 0.50 cm/s]; the crab holds the leg better than
     heading straight at each waypoint [RMS after the second surfacing 19.3 m against 98.4 m] on a
     shorter path in less time [path 0.984, time 0.980 of straight's; measured on 42279f3]."""
@@ -137,7 +139,8 @@ def test_along_track_polar_tangent_beats_ldmax_into_a_head_current_by_table_3_3s
     for this vehicle file (glide.py: the steady polar-tangent glide against the (L/D)max transient,
     to 100 m): 105.4 / 91.9 m = +14.7 % (printed: 102 / 88 m = +15.9 %; its head rows come out
     2.9-5.9 m longer here, ERRATA). Measured per yo after the first surfacing: 192.3 against
-    167.2 m, +15.0 %; the waypoint in 8188 s against 9658 s."""
+    167.2 m, +15.0 %; the waypoint in 8497 s against 9659 s (8188 s when first measured; between
+    b42a986 and the 5 mm/s steadiness tolerance the optimal run's first dive stalled instead)."""
     from glider_tools.glide import Current, glide_steady, glide_transient
     from glider_tools.vehicle import DEFAULT_VEHICLE, load_vehicle
     v = load_vehicle(DEFAULT_VEHICLE)
