@@ -165,6 +165,7 @@ void GuidanceLoop::estimate(Step& s) {
         last_depth_ = est_.depth();
     }
     const bool underwater = last_depth_ > params::underwater_depth;
+    low_pass_pitch(s.att_ok, dt);
     const SteadyState ss = steady_from_pitch(last_theta_, s.W_m, std::fabs(alpha_target_) > polar_.alpha_peak, polar_);
     const bool glide = gliding(mode_);
     // Dead reckoning of the water track: the steady model in glides; the pull-up and push-over
@@ -192,7 +193,7 @@ void GuidanceLoop::estimate(Step& s) {
     // current: the residual cannot learn that current there (it would read back the pitch's alpha).
     if (glide && !hold_beyond_ && s.depth_ok && s.att_ok && ss.ok && t - mode_since_ > params::settle_time && t >= next_w_update_ &&
         std::fabs(last_q_) < params::level_pitch_rate) {
-        update_from_depth_rate(s, ss);
+        update_from_depth_rate(s);
         next_w_update_ = t + params::w_update_period;
     }
     if (glide && s.att_ok && s.act_ok && !s.holding && ss.ok && t - mode_since_ > params::settle_time &&
@@ -214,9 +215,22 @@ void GuidanceLoop::watch_pitch(const Step& s, const SteadyState& ss) {
         pitch_off_ = true;
 }
 
-// The depth-rate residual against the steady glide of the measured pitch (z' = -V_r sin + w_c),
+// The pitch the depth-rate residual reads: low-passed over residual_pitch_tau, as the depth rate
+// is (FlightEstimator::filter_depth). The steady glide (3.1)-(3.3) is a curved function of pitch
+// near the top of theta(alpha), so the mean of the model sinks of noisy readings is not the sink of
+// the mean pitch, and the difference is a drag that is not there (mission.toml, residual_pitch_tau).
+void GuidanceLoop::low_pass_pitch(bool att_ok, float dt) {
+    if (!att_ok || !std::isfinite(last_theta_)) return;
+    theta_lp_ = theta_lp_started_ ? theta_lp_ + (last_theta_ - theta_lp_) * (dt / params::residual_pitch_tau) : last_theta_;
+    theta_lp_started_ = true;
+}
+
+// The depth-rate residual against the steady glide of the low-passed pitch (z' = -V_r sin + w_c),
 // and its sensitivity to C_D0 by a finite difference on the same branch.
-void GuidanceLoop::update_from_depth_rate(Step& s, const SteadyState& ss) {
+void GuidanceLoop::update_from_depth_rate(Step& s) {
+    const bool high = std::fabs(alpha_target_) > polar_.alpha_peak;
+    const SteadyState ss = steady_from_pitch(theta_lp_, s.W_m, high, polar_);
+    if (!ss.ok) return;
     const float zdot_model = -ss.V_r * std::sin(ss.gamma_r);
     // Drag is learnt only where pitch pins alpha (well below the pitch limit) and the depth rate
     // holds still: near the top of theta(alpha) the plant's own fidelity (m_u != m_w, the moving
@@ -239,15 +253,14 @@ void GuidanceLoop::update_from_depth_rate(Step& s, const SteadyState& ss) {
     if (!depth_rate_steady_) return;
     float h = 0.0f, h_b = 0.0f;
     if (std::fabs(alpha_target_) <= params::drag_id_alpha_fraction * polar_.alpha_pitch_limit) {
-        const bool high = std::fabs(alpha_target_) > polar_.alpha_peak;
         const float dC = params::drag_sensitivity_step * vp::C_D0;
         Polar perturbed = polar_;
         perturbed.C_D0 += dC;
-        const SteadyState sp = steady_from_pitch(last_theta_, s.W_m, high, perturbed);
+        const SteadyState sp = steady_from_pitch(theta_lp_, s.W_m, high, perturbed);
         if (sp.ok) h = (-sp.V_r * std::sin(sp.gamma_r) - zdot_model) / dC;
         if (climbed_) {
             const float db = params::ballast_sensitivity_step;  // more displacement: lighter
-            const SteadyState sb = steady_from_pitch(last_theta_, net_weight(s.volume + db), high, polar_);
+            const SteadyState sb = steady_from_pitch(theta_lp_, net_weight(s.volume + db), high, polar_);
             if (sb.ok) h_b = (-sb.V_r * std::sin(sb.gamma_r) - zdot_model) / db;
         }
     }
@@ -259,7 +272,8 @@ void GuidanceLoop::update_from_depth_rate(Step& s, const SteadyState& ss) {
 }
 
 // A glide is steady when its depth rate has not moved by drag_steady_tolerance over the last
-// drag_steady_window and its pitch rate stayed below level_pitch_rate all through it: a phugoid
+// drag_steady_window, nor the low-passed pitch the residual reads by steady_pitch_tolerance (it lags
+// a pitch still settling), and its pitch rate stayed below level_pitch_rate all through it: a phugoid
 // (the dive entry's speed transient) is not a drag change. The pitch rate is watched over the whole
 // window, not only at the update: at the turn of the dive entry's pitch overshoot it is zero for a
 // moment, and a tail +0.15 m/s row (nominal vehicle, noise seed 3) learnt +84 % C_D0 there in one
@@ -268,8 +282,10 @@ void GuidanceLoop::watch_depth_rate_steadiness(float t) {
     if (std::isfinite(last_q_)) q_max_ = std::fmax(q_max_, std::fabs(last_q_));
     if (t - zdot_ref_t_ < params::drag_steady_window) return;
     depth_rate_steady_ = std::fabs(est_.depth_rate() - zdot_ref_) <= params::drag_steady_tolerance &&
+                         std::fabs(theta_lp_ - theta_lp_ref_) <= params::steady_pitch_tolerance &&
                          q_max_ < params::level_pitch_rate;
     zdot_ref_ = est_.depth_rate();
+    theta_lp_ref_ = theta_lp_;
     zdot_ref_t_ = t;
     q_max_ = 0.0f;
 }

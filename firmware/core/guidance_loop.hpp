@@ -51,7 +51,8 @@ private:
     bool plausible_depth(float depth, Step& s);
     void watch_actuators(Step& s);
     void estimate(Step& s);
-    void update_from_depth_rate(Step& s, const SteadyState& ss);
+    void low_pass_pitch(bool att_ok, float dt);
+    void update_from_depth_rate(Step& s);
     void follow_identified_polar(Step& s);
     void follow_identified_ballast();
     void follow_identified_trim();
@@ -99,6 +100,7 @@ private:
     float trim_flown_ = 0.0f;         // m, the pitch trim the mass commands are moved by (0: the file's balance)
     bool climbed_ = false;            // a climb has been flown: the ballast can be told from drag
     float zdot_ref_ = 0.0f, zdot_ref_t_ = -1e9f;  // depth rate one steadiness window ago
+    float theta_lp_ref_ = 0.0f;                    // low-passed pitch one steadiness window ago
     float q_max_ = 0.0f;                           // largest |pitch rate| in this steadiness window
     bool depth_rate_steady_ = false;
     PitchController pitch_;
@@ -112,6 +114,8 @@ private:
     float pump_target_;
     float last_depth_ok_ = 0.0f, last_att_ok_ = 0.0f, last_act_ok_ = 0.0f;
     float last_depth_ = 0.0f, last_theta_ = 0.0f, last_q_ = 0.0f;
+    float theta_lp_ = 0.0f;  // rad, the pitch low-passed over residual_pitch_tau (update_from_depth_rate)
+    bool theta_lp_started_ = false;
     float hint_u_stamp_ = -1e9f, hint_w_stamp_ = -1e9f;
     float next_w_update_ = 0.0f;
     float alpha_target_ = 0.0f;  // of the last glide target: selects the flight-model branch

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 
 #include "guidance_loop.hpp"
 #include "params.hpp"
@@ -22,6 +23,9 @@ struct DraggyDive {
     test::Kinematic k;
     gg::Outputs out;
     bool hints = true;
+    float hint_u = -0.2f;      // m/s, the current the hints tell
+    float pitch_noise = 0.0f;  // rad, 1 sigma added to each pitch reading
+    std::uint32_t rng = 12345u;
     explicit DraggyDive(float drag = 1.25f, int dives = 1) : cfg(make_cfg(dives)), loop(cfg) {
         k.polar = gg::Polar::make(drag * vp::C_D0, vp::K);
         k.theta = -0.37f;
@@ -32,10 +36,19 @@ struct DraggyDive {
         c.dives = dives;
         return c;
     }
+    float gaussian() {  // Irwin-Hall: twelve uniforms less six, from a fixed LCG (repeatable)
+        float sum = 0.0f;
+        for (int i = 0; i < 12; ++i) {
+            rng = rng * 1664525u + 1013904223u;
+            sum += static_cast<float>(rng >> 8) / 16777216.0f;
+        }
+        return sum - 6.0f;
+    }
     void step() {
         gg::Inputs in = k.inputs();
+        in.pitch.value += pitch_noise * gaussian();
         if (hints && static_cast<int>(k.t * 10.0f + 0.5f) % 100 == 0) {  // a CURRENT_HINT every 10 s: still water
-            in.hint_u_c = {-0.2f, k.t, true};
+            in.hint_u_c = {hint_u, k.t, true};
             in.hint_w_c = {0.0f, k.t, true};
             in.hint_sigma = 0.02f;
         }
@@ -54,6 +67,25 @@ TEST(Identification, LearnsTheDragOfTheVehicleInTheWaterAndFliesIt) {
     EXPECT_NEAR(d.loop.polar().C_D0, d.out.C_D0_est, gg::params::polar_refresh_fraction * vp::C_D0);
     EXPECT_LT(d.loop.polar().alpha_peak, gg::Polar::compiled().alpha_peak + 0.05f);
     EXPECT_TRUE(std::isfinite(d.out.mass_cmd) && std::isfinite(d.out.pump_volume_cmd));
+}
+
+// The file's own vehicle in a +0.05 m/s tail current: its glide (alpha 0.087) sits just inside the
+// drag gate, where theta(alpha) flattens towards its top, and the pitch reads with 4 mrad of noise
+// (a Table 3.3 campaign member's draw). The steady glide of each noisy reading is a curved function
+// of it, so its mean sink is not the sink of the mean pitch: read from the raw pitch the residual
+// learnt -7 % C_D0 and flew it (the SIL member flew 0.992 of its optimum, another +12 % and 0.982).
+// The residual reads the pitch low-passed (residual_pitch_tau): the file's drag stays the file's.
+TEST(Identification, PitchNoiseNearTheGateTeachesNoDrag) {
+    DraggyDive d(1.0f);
+    d.hint_u = 0.05f;
+    d.pitch_noise = 0.004f;
+    d.k.theta = -0.33f;
+    for (int i = 0; i < 20000 && d.loop.mode() != gg::Mode::PULLUP; ++i) {
+        d.step();
+        ASSERT_FALSE(has(d.out, gg::FLAG_DRAG_IDENTIFIED)) << "t " << d.k.t << " C_D0 " << d.out.C_D0_est;
+    }
+    ASSERT_EQ(d.loop.mode(), gg::Mode::PULLUP) << gg::mode_name(d.loop.mode());
+    EXPECT_NEAR(d.out.C_D0_est, vp::C_D0, 0.5f * gg::params::drag_fly_fraction * vp::C_D0);
 }
 
 // A vehicle 30 cc lighter than its file (ballasted for denser water), the file's drag, hints of
