@@ -181,7 +181,8 @@ def test_the_first_dive_from_the_surface_teaches_no_drag(firmware, tmp_path):
     top of theta(alpha) (-0.312), and alpha crept to 0.192 over 540 s, a stall at 75 m (the slow
     test_along_track_polar_tangent_beats_ldmax... failed on it). With the tolerance at 5 mm/s: no
     stall, max alpha 0.103, C_D0 -4.3 % at the surfacing (never flown: under drag_fly_fraction);
-    measured. Before: a stall, max alpha 0.192, C_D0 -4.0 % at the surfacing."""
+    with the residual's pitch low-passed too (residual_pitch_tau) 0.090 and -0.9 %; measured.
+    Before: a stall, max alpha 0.192, C_D0 -4.0 % at the surfacing."""
     sc = load_scenario("waypoint_head_current.toml")
     sc = dataclasses.replace(sc, dives=1, mission=dataclasses.replace(sc.mission, yos_per_surfacing=1))
     v = plant_vehicle(sc)
