@@ -20,14 +20,15 @@ from glider_sil.scenario import load_scenario, plant_vehicle
 from glider_tools.mission_spec import spec
 
 FAST = {  # make test
-    # [0.998; 0.991 before the drag gate judged alpha on the target (2026-12-21)] before 0.927
+    # [0.997 with the residual's pitch low-passed (2026-12-22); 0.998; 0.991 before the drag gate
+    # judged alpha on the target (2026-12-21)] before 0.927
     "mismatch_drag_plus25": 0.985,
-    # [0.995; 0.982 before the gate] before 0.658 and a stall (alpha 0.192 against 0.172)
+    # [0.993 low-passed; 0.995; 0.982 before the gate] before 0.658 and a stall (alpha 0.192 against 0.172)
     "mismatch_combo": 0.985,
 }
 SLOW = {  # make test-all
     "mismatch_drag_minus25": 0.985,            # [0.994]
-    # [0.983, seeds 2/3 0.982/0.983; 0.946 and seed 2 0.919 before the drag gate judged alpha on
+    # [0.988 low-passed; 0.983, seeds 2/3 0.982/0.983; 0.946 and seed 2 0.919 before the drag gate judged alpha on
     # the target] before 0.716 and a stall. Its target's pitch is flatter than the true vehicle's
     # top of theta(alpha): alpha drifts up until drag is learnt, so the sooner it is flown the better
     "mismatch_induced_plus15": 0.97,
