@@ -139,7 +139,7 @@ def test_along_track_polar_tangent_beats_ldmax_into_a_head_current_by_table_3_3s
     for this vehicle file (glide.py: the steady polar-tangent glide against the (L/D)max transient,
     to 100 m): 105.4 / 91.9 m = +14.7 % (printed: 102 / 88 m = +15.9 %; its head rows come out
     2.9-5.9 m longer here, ERRATA). Measured per yo after the first surfacing: 192.3 against
-    167.2 m, +15.0 %; the waypoint in 8497 s against 9659 s (8188 s when first measured; between
+    167.2 m, +15.0 %; the waypoint in 8229 s against 9657 s (8188 s when first measured; between
     b42a986 and the 5 mm/s steadiness tolerance the optimal run's first dive stalled instead)."""
     from glider_tools.glide import Current, glide_steady, glide_transient
     from glider_tools.vehicle import DEFAULT_VEHICLE, load_vehicle
