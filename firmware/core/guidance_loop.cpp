@@ -166,7 +166,7 @@ void GuidanceLoop::estimate(Step& s) {
     }
     const bool underwater = last_depth_ > params::underwater_depth;
     low_pass_pitch(s.att_ok, dt);
-    const SteadyState ss = steady_from_pitch(last_theta_, s.W_m, std::fabs(alpha_target_) > polar_.alpha_peak, polar_);
+    const SteadyState ss = steady_from_pitch(last_theta_, s.W_m, target_high_branch(), polar_);
     const bool glide = gliding(mode_);
     // Dead reckoning of the water track: the steady model in glides; the pull-up and push-over
     // reckon with their schedule's expected flight (the steady model has no solution there).
@@ -220,7 +220,7 @@ void GuidanceLoop::watch_pitch(const Step& s, const SteadyState& ss) {
 // near the top of theta(alpha), so the mean of the model sinks of noisy readings is not the sink of
 // the mean pitch, and the difference is a drag that is not there (mission.toml, residual_pitch_tau).
 void GuidanceLoop::low_pass_pitch(bool att_ok, float dt) {
-    if (!att_ok || !std::isfinite(last_theta_)) return;
+    if (!att_ok) return;  // last_theta_ is a fresh, finite reading then
     theta_lp_ = theta_lp_started_ ? theta_lp_ + (last_theta_ - theta_lp_) * (dt / params::residual_pitch_tau) : last_theta_;
     theta_lp_started_ = true;
 }
@@ -228,7 +228,7 @@ void GuidanceLoop::low_pass_pitch(bool att_ok, float dt) {
 // The depth-rate residual against the steady glide of the low-passed pitch (z' = -V_r sin + w_c),
 // and its sensitivity to C_D0 by a finite difference on the same branch.
 void GuidanceLoop::update_from_depth_rate(Step& s) {
-    const bool high = std::fabs(alpha_target_) > polar_.alpha_peak;
+    const bool high = target_high_branch();
     const SteadyState ss = steady_from_pitch(theta_lp_, s.W_m, high, polar_);
     if (!ss.ok) return;
     const float zdot_model = -ss.V_r * std::sin(ss.gamma_r);

@@ -52,6 +52,8 @@ private:
     void watch_actuators(Step& s);
     void estimate(Step& s);
     void low_pass_pitch(bool att_ok, float dt);
+    // The flight-model branch of the last glide target: beyond the peak of theta(alpha).
+    bool target_high_branch() const { return std::fabs(alpha_target_) > polar_.alpha_peak; }
     void update_from_depth_rate(Step& s);
     void follow_identified_polar(Step& s);
     void follow_identified_ballast();
