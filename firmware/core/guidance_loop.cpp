@@ -166,7 +166,7 @@ void GuidanceLoop::estimate(Step& s) {
     }
     const bool underwater = last_depth_ > params::underwater_depth;
     low_pass_pitch(s.att_ok, dt);
-    const SteadyState ss = steady_from_pitch(last_theta_, s.W_m, target_high_branch(), polar_);
+    const SteadyState ss = pitch_glide(s, s.W_m, target_high_branch());
     const bool glide = gliding(mode_);
     // Dead reckoning of the water track: the steady model in glides; the pull-up and push-over
     // reckon with their schedule's expected flight (the steady model has no solution there).
@@ -213,6 +213,21 @@ void GuidanceLoop::watch_pitch(const Step& s, const SteadyState& ss) {
     if (!pitch_mon_.learned() && !depth_rate_steady_) return;
     if (pitch_mon_.check(last_theta_, s.in.mass_position.value, moment_arm(ss.alpha, ss.V_r), cfg_.dt))
         pitch_off_ = true;
+}
+
+// The steady glide (3.1)-(3.3) of the measured pitch at net weight W_m on the flown polar: the
+// estimate and the pitch law ask for the same one in a glide, and it is solved once a step (each
+// solve is an iteration of atan2s, the largest part of a step on the M4F). The polar is identified
+// by its C_D0 (its K is the file's): it may change between the two asks (follow_identified_polar).
+SteadyState GuidanceLoop::pitch_glide(Step& s, float W_m, bool high_branch) const {
+    if (s.pitch_ss_solved && W_m == s.pitch_ss_W_m && high_branch == s.pitch_ss_high && polar_.C_D0 == s.pitch_ss_C_D0)
+        return s.pitch_ss;
+    s.pitch_ss = steady_from_pitch(last_theta_, W_m, high_branch, polar_);
+    s.pitch_ss_W_m = W_m;
+    s.pitch_ss_C_D0 = polar_.C_D0;
+    s.pitch_ss_high = high_branch;
+    s.pitch_ss_solved = true;
+    return s.pitch_ss;
 }
 
 // The pitch the depth-rate residual reads: low-passed over residual_pitch_tau, as the depth rate
@@ -697,7 +712,7 @@ bool GuidanceLoop::alpha_hold_allowed(const Step& s) const {
 // glide's, not always the measured one: see on_dive) that has the measured pitch, on the target's
 // branch of theta(alpha); or the flow sensor where it is fitted and sane.
 PitchState GuidanceLoop::measured_pitch_state(Step& s, const GlideTarget& g, float W_m) {
-    const SteadyState ss = steady_from_pitch(last_theta_, W_m, std::fabs(g.alpha) > polar_.alpha_peak, polar_);
+    const SteadyState ss = pitch_glide(s, W_m, std::fabs(g.alpha) > polar_.alpha_peak);
     PitchState ps{ss.ok ? ss.V_r : g.V_r, ss.ok ? ss.gamma_r : g.gamma_r, last_theta_, last_q_};
     const Inputs& in = s.in;
     if (fresh(in.flow_speed, s.t, params::attitude_timeout) && fresh(in.flow_aoa, s.t, params::attitude_timeout) &&

@@ -45,6 +45,10 @@ private:
         bool heading_ok;      // a valid, fresh compass heading
         std::uint16_t flags;
         float mass_target;    // m, the handler's moving-mass target
+        // The steady glide of the measured pitch, once solved this step (pitch_glide), and what it was solved for.
+        SteadyState pitch_ss{};
+        float pitch_ss_W_m = 0.0f, pitch_ss_C_D0 = 0.0f;
+        bool pitch_ss_high = false, pitch_ss_solved = false;
     };
 
     void validate(Step& s);
@@ -52,6 +56,7 @@ private:
     void watch_actuators(Step& s);
     void estimate(Step& s);
     void low_pass_pitch(bool att_ok, float dt);
+    SteadyState pitch_glide(Step& s, float W_m, bool high_branch) const;
     // The flight-model branch of the last glide target: beyond the peak of theta(alpha).
     bool target_high_branch() const { return std::fabs(alpha_target_) > polar_.alpha_peak; }
     void update_from_depth_rate(Step& s);
