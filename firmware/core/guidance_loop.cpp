@@ -698,6 +698,16 @@ float GuidanceLoop::hold_alpha(bool hold_ok, const GlideTarget& g, float W_m, bo
     return hold_.step(alpha_sink_, std::fabs(g.alpha), climb, cfg_.dt);
 }
 
+// The speed through the water of a held glide, the estimate's: the steady glide (3.1)-(3.2) of the
+// held alpha, not of the measured pitch. Near the top of theta(alpha), where alpha is held, 3 mrad
+// of pitch noise moves the pitch's steady speed by 2 cm/s (and past the peak it has none), while
+// the sink rate's alpha is known to 0.5 mrad once the glide has settled: the climb of the tail
+// +0.2 m/s row read V_r to 0.84 cm/s RMS from the pitch, 0.05 cm/s from the held alpha (SIL,
+// measured). The pitch law does not read it (it is evaluated on the target glide).
+float GuidanceLoop::held_speed(float alpha_held, float W_m, bool climb) const {
+    return steady_glide(vp::C_L_alpha * std::fabs(alpha_held), std::fabs(W_m), climb, polar_).V_r;
+}
+
 // The optimal glides hold alpha from the sink rate once the depth-rate filter has settled in the
 // glide, with a sane depth and estimator; the (L/D)max baseline flies its pitch (what a pilot flies).
 // Not gated on the drag being known, though a draggier vehicle than the model sinks faster and
@@ -754,7 +764,7 @@ float GuidanceLoop::glide_mass_command(Step& s, float W_m, bool climb, Outputs& 
     const float alpha_est = holding_alpha_ ? alpha_held : alpha_pitch;
     out.alpha_est = alpha_est;
     out.alpha_held = holding_alpha_;
-    out.V_r_est = ps.V_r;
+    out.V_r_est = holding_alpha_ && !(s.flags & FLAG_FLOW_USED) ? held_speed(alpha_held, W_m, climb) : ps.V_r;
     const float alpha_guarded = holding_alpha_ && std::fabs(alpha_held) > std::fabs(alpha_pitch) ? alpha_held : alpha_pitch;
     out.U_q = U_pitch + stall_guard(alpha_guarded, params::glide_alpha_limit, s.flags);
     return mass_from_uq(out.U_q, last_theta_) - mass_trim();

@@ -91,6 +91,7 @@ private:
     PitchState measured_pitch_state(Step& s, const GlideTarget& g, float W_m);
     bool alpha_hold_allowed(const Step& s) const;
     float hold_alpha(bool hold_ok, const GlideTarget& g, float W_m, bool climb);
+    float held_speed(float alpha_held, float W_m, bool climb) const;
 
     Config cfg_;
     Mode mode_ = Mode::INIT;

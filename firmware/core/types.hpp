@@ -50,7 +50,7 @@ struct Outputs {
     float u_c_sigma = 0.0f, w_c_sigma = 0.0f;      // m/s
     float alpha_est = 0.0f;         // rad
     bool alpha_held = false;        // alpha held from the sink rate (alpha_hold.hpp); alpha_est is its reading
-    float V_r_est = 0.0f;           // m/s, flow-relative speed (steady glide of the measured pitch)
+    float V_r_est = 0.0f;           // m/s, flow-relative speed: the steady glide of the measured pitch, or of the held alpha
     float C_D0_est = 0.0f;          // parasite drag identified in flight
     float C_D0_sigma = 0.0f;
     float ballast_est = 0.0f;       // m^3, ballast offset identified in flight (the hull displaces this beyond the file's)
