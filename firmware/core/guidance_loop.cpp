@@ -708,6 +708,18 @@ float GuidanceLoop::held_speed(float alpha_held, float W_m, bool climb) const {
     return steady_glide(vp::C_L_alpha * std::fabs(alpha_held), std::fabs(W_m), climb, polar_).V_r;
 }
 
+// The alpha the stall guard reads: the larger of the pitch's and, in a held glide whose depth rate
+// holds still (watch_depth_rate_steadiness), the sink rate's. The sink rate is read through the
+// steady family (3.1)-(3.3), and in a transient it is no steady glide's: in the tail rows' dive entry
+// the pitch swings by 0.15 rad, and the held reading (0.22 rad for a true 0.10) fired the guard for
+// 40 s, whose nose-down push fed the swing (tail +0.2 m/s: 0.9945 of the achievable optimum, alpha
+// RMS 0.58 deg; read in steady glides only, 0.9969 and 0.32 deg; SIL, measured). The pitch's reading
+// guards all through.
+float GuidanceLoop::guarded_alpha(float alpha_pitch, float alpha_held) const {
+    const bool read_held = holding_alpha_ && depth_rate_steady_ && std::fabs(alpha_held) > std::fabs(alpha_pitch);
+    return read_held ? alpha_held : alpha_pitch;
+}
+
 // The optimal glides hold alpha from the sink rate once the depth-rate filter has settled in the
 // glide, with a sane depth and estimator; the (L/D)max baseline flies its pitch (what a pilot flies).
 // Not gated on the drag being known, though a draggier vehicle than the model sinks faster and
@@ -758,15 +770,14 @@ float GuidanceLoop::glide_mass_command(Step& s, float W_m, bool climb, Outputs& 
     // pushed the nose 0.04 rad above the target for 70 s, into a stall; SIL, measured).
     const PitchState reference{g.V_r, g.gamma_r, g.theta - hold_offset, 0.0f};
     const float U_pitch = pitch_.step(ps, reference, g.theta, g.alpha, W_m, est_.u_c(), est_.w_c(), cfg_.dt, s.flags);
-    // A held glide's alpha is the sink rate's; the stall guard takes the larger of the two readings.
+    // A held glide's alpha is the sink rate's; the stall guard reads it too (guarded_alpha).
     const float alpha_pitch = last_theta_ - ps.gamma_r;
     const float alpha_held = climb ? -hold_.filtered() : hold_.filtered();  // a transient's reading is not a stall
     const float alpha_est = holding_alpha_ ? alpha_held : alpha_pitch;
     out.alpha_est = alpha_est;
     out.alpha_held = holding_alpha_;
     out.V_r_est = holding_alpha_ && !(s.flags & FLAG_FLOW_USED) ? held_speed(alpha_held, W_m, climb) : ps.V_r;
-    const float alpha_guarded = holding_alpha_ && std::fabs(alpha_held) > std::fabs(alpha_pitch) ? alpha_held : alpha_pitch;
-    out.U_q = U_pitch + stall_guard(alpha_guarded, params::glide_alpha_limit, s.flags);
+    out.U_q = U_pitch + stall_guard(guarded_alpha(alpha_pitch, alpha_held), params::glide_alpha_limit, s.flags);
     return mass_from_uq(out.U_q, last_theta_) - mass_trim();
 }
 

@@ -92,6 +92,7 @@ private:
     bool alpha_hold_allowed(const Step& s) const;
     float hold_alpha(bool hold_ok, const GlideTarget& g, float W_m, bool climb);
     float held_speed(float alpha_held, float W_m, bool climb) const;
+    float guarded_alpha(float alpha_pitch, float alpha_held) const;
 
     Config cfg_;
     Mode mode_ = Mode::INIT;

@@ -9,10 +9,12 @@ reference changed a row). No row may stall. Issue 10 asks >= 0.98 per row, mean 
 0.1 m/s updraft >= 0.95: the 2026-12-17 figures meet them (mean 0.997, least 0.965).
 """
 import dataclasses
+import math
 
 import pytest
 
 from glider_sil import report
+from glider_sil.estimator_report import estimator_errors
 from glider_sil.runner import run
 from glider_sil.scenario import load_scenario
 from glider_tools.vehicle import load_vehicle
@@ -26,8 +28,12 @@ FLOORS = {  # scenario: least fraction of the achievable optimum
     "table33_up000": 0.995,   # [1.000]
     "table33_up005": 0.995,   # [1.000]
     "table33_up010": 0.995,   # [0.999; 0.999 on 2026-12-17, held]
-    "table33_up015": 0.99,    # [0.994; 0.997 on 2026-12-17: held, the reference at the servo's pace]
-    "table33_up020": 0.99,    # [0.966; 0.995 on 2026-12-17] was 44 s at alpha 0.04, flattening at 0.01 rad/s
+    # [0.994; 0.997 on 2026-12-17: held, the reference at the servo's pace; 0.9985 on 2026-12-22, seeds
+    # 2/3 0.9984/0.9988: the stall guard reads the held alpha in steady glides only]
+    "table33_up015": 0.995,
+    # [0.966; 0.995 on 2026-12-17; 0.9969 on 2026-12-22, seeds 2/3 0.9968/0.9969] was 44 s at alpha
+    # 0.04, flattening at 0.01 rad/s
+    "table33_up020": 0.993,
     "table35_down005": 0.995, # [1.000]
     "table35_down010": 0.995, # [1.000]
     "table35_down015": 0.995, # [0.998]
@@ -51,6 +57,16 @@ def test_sweep_row(firmware, tmp_path, name):
     assert not main.stalled and not base.stalled
     assert s["fraction_of_achievable"] >= FLOORS[name]
     assert main.range_m >= base.range_m - 0.5   # never worse than holding (L/D)max (0.5 m: noise)
+    # Issue 10's estimator accuracy, 60 s after each glide began, on every row: alpha <= 0.5 deg,
+    # V_r <= 1 cm/s, w_c <= 5 mm/s. Measured 2026-12-22, worst rows: alpha 0.32 deg (tail +0.20),
+    # V_r 0.71 cm/s (tail +0.20), w_c 1.6 mm/s (tail +0.15). Before the held glide's speed was the
+    # held alpha's and the stall guard read the held alpha in steady glides only, the tail +0.15 row
+    # read alpha 0.55 deg and V_r 1.12 cm/s, the tail +0.20 row V_r 1.20 cm/s.
+    est = estimator_errors(tmp_path / "main" / "run.lcmlog", v.C_D0)
+    print(name, {k: est[k] for k in ("alpha_rms_rad", "V_r_rms_mps", "w_c_rms_mps")})
+    assert est["alpha_rms_rad"] <= math.radians(0.5)
+    assert est["V_r_rms_mps"] <= 0.01
+    assert est["w_c_rms_mps"] <= 0.005
 
 
 # The rows whose glides sit near the top of theta(alpha) (tail currents, updrafts), where one
