@@ -86,10 +86,12 @@ def _noise_off(sc):
 def test_pil_flies_the_three_waypoint_mission_as_the_host_build_does(firmware, flight_image, tmp_path):
     """Issue 12's must-show: the 3-waypoint mission across the cross-current, flown whole (13,100 s)
     by the Cortex-M image from its uploaded frames, matches the host build: the same 45 transitions
-    with the same reasons, the same waypoints, positions within 1 m. Measured: 0.38 m in depth,
-    0.21 m east and north, transitions 0.1 s apart after the first surfacing and 2.0 s by the end
-    (the same source in float32 on two compilers: a depth crossing one step apart moves the
-    surfacing, and the DAC with it).
+    with the same reasons, the same waypoints, positions within 1 m. Measured: 0.66 m in depth,
+    0.38 m east, 0.45 m north, transitions 0.1 s apart after the first surfacing and 2.8 s by the
+    end (the same source in float32 on two compilers: a depth crossing one step apart moves the
+    surfacing, and the DAC with it). It was 0.38/0.21/0.21 m and 2.0 s before the stall guard read
+    the held alpha only in a steady glide (bab3b9e): a yes/no gate, which a float32 step apart can
+    open one step apart.
 
     With the sensors' noise off. With it on, that one step draws one more GPS fix in one run, and
     every later draw of the plant's noise shifts by one: from there the two are two noise
@@ -99,7 +101,7 @@ def test_pil_flies_the_three_waypoint_mission_as_the_host_build_does(firmware, f
     sc = _noise_off(load_scenario("waypoints_cross_current.toml"))
     host = run(sc, tmp_path / "host")
     pil = run(sc, tmp_path / "pil", target="qemu")
-    gaps = _same_flight(pil, host, 1.0, tol_s=2.5)
+    gaps = _same_flight(pil, host, 1.0, tol_s=3.0)
     print(f"PIL against host: {len(pil.trace.z)} steps, apart at most " + ", ".join(f"{k} {v:.3g} m" for k, v in gaps.items()))
     hs, ps = (nav_summary(r.trace, sc.mission) for r in (host, pil))
     assert ps["waypoints_reached"] == hs["waypoints_reached"] == 3
