@@ -40,9 +40,11 @@ SLOW = {  # make test-all
     "mismatch_lift_plus10": 0.985,             # [0.997 on 2026-12-17, alpha held] before 0.903 and a stall
 }
 STALLS = {  # not solved: the glide sits past the true vehicle's top of theta(alpha)
-    "mismatch_combo_tail": "stalls 30 s into the first glide (alpha 0.267, 0.983; 0.232 and 0.264 before): its top "
-                           "of theta(alpha) is 0.05 rad steeper than the target's pitch; it settles beyond stall "
-                           "(alpha 0.2) at pitch -0.319, read as 0.09 from the sink rate, past the drag gate",
+    "mismatch_combo_tail": "stalls 30 s into the first glide (alpha 0.265, 0.983 on 2026-12-22; 0.232 and 0.264 "
+                           "before): its top of theta(alpha) is 0.05 rad steeper than the target's pitch (-0.314). "
+                           "The dive entry's pitch passes that target by 65 mrad at 30 s (-0.250; the nominal tail "
+                           "+0.15 row's too, at alpha 0.117), and here alpha goes to 0.22; it then stays beyond "
+                           "stall (0.18-0.21) at pitch -0.32 to -0.34, read as 0.10-0.16 from the sink rate",
 }
 C_D0_ONLY = {"mismatch_drag_plus25", "mismatch_drag_minus25"}
 BALLAST_FLY_VOLUME = spec().params["ballast_fly_volume"].value  # m^3: beyond it the firmware flies its ballast
