@@ -13,6 +13,8 @@ import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
+from .shown_path import shown_path
+
 REPO_ROOT = Path(__file__).resolve().parents[2]
 DEFAULT_VEHICLE = REPO_ROOT / "vehicles" / "slocum.toml"
 
@@ -154,7 +156,7 @@ class Vehicle:
 
 
 def _fail(path: Path, where: str, what: str) -> VehicleError:
-    return VehicleError(f"{path}: {where}: {what}")
+    return VehicleError(f"{shown_path(path)}: {where}: {what}")
 
 
 def load_vehicle(path: str | Path = DEFAULT_VEHICLE) -> Vehicle:
@@ -162,13 +164,13 @@ def load_vehicle(path: str | Path = DEFAULT_VEHICLE) -> Vehicle:
     try:
         raw_bytes = path.read_bytes()
     except FileNotFoundError:
-        raise VehicleError(f"{path}: vehicle file not found") from None
+        raise VehicleError(f"{shown_path(path)}: vehicle file not found") from None
     except OSError as e:
-        raise VehicleError(f"{path}: cannot read vehicle file: {e.strerror}") from None
+        raise VehicleError(f"{shown_path(path)}: cannot read vehicle file: {e.strerror}") from None
     try:
         doc = tomllib.loads(raw_bytes.decode("utf-8"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
-        raise VehicleError(f"{path}: not valid TOML: {e}") from None
+        raise VehicleError(f"{shown_path(path)}: not valid TOML: {e}") from None
 
     for section in doc:
         if section not in _SCHEMA and section not in _OPTIONAL_SCHEMA:

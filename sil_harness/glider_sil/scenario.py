@@ -10,6 +10,7 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 
 from glider_tools.mission_spec import spec
+from glider_tools.shown_path import shown_path
 from glider_tools.vehicle import DEFAULT_VEHICLE, REPO_ROOT, load_vehicle
 
 from .faults import Fault, FaultError
@@ -105,18 +106,18 @@ def read_document(path: Path) -> tuple[dict, Path]:
     ScenarioError says why it cannot be read."""
     if not path.exists() and (SCENARIO_DIR / path).exists():
         path = SCENARIO_DIR / path
-    try:
+    try:  # messages show the path on one line: it is what the user typed (shown_path)
         return tomllib.loads(path.read_bytes().decode("utf-8")), path
     except FileNotFoundError:
-        raise ScenarioError(f"{path}: scenario file not found") from None
+        raise ScenarioError(f"{shown_path(path)}: scenario file not found") from None
     except IsADirectoryError:
-        raise ScenarioError(f"{path}: is a directory, not a scenario file") from None
+        raise ScenarioError(f"{shown_path(path)}: is a directory, not a scenario file") from None
     except UnicodeDecodeError as e:
-        raise ScenarioError(f"{path}: not UTF-8 text ({e.reason} at byte {e.start})") from None
+        raise ScenarioError(f"{shown_path(path)}: not UTF-8 text ({e.reason} at byte {e.start})") from None
     except tomllib.TOMLDecodeError as e:
-        raise ScenarioError(f"{path}: not valid TOML: {e}") from None
+        raise ScenarioError(f"{shown_path(path)}: not valid TOML: {e}") from None
     except OSError as e:
-        raise ScenarioError(f"{path}: cannot read: {e.strerror}") from None
+        raise ScenarioError(f"{shown_path(path)}: cannot read: {e.strerror}") from None
 
 
 def load_scenario(path: str | Path) -> Scenario:

@@ -57,6 +57,9 @@ def test_missing_and_unparsable_files(tmp_path):
         load_vehicle(tmp_path / "nope.toml")
     with pytest.raises(VehicleError, match="not valid TOML"):
         load_vehicle(_write(tmp_path, "[vehicle\nname="))
+    with pytest.raises(VehicleError) as e:  # a scenario's `vehicle = "a\tb.toml"`: named on one line
+        load_vehicle("a\tb.toml")
+    assert str(e.value) == "'a\\tb.toml': vehicle file not found"
 
 
 def test_cli_exits_2_with_one_clear_message(tmp_path, vehicle_text, capsys):

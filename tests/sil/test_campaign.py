@@ -157,7 +157,8 @@ def test_campaign_members_are_valid_scenarios_and_bad_campaigns_name_the_key(tmp
     for body, key in (('base = "default.toml"\n[grid]\n"current.u_c" = [9.0]', "current.u_c"),
                       ('base = "default.toml"\n[grid]\nfaults = ["nope"]', "nope"),
                       ('base = "default.toml"\n[random]\nseed = { gauss = [1, 2] }', "random.seed"),
-                      ('base = "nope.toml"', "base"), ('bass = 1', "bass")):
+                      ('base = "nope.toml"', "base"), ('base = "\\n"', "base: '\\\\n': scenario file not found"),
+                      ('bass = 1', "bass")):
         bad = tmp_path / "bad.toml"
         bad.write_text(body)
         with pytest.raises(CampaignError, match=key.replace(".", r"\.")):

@@ -40,6 +40,14 @@ def test_missing_scenario():
         load_scenario(Path("/nonexistent.toml"))
 
 
+def test_a_path_with_a_newline_is_named_on_one_line():
+    """A campaign's base of "\\n" (found by hypothesis in test_properties) split the message in two;
+    the path the user typed is shown quoted with its escapes (test_vehicle: a vehicle's path too)."""
+    with pytest.raises(ScenarioError, match="not found") as e:
+        load_scenario(Path("no\nsuch.toml"))
+    assert str(e.value) == "'no\\nsuch.toml': scenario file not found"
+
+
 # Issue 11's hostile scenario inputs: each one message naming the file and the key (the CLI: exit 2).
 @pytest.mark.parametrize("text, key", [
     ("[current]\nu_c = nan\n", "current.u_c"),
