@@ -75,13 +75,14 @@ _TOP = {"name", "epoch", "vehicle", "vehicle_scale", "guidance", "initial", "cur
 
 
 class _Reader:
-    """Typed, ranged reads from a scenario document; every error names the file and the key."""
+    """Typed, ranged reads from a scenario document; every error names the file (on one line:
+    shown_path) and the key."""
 
     def __init__(self, path: Path):
         self.path = path
 
     def fail(self, key, what) -> ScenarioError:
-        return ScenarioError(f"{self.path}: {key}: {what}")
+        return ScenarioError(f"{shown_path(self.path)}: {key}: {what}")
 
     def number(self, key, val, lo=-math.inf, hi=math.inf, lo_in=True) -> float:
         if isinstance(val, bool) or not isinstance(val, (int, float)) or not math.isfinite(val):
@@ -106,7 +107,7 @@ def read_document(path: Path) -> tuple[dict, Path]:
     ScenarioError says why it cannot be read."""
     if not path.exists() and (SCENARIO_DIR / path).exists():
         path = SCENARIO_DIR / path
-    try:  # messages show the path on one line: it is what the user typed (shown_path)
+    try:
         return tomllib.loads(path.read_bytes().decode("utf-8")), path
     except FileNotFoundError:
         raise ScenarioError(f"{shown_path(path)}: scenario file not found") from None
@@ -124,7 +125,7 @@ def load_scenario(path: str | Path) -> Scenario:
     doc, path = read_document(Path(path))
     r = _Reader(path)
     if not doc:
-        raise ScenarioError(f"{path}: empty scenario (give at least a name; see sil_harness/scenarios/default.toml)")
+        raise ScenarioError(f"{shown_path(path)}: empty scenario (give at least a name; see sil_harness/scenarios/default.toml)")
     for k in doc:
         if k not in _TOP:
             raise r.fail(k, "unknown key")
@@ -172,7 +173,7 @@ def load_scenario(path: str | Path) -> Scenario:
     try:
         sc.faults = [Fault.from_toml(f, f"faults[{i}]") for i, f in enumerate(faults)]
     except FaultError as e:
-        raise ScenarioError(f"{path}: {e}") from None
+        raise ScenarioError(f"{shown_path(path)}: {e}") from None
     return sc
 
 
