@@ -189,9 +189,7 @@ void GuidanceLoop::estimate(Step& s) {
     if (nav_.active() && underwater) nav_.submerged();
     nav_v_h_ = nav_ss.ok ? nav_ss.V_r * std::cos(nav_ss.gamma_r) : 0.0f;  // the crab's speed through the water (navigate)
     watch_depth_rate_steadiness(t);
-    // A glide held beyond the pitch limit reads its alpha from the depth rate less the vertical
-    // current: the residual cannot learn that current there (it would read back the pitch's alpha).
-    if (glide && !hold_beyond_ && s.depth_ok && s.att_ok && ss.ok && t - mode_since_ > params::settle_time && t >= next_w_update_ &&
+    if (glide && !current_known_to_the_hold() && s.depth_ok && s.att_ok && ss.ok && t - mode_since_ > params::settle_time && t >= next_w_update_ &&
         std::fabs(last_q_) < params::level_pitch_rate) {
         update_from_depth_rate(s);
         next_w_update_ = t + params::w_update_period;
@@ -202,6 +200,17 @@ void GuidanceLoop::estimate(Step& s) {
     follow_identified_polar(s);
     follow_identified_ballast();
     follow_identified_trim();
+}
+
+// A held glide reads its alpha from the depth rate less the vertical current: the residual cannot
+// learn that current there once it is known (it would read back the pitch's alpha, and near the top
+// of theta(alpha) the pitch's model error is as big as a current: 15 % less induced drag sank 11 mm/s
+// faster than the model of its pitch, learnt as a downdraft, which lowered the target out of the
+// hold: 0.939 of the achievable optimum, 0.967 held; SIL, measured). Beyond the pitch limit it is
+// known by construction (glide_mass_command); short of it, the current is learnt until its sigma is
+// alpha_hold_w_sigma, then comes from the hints alone.
+bool GuidanceLoop::current_known_to_the_hold() const {
+    return hold_beyond_ || (holding_alpha_ && est_.sigma_w() <= params::alpha_hold_w_sigma);
 }
 
 // The pitch-moment balance the PitchMonitor checks, on the steady glide's moment arm (eq. 2.41,

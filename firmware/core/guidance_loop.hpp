@@ -67,6 +67,7 @@ private:
     float pump_trim() const;  // m^3 the pump adds to a buoyancy target (flight modes)
     void watch_depth_rate_steadiness(float t);
     void watch_pitch(const Step& s, const SteadyState& ss);
+    bool current_known_to_the_hold() const;  // a held glide does not learn w_c from its residual
     void degrade(Step& s);
     void run_mode(Step& s, Outputs& out);
     void command(const Step& s, Outputs& out);

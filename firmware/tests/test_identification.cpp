@@ -195,3 +195,38 @@ TEST(Identification, ASmallTrimIsNotFlown) {
     EXPECT_NEAR(d.out.mass_trim_est, 0.5f * gg::params::trim_fly_min, 1e-4f);
     EXPECT_EQ(d.out.mass_trim_flown, 0.0f);
 }
+
+// Where alpha is held (the target beyond alpha_hold_from_fraction of the pitch limit: here the file's
+// vehicle in a +0.1 m/s tail current the hints tell), the hold reads alpha from the depth rate less
+// the vertical current, and the residual of the measured pitch's glide would read the pitch's alpha
+// back into that current: a model error there is as big as a current (15 % less induced drag sank
+// 11 mm/s faster than the model of the pitch flown, was learnt as a downdraft that lowered the target
+// out of the hold, and the dive flew the pitch's alpha: 0.939 of the achievable optimum in the SIL,
+// 0.967 held). So once the current is known (alpha_hold_w_sigma, here from the hints), a held glide
+// does not learn it from its residual, as beyond the pitch limit: a 4 mm/s updraft the hints do not
+// tell stays untold, and is read as alpha (the hold flies the nose down for it, off the top of
+// theta(alpha), which is the safe side).
+TEST(Identification, AHeldGlideTakesItsVerticalCurrentFromTheHintsNotFromItsResidual) {
+    DraggyDive d(1.0f);
+    d.hint_u = 0.1f;
+    d.k.theta = -0.33f;
+    d.k.w_c = -0.004f;  // an updraft the hints do not tell
+    int held = 0, glide = 0;
+    float w_held = NAN;  // the current when the glide is first held with it known, for the message
+    for (int i = 0; i < 20000 && d.loop.mode() != gg::Mode::PULLUP; ++i) {
+        d.step();
+        ASSERT_TRUE(std::isfinite(d.out.mass_cmd) && std::isfinite(d.out.pump_volume_cmd));
+        if (d.loop.mode() != gg::Mode::GLIDE_DOWN || d.k.t < 60.0f) continue;
+        ++glide;
+        held += d.out.alpha_held ? 1 : 0;
+        ASSERT_LE(d.out.w_c_sigma, gg::params::alpha_hold_w_sigma) << "t " << d.k.t;  // known from the hints
+        if (std::isnan(w_held)) w_held = d.out.w_c_est;
+    }
+    ASSERT_EQ(d.loop.mode(), gg::Mode::PULLUP) << gg::mode_name(d.loop.mode());
+    ASSERT_GT(glide, 1000);
+    EXPECT_EQ(held, glide);  // held all through
+    // By the pull-up only the hints have moved it since (0.02 m/s of sigma each, telling still
+    // water): the -1.5 mm/s the entry learnt has gone back to 0; learnt from the residual it is the
+    // updraft, -3.9 mm/s (measured).
+    EXPECT_LT(std::fabs(d.out.w_c_est), 0.5e-3f) << "held at " << w_held;
+}

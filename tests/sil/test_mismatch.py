@@ -26,13 +26,19 @@ FAST = {  # make test
     # [0.993 low-passed; 0.995; 0.982 before the gate] before 0.658 and a stall (alpha 0.192 against 0.172)
     "mismatch_combo": 0.985,
 }
+FAST_HELD = {  # make test: a glide held near the pitch limit, judged on the fraction and the stall
+    # [0.967, seeds 2/3 0.967/0.967 (2026-12-22); 0.939 (0.938 on 2026-12-17) before a held glide
+    # stopped learning a known vertical current from its residual: it read the model's error, 11 mm/s,
+    # as a downdraft] before 0.937. Its V_r RMS is 2.3 cm/s (3.8 before): the held alpha's glide is
+    # read on the file's K
+    "mismatch_induced_minus15": 0.955,
+}
 SLOW = {  # make test-all
     "mismatch_drag_minus25": 0.985,            # [0.994]
     # [0.988 low-passed; 0.983, seeds 2/3 0.982/0.983; 0.946 and seed 2 0.919 before the drag gate judged alpha on
     # the target] before 0.716 and a stall. Its target's pitch is flatter than the true vehicle's
     # top of theta(alpha): alpha drifts up until drag is learnt, so the sooner it is flown the better
     "mismatch_induced_plus15": 0.97,
-    "mismatch_induced_minus15": 0.93,          # [0.941; 0.938 on 2026-12-17] before 0.937
     "mismatch_lift_minus10": 0.99,             # [0.997]
     "mismatch_pitch_stiffness_minus20": 0.99,  # [0.999]
     "mismatch_pitch_stiffness_plus20": 0.99,   # [1.000]
@@ -40,8 +46,9 @@ SLOW = {  # make test-all
     "mismatch_lift_plus10": 0.985,             # [0.997 on 2026-12-17, alpha held] before 0.903 and a stall
 }
 STALLS = {  # not solved: the glide sits past the true vehicle's top of theta(alpha)
-    "mismatch_combo_tail": "stalls 30 s into the first glide (alpha 0.265, 0.983 on 2026-12-22; 0.232 and 0.264 "
-                           "before): its top of theta(alpha) is 0.05 rad steeper than the target's pitch (-0.314). "
+    "mismatch_combo_tail": "stalls 30 s into the first glide (alpha 0.265, 0.969 on 2026-12-22 since a held glide "
+                           "stopped learning a known w_c from its residual; 0.983, 0.232 and 0.264 before): its top of "
+                           "theta(alpha) is 0.05 rad steeper than the target's pitch (-0.314). "
                            "The dive entry's pitch passes that target by 65 mrad at 30 s (-0.250; the nominal tail "
                            "+0.15 row's too, at alpha 0.117), and here alpha goes to 0.22; it then stays beyond "
                            "stall (0.18-0.21) at pitch -0.32 to -0.34, read as 0.10-0.16 from the sink rate",
@@ -83,6 +90,13 @@ def test_mismatch(firmware, tmp_path, name):
     assert est["w_c_rms_mps"] <= 0.005
 
 
+@pytest.mark.parametrize("name", sorted(FAST_HELD))
+def test_mismatch_held(firmware, tmp_path, name):
+    est = _check(tmp_path, name, FAST_HELD[name])
+    assert est["V_r_rms_mps"] <= 0.03  # [2.3 cm/s]
+    assert est["w_c_rms_mps"] <= 0.005  # [0.0 mm/s: the hints' still water; 8.0 when learnt from the residual]
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(SLOW))
 def test_mismatch_sweep(firmware, tmp_path, name):
@@ -90,7 +104,8 @@ def test_mismatch_sweep(firmware, tmp_path, name):
 
 
 OTHER_SEEDS = {"mismatch_drag_plus25": FAST["mismatch_drag_plus25"], "mismatch_combo": FAST["mismatch_combo"],
-               "mismatch_induced_plus15": SLOW["mismatch_induced_plus15"]}
+               "mismatch_induced_plus15": SLOW["mismatch_induced_plus15"],
+               "mismatch_induced_minus15": FAST_HELD["mismatch_induced_minus15"]}
 
 
 @pytest.mark.slow
@@ -100,11 +115,11 @@ def test_mismatch_with_other_noise(firmware, tmp_path, name, seed):
     """The cases whose drag is learnt and flown, with other sensor-noise seeds, against the same
     floors: what is learnt must not hang on one noise draw (induced+15 with seed 2 flew 0.919 when
     the drag gate read the measured pitch's alpha). Measured 2026-12-21, seeds 2/3: drag+25
-    0.9977/0.9976, combo 0.9938/0.9944, induced+15 0.9822/0.9827."""
+    0.9977/0.9976, combo 0.9938/0.9944, induced+15 0.9822/0.9827; 2026-12-22 induced-15 0.9671/0.9672."""
     main, v, est, frac = _fly(tmp_path, name, seed=seed)
     assert not main.stalled, f"stalled: max alpha {main.max_alpha:.3f} rad against {v.alpha_stall:.3f}"
     assert frac >= OTHER_SEEDS[name]
-    assert est["V_r_rms_mps"] <= (0.01 if name in FAST else 0.02)  # [0.43-0.55 cm/s; induced+15 1.32-1.39]
+    assert est["V_r_rms_mps"] <= (0.01 if name in FAST else 0.03)  # [0.43-0.55 cm/s; induced+15 1.32-1.39, -15 2.30]
 
 
 @pytest.mark.slow
