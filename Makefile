@@ -14,6 +14,7 @@ FUZZ_RUNS ?=
 ## setup: Debian packages (when root) and the pinned Python venv; fast when all is there
 setup: $(STAMP)
 	@bash scripts/setup_system.sh
+	@bash scripts/editable_here.sh
 	@bash scripts/fetch_field_data.sh  # real glider data for the field-data tests (.cache/, not committed)
 
 $(STAMP): requirements.txt requirements-nodeps.txt pyproject.toml

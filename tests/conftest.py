@@ -9,6 +9,19 @@ from glider_tools.vehicle import load_vehicle
 REPO = Path(__file__).resolve().parents[1]
 
 
+def pytest_configure(config):
+    """The packages under test are this checkout's. The venv's editable install can point at another
+    tree (a worktree sharing the venv re-points it when its `make setup` runs), and then every SIL
+    test here would fly that tree's code and firmware builds (scripts/editable_here.sh)."""
+    import glider_sil
+    import glider_tools
+    for module in (glider_sil, glider_tools):
+        where = Path(module.__file__).resolve()
+        if REPO not in where.parents:
+            raise pytest.UsageError(f"{module.__name__} is imported from {where.parent}, not from this checkout "
+                                    f"({REPO}): the editable install points at another tree; run `make setup` here")
+
+
 @pytest.fixture(scope="session")
 def slocum():
     return load_vehicle(REPO / "vehicles" / "slocum.toml")
