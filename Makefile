@@ -22,8 +22,7 @@ $(STAMP): requirements.txt requirements-nodeps.txt pyproject.toml
 	@test -x $(PY) || python3 -m venv $(VENV)
 	$(PY) -m pip install -q --disable-pip-version-check -r requirements.txt
 	$(PY) -m pip install -q --disable-pip-version-check --no-deps -r requirements-nodeps.txt
-	$(PY) -m pip install -q --disable-pip-version-check --no-deps --no-build-isolation -e .
-	@rm -rf gliderguide.egg-info  # a stale one in the root would shadow the entry points
+	@bash scripts/editable_here.sh --force
 	@touch $@
 
 ## generate: rewrite firmware/generated/ from the vehicle file
