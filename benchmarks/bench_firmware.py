@@ -30,7 +30,7 @@ def main() -> None:
     peak = int(re.search(r"instructions_per_step_max (\d+)", out).group(1))
     after_init = int(re.search(r"instructions_per_step_max_after_init (\d+)", out).group(1))
     report("guidance step on Cortex-M4 (QEMU icount), mean", mean, "inst", goal="<= 10000",
-           extra="12000 steps of the flown self-test dive: identification, polar rebuilds, a held glide")
+           extra="12000 steps of the flown self-test dive: identification, polar rebuilds, glides held short of and beyond the pitch limit")
     report("guidance step on Cortex-M4 (QEMU icount), worst", peak, "inst",
            extra="the statics are built by the recorded sequence before it, untimed")
     report("guidance step on Cortex-M4 (QEMU icount), worst after the first", after_init, "inst", goal="<= 20000",

@@ -49,14 +49,31 @@ void FlightEstimator::update(int i, float z, float sigma) {
 
 bool FlightEstimator::update_depth_rate(float r, float h, float dC_D0_model, float h_b, float b_model, float sigma) {
     if (!std::isfinite(r) || !std::isfinite(h) || !std::isfinite(dC_D0_model) || !std::isfinite(h_b) ||
-        !std::isfinite(b_model) || !(sigma > 0.0f)) {
+        !std::isfinite(b_model)) {
         ++rejected_in_a_row_;
         return false;
     }
-    const Eigen::RowVector4f H(0.0f, 1.0f, h, h_b);
-    const float S = (H * P_ * H.transpose())(0, 0) + sigma * sigma;
     // the model flew at dC_D0_model and b_model
     const float nu = r - (x_(1) + h * (x_(2) - dC_D0_model) + h_b * (x_(3) - b_model));
+    return update_gated(Eigen::RowVector4f(0.0f, 1.0f, h, h_b), nu, sigma);
+}
+
+bool FlightEstimator::update_held_pitch(float r, float h, float dC_D0_model, float sigma) {
+    if (!std::isfinite(r) || !std::isfinite(h) || !std::isfinite(dC_D0_model)) {
+        ++rejected_in_a_row_;
+        return false;
+    }
+    return update_gated(Eigen::RowVector4f(0.0f, 0.0f, h, 0.0f), r - h * (x_(2) - dC_D0_model), sigma);
+}
+
+// An innovation beyond innovation_gate sigmas, or an update that would take C_D0, w_c or b outside
+// its bounds, is rejected.
+bool FlightEstimator::update_gated(const Eigen::RowVector4f& H, float nu, float sigma) {
+    if (!(sigma > 0.0f) || !std::isfinite(nu)) {
+        ++rejected_in_a_row_;
+        return false;
+    }
+    const float S = (H * P_ * H.transpose())(0, 0) + sigma * sigma;
     const Eigen::Matrix<float, 4, 1> K = P_ * H.transpose() / S;
     const Eigen::Matrix<float, 4, 1> x = x_ + K * nu;
     const float lo = (params::drag_min_fraction - 1.0f) * vp::C_D0, hi = (params::drag_max_fraction - 1.0f) * vp::C_D0;

@@ -12,6 +12,10 @@
 //    flow sensor) and by staying constant while the current wanders, and from drag by the climb
 //    (the guidance loop learns it only once the vehicle has climbed, GuidanceLoop::
 //    update_from_depth_rate); within one leg only the priors (and hints) split the residual.
+//  - in a held glide (alpha read from the sink rate, alpha_hold.hpp), where the depth rate at a fixed
+//    pitch cannot say C_D0 (near the top of theta(alpha) the pitch does not pin alpha), the pitch
+//    residual against the steady glide of the measured sink rate: there the pitch says the drag
+//    (the top of theta(alpha) is steeper the draggier the wing), H = [0, 0, d theta / d C_D0, 0];
 //  - u_c at each surfacing: (GPS fix - fix at the dive start - dead reckoning) / time under water;
 //  - an external CURRENT_HINT, with its own sigma.
 // Why not alpha from the moving mass (the pitch-moment balance, 2.41 and 5.3): in a steady glide
@@ -35,6 +39,10 @@ public:
     // h_b = d z'_model / d b there. Gated: an innovation beyond params::innovation_gate sigmas, or
     // an update that would take C_D0 or b outside its bounds, is rejected (returns false).
     bool update_depth_rate(float r, float h, float dC_D0_model, float h_b, float b_model, float sigma);
+    // Pitch residual of a held glide r = theta - theta_model (dive convention), theta_model the
+    // pitch of the steady glide that sinks at the measured rate through the water, on the polar
+    // with C_D0 offset dC_D0_model; h = d theta_model / d C_D0 at that sink rate. Gated as above.
+    bool update_held_pitch(float r, float h, float dC_D0_model, float sigma);
     float u_c() const { return x_(0); }
     float w_c() const { return x_(1); }
     float drag_offset() const { return x_(2); }  // identified C_D0 - the vehicle file's
@@ -65,6 +73,8 @@ public:
 
 private:
     void update(int i, float z, float sigma);
+    // The gated scalar update with row H and innovation nu; false (and counted) when rejected.
+    bool update_gated(const Eigen::RowVector4f& H, float nu, float sigma);
     Eigen::Matrix<float, 4, 1> x_;
     Eigen::Matrix4f P_;
     int rejected_in_a_row_ = 0;

@@ -84,6 +84,8 @@ const Polar& Polar::compiled() {
 float alpha_peak() { return Polar::compiled().alpha_peak; }
 float alpha_pitch_limit() { return Polar::compiled().alpha_pitch_limit; }
 
+float steady_pitch(float alpha_abs, const Polar& p) { return residual(alpha_abs, 0.0f, p.C_D0, p.K); }
+
 SteadyState steady_from_pitch(float theta, float W_m, bool high_branch, const Polar& p) {
     SteadyState s{0.0f, 0.0f, 0.0f, false};
     if (!std::isfinite(theta) || !std::isfinite(W_m) || W_m == 0.0f) return s;

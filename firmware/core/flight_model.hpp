@@ -62,5 +62,8 @@ SteadyState steady_from_pitch(float theta, float W_m, bool high_branch = false, 
 // here unless their alpha is held from the sink rate (alpha_hold.hpp).
 float alpha_peak();
 float alpha_pitch_limit();
+// The dive pitch of the steady glide at |alpha| on p: theta = alpha + gamma_r, gamma_r = -atan(C_D / C_L)
+// (3.3, 3.6); a climb's is its negative.
+float steady_pitch(float alpha_abs, const Polar& p);
 
 }  // namespace gg

@@ -189,9 +189,11 @@ void GuidanceLoop::estimate(Step& s) {
     if (nav_.active() && underwater) nav_.submerged();
     nav_v_h_ = nav_ss.ok ? nav_ss.V_r * std::cos(nav_ss.gamma_r) : 0.0f;  // the crab's speed through the water (navigate)
     watch_depth_rate_steadiness(t);
-    if (glide && !current_known_to_the_hold() && s.depth_ok && s.att_ok && ss.ok && t - mode_since_ > params::settle_time && t >= next_w_update_ &&
-        std::fabs(last_q_) < params::level_pitch_rate) {
-        update_from_depth_rate(s);
+    const bool residual_due = glide && s.depth_ok && s.att_ok && t - mode_since_ > params::settle_time &&
+                              t >= next_w_update_ && std::fabs(last_q_) < params::level_pitch_rate;
+    const bool pitch_residual = residual_due && current_known_to_the_hold();
+    if (pitch_residual || (residual_due && ss.ok)) {
+        if (pitch_residual) update_from_held_pitch(s); else update_from_depth_rate(s);
         next_w_update_ = t + params::w_update_period;
     }
     if (glide && s.att_ok && s.act_ok && !s.holding && ss.ok && t - mode_since_ > params::settle_time &&
@@ -295,6 +297,43 @@ void GuidanceLoop::update_from_depth_rate(Step& s) {
         s.flags = set(s.flags, FLAG_ESTIMATE_REJECTED);
 }
 
+// A held glide whose vertical current is known learns its drag from its pitch: the pitch of the steady
+// glide that sinks at the measured rate through the water (the rate the hold reads alpha from) is
+// steeper the draggier the wing, and near the top of theta(alpha), where the depth rate at a fixed
+// pitch cannot say C_D0 (update_from_depth_rate), it says it best (held_pitch_drag_sensitivity).
+// With 15 % less induced drag than the file's, the held glide read -16 % C_D0 (K's equivalent at the
+// top), held the true alpha to 0.1 deg and flew 0.981 of the achievable optimum (0.967 reading the
+// sink rate through the file's polar; SIL, measured). Steady glides only, on the polar the sink's
+// alpha was read on (hold_alpha, the step before). Short of the pitch limit only: beyond it (the
+// 0.1 m/s updraft's alpha 0.145, past the top) the pitch moves with alpha by half as much, and the
+// slow climb up the fold read -16 % C_D0 on the file's own vehicle, flew it, and aborted on a pitch
+// that left the mass balance (SIL, measured).
+// A glide that slows flies flatter than the steady one of its alpha: along its path m V' = m W_m
+// sin|gamma_r| - D, so tan|gamma_r| = C_D / C_L + V' / (W_m cos|gamma_r|), and the residual is
+// corrected by V' cos|gamma_r| / W_m (V' over the last steadiness window), and not read beyond
+// held_pitch_accel_max. Uncorrected, the nominal tail +0.15 m/s row read +3.7 % C_D0 from its
+// settling glide at 150 s (+0.8 % corrected) and flew 0.9978 of its achievable optimum (0.9987).
+void GuidanceLoop::update_from_held_pitch(Step& s) {
+    if (!holding_alpha_ || hold_beyond_ || !depth_rate_steady_ || !held_accel_ok_ || alpha_sink_C_D0_ != polar_.C_D0 ||
+        !(std::fabs(held_accel_) <= params::held_pitch_accel_max * alpha_sink_W_))
+        return;
+    const bool climb = mode_ == Mode::GLIDE_UP;
+    const float theta = climb ? -theta_lp_ : theta_lp_;  // the dive convention of the steady family
+    const float theta_model = steady_pitch(alpha_sink_, polar_);
+    const float r = theta - theta_model + held_accel_ * std::cos(theta_model - alpha_sink_) / alpha_sink_W_;
+    const float h = held_pitch_drag_sensitivity(alpha_sink_, alpha_sink_W_, polar_);
+    // The sink rate's alpha is read to about held_pitch_alpha_sigma step to step: its pitch moves with
+    // the slope of theta(alpha) there (0 at the top, 0.5 at alpha 0.2).
+    const float slope = (steady_pitch(alpha_sink_ + params::held_pitch_alpha_step, polar_) - theta_model) /
+                        params::held_pitch_alpha_step;
+    const float sigma = std::sqrt(params::held_pitch_sigma * params::held_pitch_sigma +
+                                  slope * slope * params::held_pitch_alpha_sigma * params::held_pitch_alpha_sigma);
+    if (est_.update_held_pitch(r, h, polar_.C_D0 - vp::C_D0, sigma))
+        diverged_ = false;
+    else
+        s.flags = set(s.flags, FLAG_ESTIMATE_REJECTED);
+}
+
 // A glide is steady when its depth rate has not moved by drag_steady_tolerance over the last
 // drag_steady_window, nor the low-passed pitch the residual reads by steady_pitch_tolerance (it lags
 // a pitch still settling), and its pitch rate stayed below level_pitch_rate all through it: a phugoid
@@ -308,6 +347,12 @@ void GuidanceLoop::watch_depth_rate_steadiness(float t) {
     depth_rate_steady_ = std::fabs(est_.depth_rate() - zdot_ref_) <= params::drag_steady_tolerance &&
                          std::fabs(theta_lp_ - theta_lp_ref_) <= params::steady_pitch_tolerance &&
                          q_max_ < params::level_pitch_rate;
+    // The held glide's along-path acceleration over the window, from the steady speed of the sink
+    // rate's alpha at its two ends (update_from_held_pitch).
+    const float V_held = holding_alpha_ ? held_speed(alpha_sink_, alpha_sink_W_, false) : 0.0f;
+    held_accel_ok_ = holding_alpha_ && V_held_ref_ > 0.0f && t > zdot_ref_t_;
+    held_accel_ = held_accel_ok_ ? (V_held - V_held_ref_) / (t - zdot_ref_t_) : 0.0f;
+    V_held_ref_ = V_held;
     zdot_ref_ = est_.depth_rate();
     theta_lp_ref_ = theta_lp_;
     zdot_ref_t_ = t;
@@ -704,6 +749,8 @@ float GuidanceLoop::hold_alpha(bool hold_ok, const GlideTarget& g, float W_m, bo
     }
     const float sink = climb ? est_.w_c() - est_.depth_rate() : est_.depth_rate() - est_.w_c();
     alpha_sink_ = alpha_from_sink(sink, std::fabs(W_m), polar_);
+    alpha_sink_W_ = std::fabs(W_m);
+    alpha_sink_C_D0_ = polar_.C_D0;
     return hold_.step(alpha_sink_, std::fabs(g.alpha), climb, cfg_.dt);
 }
 

@@ -60,6 +60,7 @@ private:
     // The flight-model branch of the last glide target: beyond the peak of theta(alpha).
     bool target_high_branch() const { return std::fabs(alpha_target_) > polar_.alpha_peak; }
     void update_from_depth_rate(Step& s);
+    void update_from_held_pitch(Step& s);
     void follow_identified_polar(Step& s);
     void follow_identified_ballast();
     void follow_identified_trim();
@@ -118,6 +119,10 @@ private:
     AlphaHold hold_;            // alpha from the sink rate, near the top of theta(alpha)
     bool holding_alpha_ = false, hold_beyond_ = false;  // held; beyond the pitch limit (w_c is not learnt)
     float alpha_sink_ = 0.0f;   // rad, |alpha| of the held glide's sink rate
+    float alpha_sink_W_ = 0.0f, alpha_sink_C_D0_ = 0.0f;  // |W_m| and the polar's C_D0 it was read at
+    float V_held_ref_ = 0.0f;   // m/s, the held glide's steady speed one steadiness window ago (0: not held)
+    float held_accel_ = 0.0f;   // m/s^2, its change over the last window (update_from_held_pitch)
+    bool held_accel_ok_ = false;
     PullupPlayer player_;
     MassCommand mass_;
     float pump_cmd_;

@@ -54,3 +54,24 @@ TEST(AlphaHold, TooMuchAlphaPitchesTowardSpeedAndTheIntegralIsBounded) {
     EXPECT_LE(std::fabs(d), gg::params::alpha_hold_kp * gg::params::alpha_hold_error_max +
                                 gg::params::alpha_hold_integral_max + 1e-6f);
 }
+
+// The held pitch's drag sensitivity is the implicit derivative at a fixed sink rate: it equals the
+// pitch of the glide that sinks at the same rate on a draggier polar, read back through
+// alpha_from_sink, less the pitch on this one, per unit C_D0. Near the top of theta(alpha) it is the
+// pitch's own -cos^2(gamma_r) / C_L, and it is negative everywhere: more drag, a steeper held pitch.
+TEST(AlphaHold, TheHeldPitchsDragSensitivityIsThePitchAtTheSameSinkOnADraggierPolar) {
+    const gg::Polar& p = gg::Polar::compiled();
+    const float dC = 0.02f * vp::C_D0;
+    const gg::Polar q = gg::Polar::make(p.C_D0 + dC, p.K);
+    for (float a = 0.08f; a <= 0.16f; a += 0.01f) {
+        const float s = gg::steady_sink(a, vp::W_m_nominal, p);
+        const float a_q = gg::alpha_from_sink(s, vp::W_m_nominal, q);
+        const float fd = (gg::steady_pitch(a_q, q) - gg::steady_pitch(a, p)) / dC;
+        const float h = gg::held_pitch_drag_sensitivity(a, vp::W_m_nominal, p);
+        EXPECT_LT(h, 0.0f) << "alpha " << a;
+        EXPECT_NEAR(h, fd, 0.03f * std::fabs(fd)) << "alpha " << a;  // both are first-order differences
+    }
+    const float a_top = p.alpha_peak, C_L = vp::C_L_alpha * a_top;
+    const float gamma = gg::steady_pitch(a_top, p) - a_top;
+    EXPECT_NEAR(gg::held_pitch_drag_sensitivity(a_top, vp::W_m_nominal, p), -std::cos(gamma) * std::cos(gamma) / C_L, 0.05f);
+}

@@ -136,6 +136,34 @@ TEST(FlightEstimator, GateAndBoundsRejectUpdates) {
     EXPECT_EQ(est.rejected_in_a_row(), 0);
 }
 
+// The held glide's pitch residual updates the drag alone (H = [0, 0, h, 0]: the current and the
+// ballast are not read from it), toward the drag that explains it, through the same gate and bounds.
+TEST(FlightEstimator, AHeldPitchResidualMovesTheDragAloneWithinTheGateAndBounds) {
+    gg::FlightEstimator est;
+    const float h = -2.6f;                  // rad per unit C_D0, the top of theta(alpha)
+    const float r = h * 0.1f * vp::C_D0;    // a pitch 10 % of C_D0 draggier than the model flown
+    EXPECT_FALSE(est.update_held_pitch(NAN, h, 0.0f, 0.005f));
+    EXPECT_FALSE(est.update_held_pitch(r, INFINITY, 0.0f, 0.005f));
+    EXPECT_FALSE(est.update_held_pitch(r, h, 0.0f, 0.0f));
+    EXPECT_FALSE(est.update_held_pitch(-1.0f, h, 0.0f, 0.005f));  // a radian: beyond the gate
+    EXPECT_EQ(est.rejected_in_a_row(), 4);
+    EXPECT_EQ(est.drag_offset(), 0.0f);
+    for (int k = 0; k < 50; ++k) ASSERT_TRUE(est.update_held_pitch(r, h, 0.0f, 0.005f));
+    EXPECT_EQ(est.rejected_in_a_row(), 0);
+    EXPECT_NEAR(est.drag_offset(), 0.1f * vp::C_D0, 0.005f * vp::C_D0);
+    EXPECT_EQ(est.w_c(), 0.0f);
+    EXPECT_EQ(est.ballast(), 0.0f);
+    // The model flown already has that drag: the same residual then says twice as much.
+    gg::FlightEstimator flown;
+    for (int k = 0; k < 50; ++k) flown.update_held_pitch(r, h, 0.1f * vp::C_D0, 0.005f);
+    EXPECT_NEAR(flown.drag_offset(), 0.2f * vp::C_D0, 0.01f * vp::C_D0);
+    // A residual that needs C_D0 beyond twice the file's is unphysical: inside the gate (4.4 sigma
+    // at the prior's 25 %), rejected by the bound.
+    gg::FlightEstimator bound;
+    EXPECT_FALSE(bound.update_held_pitch(h * 1.1f * vp::C_D0, h, 0.0f, 0.001f));
+    EXPECT_EQ(bound.drag_offset(), 0.0f);
+}
+
 // The onboard tangent equals the generated table for the file's polar (the table's own C_L
 // interpolation error is < 0.01), and in still water it is (L/D)max for any polar.
 TEST(PolarTangent, MatchesTableAndLdmax) {

@@ -230,3 +230,28 @@ TEST(Identification, AHeldGlideTakesItsVerticalCurrentFromTheHintsNotFromItsResi
     // updraft, -3.9 mm/s (measured).
     EXPECT_LT(std::fabs(d.out.w_c_est), 0.5e-3f) << "held at " << w_held;
 }
+
+// A held glide's drag comes from its pitch (GuidanceLoop::update_from_held_pitch): near the top of
+// theta(alpha) the depth rate at a fixed pitch cannot say C_D0 (the drag gate keeps it from
+// learning there), but the pitch of the glide that sinks at the measured rate can. A vehicle with
+// 15 % less parasite drag than its file, in a tail current whose glide is held (alpha 0.093 on the
+// file's polar): by the pull-up its C_D0 is identified within 5 % of the truth and flown. Before
+// the held pitch was read, the drag stayed the file's all through the held glide (+18 %).
+TEST(Identification, AHeldGlideLearnsItsDragFromItsPitch) {
+    DraggyDive d(0.85f);
+    d.hint_u = 0.1f;
+    d.k.theta = -0.33f;
+    int held = 0, glide = 0;
+    for (int i = 0; i < 20000 && d.loop.mode() != gg::Mode::PULLUP; ++i) {
+        d.step();
+        ASSERT_TRUE(std::isfinite(d.out.mass_cmd) && std::isfinite(d.out.pump_volume_cmd));
+        if (d.loop.mode() != gg::Mode::GLIDE_DOWN || d.k.t < 60.0f) continue;
+        ++glide;
+        held += d.out.alpha_held ? 1 : 0;
+    }
+    ASSERT_EQ(d.loop.mode(), gg::Mode::PULLUP) << gg::mode_name(d.loop.mode());
+    ASSERT_GT(glide, 1000);
+    EXPECT_GT(held, glide * 9 / 10);  // a held glide, not one that pitch pins
+    EXPECT_NEAR(d.out.C_D0_est, 0.85f * vp::C_D0, 0.05f * 0.85f * vp::C_D0);
+    EXPECT_NEAR(d.loop.polar().C_D0, d.out.C_D0_est, gg::params::polar_refresh_fraction * vp::C_D0);
+}

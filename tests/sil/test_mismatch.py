@@ -25,13 +25,12 @@ FAST = {  # make test
     "mismatch_drag_plus25": 0.985,
     # [0.993 low-passed; 0.995; 0.982 before the gate] before 0.658 and a stall (alpha 0.192 against 0.172)
     "mismatch_combo": 0.985,
-}
-FAST_HELD = {  # make test: a glide held near the pitch limit, judged on the fraction and the stall
-    # [0.967, seeds 2/3 0.967/0.967 (2026-12-22); 0.939 (0.938 on 2026-12-17) before a held glide
-    # stopped learning a known vertical current from its residual: it read the model's error, 11 mm/s,
-    # as a downdraft] before 0.937. Its V_r RMS is 2.3 cm/s (3.8 before): the held alpha's glide is
-    # read on the file's K
-    "mismatch_induced_minus15": 0.955,
+    # A glide held near the pitch limit. [0.981 since a held glide learns its drag from its pitch
+    # (2026-12-22: V_r RMS 0.39 cm/s, 2.3 before; it reads -16 % C_D0, the K error's equivalent at
+    # the top of theta(alpha)); 0.967 before that; 0.939 before a held glide stopped learning a known
+    # vertical current from its residual (it read the model's error, 11 mm/s, as a downdraft)]
+    # before 0.937
+    "mismatch_induced_minus15": 0.97,
 }
 SLOW = {  # make test-all
     "mismatch_drag_minus25": 0.985,            # [0.994]
@@ -46,12 +45,14 @@ SLOW = {  # make test-all
     "mismatch_lift_plus10": 0.985,             # [0.997 on 2026-12-17, alpha held] before 0.903 and a stall
 }
 STALLS = {  # not solved: the glide sits past the true vehicle's top of theta(alpha)
-    "mismatch_combo_tail": "stalls 30 s into the first glide (alpha 0.265, 0.969 on 2026-12-22 since a held glide "
-                           "stopped learning a known w_c from its residual; 0.983, 0.232 and 0.264 before): its top of "
-                           "theta(alpha) is 0.05 rad steeper than the target's pitch (-0.314). "
-                           "The dive entry's pitch passes that target by 65 mrad at 30 s (-0.250; the nominal tail "
-                           "+0.15 row's too, at alpha 0.117), and here alpha goes to 0.22; it then stays beyond "
-                           "stall (0.18-0.21) at pitch -0.32 to -0.34, read as 0.10-0.16 from the sink rate",
+    "mismatch_combo_tail": "stalls 30 s into the first glide (alpha 0.265, 0.964 on 2026-12-22 since a held glide "
+                           "learns its drag from its pitch, 0.969 before, since it stopped learning a known w_c from "
+                           "its residual; 0.983, 0.232 and 0.264 before): its top of theta(alpha) is 0.05 rad steeper "
+                           "than the target's pitch (-0.314). The dive entry's pitch passes that target by 65 mrad at "
+                           "30 s (-0.250; the nominal tail +0.15 row's too, at alpha 0.117), and here alpha goes to "
+                           "0.22; it then stays beyond stall (0.18-0.21) at pitch -0.32 to -0.36, read as 0.12-0.14 "
+                           "from the sink rate: the held pitch learns C_D0 to 4.5 % short of the truth by 400 s, too "
+                           "late, and the post-stall glide does not bring it back",
 }
 C_D0_ONLY = {"mismatch_drag_plus25", "mismatch_drag_minus25"}
 BALLAST_FLY_VOLUME = spec().params["ballast_fly_volume"].value  # m^3: beyond it the firmware flies its ballast
@@ -83,18 +84,11 @@ def _check(tmp_path, name, floor):
 def test_mismatch(firmware, tmp_path, name):
     est = _check(tmp_path, name, FAST[name])
     # Issue 10's estimator accuracy on the mismatched vehicle: alpha <= 0.5 deg [0.07, 0.08 deg],
-    # V_r <= 1 cm/s [0.45, 0.46 cm/s; 1.8, 1.9 before the identified drag was flown at 1 sigma],
-    # w_c <= 5 mm/s [1.7, 1.9 mm/s].
+    # V_r <= 1 cm/s [0.45, 0.46 cm/s; 1.8, 1.9 before the identified drag was flown at 1 sigma;
+    # induced -15 %, held: 0.09 deg, 0.39 cm/s], w_c <= 5 mm/s [1.7, 1.9 mm/s; held: 0.0, the hints'].
     assert est["alpha_rms_rad"] <= math.radians(0.5)
     assert est["V_r_rms_mps"] <= 0.01
     assert est["w_c_rms_mps"] <= 0.005
-
-
-@pytest.mark.parametrize("name", sorted(FAST_HELD))
-def test_mismatch_held(firmware, tmp_path, name):
-    est = _check(tmp_path, name, FAST_HELD[name])
-    assert est["V_r_rms_mps"] <= 0.03  # [2.3 cm/s]
-    assert est["w_c_rms_mps"] <= 0.005  # [0.0 mm/s: the hints' still water; 8.0 when learnt from the residual]
 
 
 @pytest.mark.slow
@@ -105,7 +99,7 @@ def test_mismatch_sweep(firmware, tmp_path, name):
 
 OTHER_SEEDS = {"mismatch_drag_plus25": FAST["mismatch_drag_plus25"], "mismatch_combo": FAST["mismatch_combo"],
                "mismatch_induced_plus15": SLOW["mismatch_induced_plus15"],
-               "mismatch_induced_minus15": FAST_HELD["mismatch_induced_minus15"]}
+               "mismatch_induced_minus15": FAST["mismatch_induced_minus15"]}
 
 
 @pytest.mark.slow
@@ -115,11 +109,12 @@ def test_mismatch_with_other_noise(firmware, tmp_path, name, seed):
     """The cases whose drag is learnt and flown, with other sensor-noise seeds, against the same
     floors: what is learnt must not hang on one noise draw (induced+15 with seed 2 flew 0.919 when
     the drag gate read the measured pitch's alpha). Measured 2026-12-21, seeds 2/3: drag+25
-    0.9977/0.9976, combo 0.9938/0.9944, induced+15 0.9822/0.9827; 2026-12-22 induced-15 0.9671/0.9672."""
+    0.9977/0.9976, combo 0.9938/0.9944, induced+15 0.9822/0.9827; 2026-12-22 induced-15 0.9805/0.9802
+    (V_r 0.41/0.48 cm/s; 0.9671/0.9672 before a held glide learnt its drag from its pitch)."""
     main, v, est, frac = _fly(tmp_path, name, seed=seed)
     assert not main.stalled, f"stalled: max alpha {main.max_alpha:.3f} rad against {v.alpha_stall:.3f}"
     assert frac >= OTHER_SEEDS[name]
-    assert est["V_r_rms_mps"] <= (0.01 if name in FAST else 0.03)  # [0.43-0.55 cm/s; induced+15 1.32-1.39, -15 2.30]
+    assert est["V_r_rms_mps"] <= (0.01 if name in FAST else 0.03)  # [0.41-0.55 cm/s; induced+15 1.32-1.39]
 
 
 @pytest.mark.slow

@@ -46,8 +46,10 @@ void str(char*& p, const char* s) { while (*s) *p++ = *s++; }
 // Kind::FLOWN is the same dive with the pitch following the commanded mass through the moment
 // balance (a first-order lag), so it is flown whole: the vehicle sinks 15 % slower than the
 // file's steady glide (0.120 against 0.1405 m/s), the firmware identifies a higher C_D0 and flies
-// it, and from step 4000 to the turn a 0.1 m/s updraft hint puts the glide beyond the top of
-// theta(alpha), where it holds alpha from the sink rate. Its step cost is the bench's figure.
+// it, from step 4000 a +0.1 m/s tail hint puts its glide next to the top of theta(alpha), held
+// short of the pitch limit (its drag learnt from its pitch), and from step 5000 to the turn a
+// 0.1 m/s updraft hint puts it beyond the top, where it holds alpha from the sink rate. Its step
+// cost is the bench's figure.
 // Its outputs are not compared across targets: the pitch follows the commands, so float libm
 // differences grow through the loop (1.6 mm of mass within the held phase, measured).
 struct Sequence {
@@ -85,10 +87,11 @@ struct Sequence {
         in.pump_volume = {k == 0 ? -2.434e-4f : last.pump_volume_cmd, t, true};
         in.gps_x = {0.0f, t, depth < 0.5f};
         if (k >= 1000 && k % 100 == 0) {  // a CURRENT_HINT every 10 s, as the SIL plant sends
-            const bool updraft = kind == Kind::FLOWN && k >= 4000 && k < 6000;
-            in.hint_u_c = {updraft ? 0.0f : -0.2f, t, true};
+            const bool tail = kind == Kind::FLOWN && k >= 4000 && k < 5000;
+            const bool updraft = kind == Kind::FLOWN && k >= 5000 && k < 6000;
+            in.hint_u_c = {updraft ? 0.0f : (tail ? 0.1f : -0.2f), t, true};
             in.hint_w_c = {updraft ? -0.1f : 0.0f, t, true};
-            in.hint_sigma = updraft ? 0.002f : 0.02f;
+            in.hint_sigma = updraft || tail ? 0.002f : 0.02f;
         }
         if (k == 3000) in.depth.value = NAN;  // a bad sample must not propagate
     }
