@@ -55,6 +55,20 @@ struct DraggyDive {
         loop.step(in, out);
         k.advance(out, cfg.dt);
     }
+    // Flies to the pull-up, every command finite; counts the dive's steps past its first 60 s and
+    // those held among them, and calls each() on each of those steps.
+    template <class Each>
+    void fly_dive(int& glide, int& held, Each each) {
+        for (int i = 0; i < 20000 && loop.mode() != gg::Mode::PULLUP; ++i) {
+            step();
+            ASSERT_TRUE(std::isfinite(out.mass_cmd) && std::isfinite(out.pump_volume_cmd));
+            if (loop.mode() != gg::Mode::GLIDE_DOWN || k.t < 60.0f) continue;
+            ++glide;
+            held += out.alpha_held ? 1 : 0;
+            each();
+        }
+        ASSERT_EQ(loop.mode(), gg::Mode::PULLUP) << gg::mode_name(loop.mode());
+    }
 };
 }  // namespace
 
@@ -213,17 +227,13 @@ TEST(Identification, AHeldGlideTakesItsVerticalCurrentFromTheHintsNotFromItsResi
     d.k.w_c = -0.004f;  // an updraft the hints do not tell
     int held = 0, glide = 0;
     float w_held = NAN;  // the current when the glide is first held with it known, for the message
-    for (int i = 0; i < 20000 && d.loop.mode() != gg::Mode::PULLUP; ++i) {
-        d.step();
-        ASSERT_TRUE(std::isfinite(d.out.mass_cmd) && std::isfinite(d.out.pump_volume_cmd));
-        if (d.loop.mode() != gg::Mode::GLIDE_DOWN || d.k.t < 60.0f) continue;
-        ++glide;
-        held += d.out.alpha_held ? 1 : 0;
-        ASSERT_LE(d.out.w_c_sigma, gg::params::alpha_hold_w_sigma) << "t " << d.k.t;  // known from the hints
+    bool known = true;   // from the hints, all through
+    ASSERT_NO_FATAL_FAILURE(d.fly_dive(glide, held, [&] {
+        known = known && d.out.w_c_sigma <= gg::params::alpha_hold_w_sigma;
         if (std::isnan(w_held)) w_held = d.out.w_c_est;
-    }
-    ASSERT_EQ(d.loop.mode(), gg::Mode::PULLUP) << gg::mode_name(d.loop.mode());
+    }));
     ASSERT_GT(glide, 1000);
+    EXPECT_TRUE(known);
     EXPECT_EQ(held, glide);  // held all through
     // By the pull-up only the hints have moved it since (0.02 m/s of sigma each, telling still
     // water): the -1.5 mm/s the entry learnt has gone back to 0; learnt from the residual it is the
@@ -242,14 +252,7 @@ TEST(Identification, AHeldGlideLearnsItsDragFromItsPitch) {
     d.hint_u = 0.1f;
     d.k.theta = -0.33f;
     int held = 0, glide = 0;
-    for (int i = 0; i < 20000 && d.loop.mode() != gg::Mode::PULLUP; ++i) {
-        d.step();
-        ASSERT_TRUE(std::isfinite(d.out.mass_cmd) && std::isfinite(d.out.pump_volume_cmd));
-        if (d.loop.mode() != gg::Mode::GLIDE_DOWN || d.k.t < 60.0f) continue;
-        ++glide;
-        held += d.out.alpha_held ? 1 : 0;
-    }
-    ASSERT_EQ(d.loop.mode(), gg::Mode::PULLUP) << gg::mode_name(d.loop.mode());
+    ASSERT_NO_FATAL_FAILURE(d.fly_dive(glide, held, [] {}));
     ASSERT_GT(glide, 1000);
     EXPECT_GT(held, glide * 9 / 10);  // a held glide, not one that pitch pins
     EXPECT_NEAR(d.out.C_D0_est, 0.85f * vp::C_D0, 0.05f * 0.85f * vp::C_D0);
