@@ -29,7 +29,7 @@ float alpha_from_sink(float sink_abs, float W_m_abs, const Polar& p) {
 
 // Implicit in the sink rate: at a fixed sink, alpha moves with C_D0 by -(ds/dC_D0) / (ds/dalpha),
 // and the pitch with it along the family (forward differences: each side is one closed-form glide).
-float held_pitch_drag_sensitivity(float alpha_abs, float W_m_abs, const Polar& p) {
+HeldPitch held_pitch(float alpha_abs, float W_m_abs, const Polar& p) {
     const float da = params::held_pitch_alpha_step, dC = params::drag_sensitivity_step * vp::C_D0;
     Polar draggier = p;
     draggier.C_D0 += dC;
@@ -39,7 +39,7 @@ float held_pitch_drag_sensitivity(float alpha_abs, float W_m_abs, const Polar& p
     const float th0 = steady_pitch(alpha_abs, p);
     const float dth_da = (steady_pitch(alpha_abs + da, p) - th0) / da;
     const float dth_dC = (steady_pitch(alpha_abs, draggier) - th0) / dC;
-    return ds_da != 0.0f ? dth_dC - dth_da * ds_dC / ds_da : dth_dC;
+    return {th0, dth_da, ds_da != 0.0f ? dth_dC - dth_da * ds_dC / ds_da : dth_dC};
 }
 
 // The target is taken at once, not ramped: the glide must cross the fold (the saddle-node at

@@ -22,12 +22,17 @@ float steady_sink(float alpha_abs, float W_m_abs, const Polar& p);
 // bisection from 0 to alpha_hold_read_max, beyond stall (so that the stall guard can see a stall)
 // (the steady sink of the seed's polar falls monotonically to 0.4 rad and beyond); clamped there.
 float alpha_from_sink(float sink_abs, float W_m_abs, const Polar& p);
-// d theta / d C_D0 of the steady dive that sinks at a fixed rate through the water, at its |alpha|:
-// how the pitch a held glide needs moves with the drag (the held glide's pitch residual,
-// GuidanceLoop::update_from_held_pitch). Near the top of theta(alpha) it is the pitch's own
-// sensitivity, -cos^2(gamma_r) / C_L (about -2.6 rad per unit C_D0 at C_L 0.32), where the
-// depth rate's at a fixed pitch is unbounded.
-float held_pitch_drag_sensitivity(float alpha_abs, float W_m_abs, const Polar& p);
+// The held glide's pitch model at |alpha| (GuidanceLoop::update_from_held_pitch): the steady dive
+// pitch (3.3), its slope d theta / d alpha along the family, and d theta / d C_D0 of the steady dive
+// that sinks at a fixed rate through the water, i.e. how the pitch a held glide needs moves with the
+// drag. Near the top of theta(alpha) that is the pitch's own sensitivity, -cos^2(gamma_r) / C_L
+// (about -2.6 rad per unit C_D0 at C_L 0.32), where the depth rate's at a fixed pitch is unbounded.
+struct HeldPitch {
+    float theta;              // rad, dive convention
+    float slope;              // d theta / d alpha
+    float drag_sensitivity;   // d theta / d C_D0 at a fixed sink rate
+};
+HeldPitch held_pitch(float alpha_abs, float W_m_abs, const Polar& p);
 
 class AlphaHold {
 public:

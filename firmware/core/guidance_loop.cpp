@@ -300,7 +300,7 @@ void GuidanceLoop::update_from_depth_rate(Step& s) {
 // A held glide whose vertical current is known learns its drag from its pitch: the pitch of the steady
 // glide that sinks at the measured rate through the water (the rate the hold reads alpha from) is
 // steeper the draggier the wing, and near the top of theta(alpha), where the depth rate at a fixed
-// pitch cannot say C_D0 (update_from_depth_rate), it says it best (held_pitch_drag_sensitivity).
+// pitch cannot say C_D0 (update_from_depth_rate), it says it best (held_pitch).
 // With 15 % less induced drag than the file's, the held glide read -16 % C_D0 (K's equivalent at the
 // top), held the true alpha to 0.1 deg and flew 0.981 of the achievable optimum (0.967 reading the
 // sink rate through the file's polar; SIL, measured). Steady glides only, on the polar the sink's
@@ -319,16 +319,13 @@ void GuidanceLoop::update_from_held_pitch(Step& s) {
         return;
     const bool climb = mode_ == Mode::GLIDE_UP;
     const float theta = climb ? -theta_lp_ : theta_lp_;  // the dive convention of the steady family
-    const float theta_model = steady_pitch(alpha_sink_, polar_);
-    const float r = theta - theta_model + held_accel_ * std::cos(theta_model - alpha_sink_) / alpha_sink_W_;
-    const float h = held_pitch_drag_sensitivity(alpha_sink_, alpha_sink_W_, polar_);
+    const HeldPitch m = held_pitch(alpha_sink_, alpha_sink_W_, polar_);
+    const float r = theta - m.theta + held_accel_ * std::cos(m.theta - alpha_sink_) / alpha_sink_W_;
     // The sink rate's alpha is read to about held_pitch_alpha_sigma step to step: its pitch moves with
     // the slope of theta(alpha) there (0 at the top, 0.5 at alpha 0.2).
-    const float slope = (steady_pitch(alpha_sink_ + params::held_pitch_alpha_step, polar_) - theta_model) /
-                        params::held_pitch_alpha_step;
     const float sigma = std::sqrt(params::held_pitch_sigma * params::held_pitch_sigma +
-                                  slope * slope * params::held_pitch_alpha_sigma * params::held_pitch_alpha_sigma);
-    if (est_.update_held_pitch(r, h, polar_.C_D0 - vp::C_D0, sigma))
+                                  m.slope * m.slope * params::held_pitch_alpha_sigma * params::held_pitch_alpha_sigma);
+    if (est_.update_held_pitch(r, m.drag_sensitivity, polar_.C_D0 - vp::C_D0, sigma))
         diverged_ = false;
     else
         s.flags = set(s.flags, FLAG_ESTIMATE_REJECTED);
@@ -350,7 +347,7 @@ void GuidanceLoop::watch_depth_rate_steadiness(float t) {
     // The held glide's along-path acceleration over the window, from the steady speed of the sink
     // rate's alpha at its two ends (update_from_held_pitch).
     const float V_held = holding_alpha_ ? held_speed(alpha_sink_, alpha_sink_W_, false) : 0.0f;
-    held_accel_ok_ = holding_alpha_ && V_held_ref_ > 0.0f && t > zdot_ref_t_;
+    held_accel_ok_ = holding_alpha_ && V_held_ref_ > 0.0f;  // the window has elapsed: t > zdot_ref_t_
     held_accel_ = held_accel_ok_ ? (V_held - V_held_ref_) / (t - zdot_ref_t_) : 0.0f;
     V_held_ref_ = V_held;
     zdot_ref_ = est_.depth_rate();

@@ -67,11 +67,13 @@ TEST(AlphaHold, TheHeldPitchsDragSensitivityIsThePitchAtTheSameSinkOnADraggierPo
         const float s = gg::steady_sink(a, vp::W_m_nominal, p);
         const float a_q = gg::alpha_from_sink(s, vp::W_m_nominal, q);
         const float fd = (gg::steady_pitch(a_q, q) - gg::steady_pitch(a, p)) / dC;
-        const float h = gg::held_pitch_drag_sensitivity(a, vp::W_m_nominal, p);
+        const gg::HeldPitch m = gg::held_pitch(a, vp::W_m_nominal, p);
+        const float h = m.drag_sensitivity;
+        EXPECT_EQ(m.theta, gg::steady_pitch(a, p));
         EXPECT_LT(h, 0.0f) << "alpha " << a;
         EXPECT_NEAR(h, fd, 0.03f * std::fabs(fd)) << "alpha " << a;  // both are first-order differences
     }
     const float a_top = p.alpha_peak, C_L = vp::C_L_alpha * a_top;
     const float gamma = gg::steady_pitch(a_top, p) - a_top;
-    EXPECT_NEAR(gg::held_pitch_drag_sensitivity(a_top, vp::W_m_nominal, p), -std::cos(gamma) * std::cos(gamma) / C_L, 0.05f);
+    EXPECT_NEAR(gg::held_pitch(a_top, vp::W_m_nominal, p).drag_sensitivity, -std::cos(gamma) * std::cos(gamma) / C_L, 0.05f);
 }
