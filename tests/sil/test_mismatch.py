@@ -52,7 +52,10 @@ STALLS = {  # not solved: the glide sits past the true vehicle's top of theta(al
                            "30 s (-0.250; the nominal tail +0.15 row's too, at alpha 0.117), and here alpha goes to "
                            "0.22; it then stays beyond stall (0.18-0.21) at pitch -0.32 to -0.36, read as 0.12-0.14 "
                            "from the sink rate: the held pitch learns C_D0 to 4.5 % short of the truth by 400 s, too "
-                           "late, and the post-stall glide does not bring it back",
+                           "late, and the post-stall glide does not bring it back. A pitch floor (no flatter than the "
+                           "top of a polar 2 sigmas draggier until the drag sigma is 7 %, learnt at the floor) flew "
+                           "0.995 without a stall on 2026-12-23, but cost the nominal tail +0.15/+0.20 rows 1.1/1.2 % "
+                           "and the +0.20 row's V_r accuracy (1.4 cm/s RMS): not flown",
 }
 C_D0_ONLY = {"mismatch_drag_plus25", "mismatch_drag_minus25"}
 BALLAST_FLY_VOLUME = spec().params["ballast_fly_volume"].value  # m^3: beyond it the firmware flies its ballast
