@@ -56,6 +56,10 @@ STALLS = {  # not solved: the glide sits past the true vehicle's top of theta(al
                            "top of a polar 2 sigmas draggier until the drag sigma is 7 %, learnt at the floor) flew "
                            "0.995 without a stall on 2026-12-23, but cost the nominal tail +0.15/+0.20 rows 1.1/1.2 % "
                            "and the +0.20 row's V_r accuracy (1.4 cm/s RMS): not flown",
+    "mismatch_combo_tail20": "stalls (alpha 0.260, 0.986 on 2026-12-23): the same vehicle in a +0.20 m/s tail, whose "
+                             "optimum (0.105 rad on the file's polar) is held beyond the pitch limit from the sink "
+                             "rate, read through a polar that is not the vehicle's; with a pitch floor in the dive "
+                             "entry too (alpha 0.21)",
 }
 C_D0_ONLY = {"mismatch_drag_plus25", "mismatch_drag_minus25"}
 BALLAST_FLY_VOLUME = spec().params["ballast_fly_volume"].value  # m^3: beyond it the firmware flies its ballast
