@@ -32,9 +32,9 @@ def main() -> None:
     report("guidance step on Cortex-M4 (QEMU icount), mean", mean, "inst", goal="<= 10000",
            extra="12000 steps of the flown self-test dive: identification, polar rebuilds, glides held short of and beyond the pitch limit")
     report("guidance step on Cortex-M4 (QEMU icount), worst", peak, "inst",
-           extra="the statics are built by the recorded sequence before it, untimed")
+           extra="over it and 5000 steps of the floored dive (a tail current from the start: the pitch floor, then the held glide)")
     report("guidance step on Cortex-M4 (QEMU icount), worst after the first", after_init, "inst", goal="<= 20000",
-           extra="includes the identified polar's rebuilds")
+           extra="includes the identified polar's rebuilds and the floor's steady-glide solves")
 
 
 if __name__ == "__main__":

@@ -38,9 +38,11 @@ bool fresh(const Sample& s, float t, float timeout) {
 // where it can no longer be held (closer to stall; beyond the top of theta(alpha) unless alpha is
 // held from the sink rate).
 // alpha_cap: the pitch limit, or the held glide's limit where alpha is held from the sink rate.
+// alpha_optimal: |alpha| of the optimum before the cap.
 GlideTarget glide_target(float u_c, const FlightEstimator& est, Guidance guidance, const Polar& polar, float W_m,
-                         bool climb, float alpha_cap, std::uint16_t& flags) {
+                         bool climb, float alpha_cap, float& alpha_optimal, std::uint16_t& flags) {
     GlideTarget g = polar_target(u_c, est.w_c(), std::fabs(W_m), climb, est.finite() ? guidance : Guidance::LDMAX, polar);
+    alpha_optimal = std::fabs(g.alpha);
     if (g.clamped) flags = set(flags, FLAG_TABLE_CLAMPED);
     const float C_L_cap = std::fmin(params::glide_C_L_max, vp::C_L_alpha * alpha_cap);
     if (std::fabs(g.C_L) > C_L_cap) {
@@ -533,6 +535,7 @@ void GuidanceLoop::enter(Mode m, Step& s) {
     pitch_.reset();
     hold_.reset();
     holding_alpha_ = hold_beyond_ = false;
+    floor_ = Floor::UNDECIDED;
     theta_ref_.reset(last_theta_);
     climb_check_t_ = s.t;
     climb_check_depth_ = last_depth_;
@@ -761,6 +764,49 @@ float GuidanceLoop::held_speed(float alpha_held, float W_m, bool climb) const {
     return steady_glide(vp::C_L_alpha * std::fabs(alpha_held), std::fabs(W_m), climb, polar_).V_r;
 }
 
+// A glide whose optimum would be held and sits short of the peak (next to the top of theta(alpha):
+// tail currents, weak updrafts) flies, while its drag is not known, no flatter than the top of a
+// polar pitch_floor_drag_sigmas draggier: the top is steeper the draggier the wing, and a pitch
+// flatter than the vehicle's own top has no low-alpha glide at all. C_D0 +25 %, K +9 %, C_m_alpha
+// -18 % has its top at -0.365 rad, the file's at -0.312; the +0.15 m/s tail current's target (-0.314)
+// stalled it 30 s into the glide (alpha 0.265), and its pitch, mass and depth rate over those 30 s
+// were the nominal vehicle's to a few mrad, mm and mm/s (SIL, measured): nothing in them says which
+// vehicle it is before it stalls. At the floor pitch pins alpha (low branch), so its depth rate
+// learns the drag (update_from_depth_rate); once its sigma is below pitch_floor_release_fraction, or
+// below pitch_floor_confirm_fraction with the drag learnt the file's within that sigma (a nominal row
+// lets go 60-80 s into the dive, not 120 s: Table 3.5's 0.05 m/s updraft flew 0.983 of its achievable
+// optimum, 0.979 held to 7 %), the floor is let go for the rest of the glide. Decided at the glide's
+// first step on the optimum before any cap: beyond the peak (the 0.1 m/s updraft's alpha 0.145) the
+// floor cost 3.6 % of range and no case of the mismatch sweep stalls unfloored. The top moves by
+// d theta / d C_D0 = -C_L / (C_L^2 + C_D^2) at alpha_peak (the envelope of (3.3), (3.6)); the floor is
+// the alpha of the flown polar's low-branch glide at that pitch (theta(alpha) does not depend on the
+// weight), found again only when the sigma or the polar has moved. Returns the |alpha| cap
+// (glide_alpha_limit: none).
+float GuidanceLoop::drag_floor_alpha(float alpha_optimal) {
+    const float sigma = est_.sigma_drag();
+    const bool confirmed = sigma <= params::pitch_floor_confirm_fraction * vp::C_D0 && std::fabs(est_.drag_offset()) <= sigma;
+    const bool unknown = sigma > params::pitch_floor_release_fraction * vp::C_D0 && !confirmed;
+    if (floor_ == Floor::UNDECIDED) {
+        const float a = alpha_optimal;
+        const bool near_top = a > params::alpha_hold_from_fraction * polar_.alpha_pitch_limit && a <= polar_.alpha_peak;
+        floor_ = cfg_.guidance == Guidance::OPTIMAL && unknown && near_top ? Floor::FLOORED : Floor::NONE;
+    } else if (floor_ == Floor::FLOORED && !unknown) {
+        floor_ = Floor::NONE;
+    }
+    if (floor_ != Floor::FLOORED) return params::glide_alpha_limit;
+    if (polar_.C_D0 != floor_C_D0_ || !(std::fabs(sigma - floor_sigma_) <= params::pitch_floor_resolve * floor_sigma_)) {
+        const float C_L = vp::C_L_alpha * polar_.alpha_peak;
+        const float C_D = polar_.C_D(C_L);
+        const float top = steady_pitch(polar_.alpha_peak, polar_);  // the dive's (negative)
+        const float theta_floor = top - params::pitch_floor_drag_sigmas * sigma * C_L / (C_L * C_L + C_D * C_D);
+        const SteadyState ss = steady_from_pitch(theta_floor, vp::W_m_nominal, false, polar_);
+        floor_alpha_ = ss.ok ? std::fabs(ss.alpha) : ldmax_C_L(polar_) / vp::C_L_alpha;
+        floor_sigma_ = sigma;
+        floor_C_D0_ = polar_.C_D0;
+    }
+    return floor_alpha_;
+}
+
 // The alpha the stall guard reads: the larger of the pitch's and, in a held glide whose depth rate
 // holds still (watch_depth_rate_steadiness), the sink rate's. The sink rate is read through the
 // steady family (3.1)-(3.3), and in a transient it is no steady glide's: in the tail rows' dive entry
@@ -808,8 +854,14 @@ float GuidanceLoop::glide_mass_command(Step& s, float W_m, bool climb, Outputs& 
     const bool hold_ok = alpha_hold_allowed(s);
     const float alpha_cap =
         hold_ok && est_.sigma_w() <= params::alpha_hold_w_sigma ? params::alpha_hold_max : polar_.alpha_pitch_limit;
-    GlideTarget g = glide_target(u_c, est_, cfg_.guidance, polar_, W_m, climb, alpha_cap, s.flags);
-    const float hold_offset = hold_alpha(hold_ok, g, W_m, climb);
+    float alpha_optimal = 0.0f;
+    GlideTarget g = glide_target(u_c, est_, cfg_.guidance, polar_, W_m, climb, alpha_cap, alpha_optimal, s.flags);
+    const float floor_alpha = drag_floor_alpha(alpha_optimal);
+    if (std::fabs(g.alpha) > floor_alpha) {
+        g = steady_glide(vp::C_L_alpha * floor_alpha, std::fabs(W_m), climb, polar_);
+        s.flags = set(s.flags, FLAG_C_L_CAPPED);
+    }
+    const float hold_offset = hold_alpha(hold_ok && floor_ != Floor::FLOORED, g, W_m, climb);
     g.theta = theta_ref_.follow(g.theta + pitch_offset + hold_offset, climb, steep_start_, cfg_.dt);
     out.C_L_target = g.C_L;
     out.alpha_target = g.alpha;

@@ -95,6 +95,7 @@ private:
     float hold_alpha(bool hold_ok, const GlideTarget& g, float W_m, bool climb);
     float held_speed(float alpha_held, float W_m, bool climb) const;
     float guarded_alpha(float alpha_pitch, float alpha_held) const;
+    float drag_floor_alpha(float alpha_optimal);
 
     Config cfg_;
     Mode mode_ = Mode::INIT;
@@ -117,6 +118,12 @@ private:
     PitchController pitch_;
     PitchReference theta_ref_;  // slew-limited glide pitch reference
     AlphaHold hold_;            // alpha from the sink rate, near the top of theta(alpha)
+    // The pitch floor of a glide whose optimum sits next to the top of theta(alpha) while its drag is
+    // not known (drag_floor_alpha): decided at the glide's first step, let go once.
+    enum class Floor : std::uint8_t { UNDECIDED, FLOORED, NONE };
+    Floor floor_ = Floor::UNDECIDED;
+    float floor_alpha_ = 0.0f;                    // rad, |alpha| of the flown polar's glide at the floor
+    float floor_sigma_ = -1.0f, floor_C_D0_ = 0.0f;  // the drag sigma and the polar it was found for
     bool holding_alpha_ = false, hold_beyond_ = false;  // held; beyond the pitch limit (w_c is not learnt)
     float alpha_sink_ = 0.0f;   // rad, |alpha| of the held glide's sink rate
     float alpha_sink_W_ = 0.0f, alpha_sink_C_D0_ = 0.0f;  // |W_m| and the polar's C_D0 it was read at

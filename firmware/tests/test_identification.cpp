@@ -234,7 +234,8 @@ TEST(Identification, AHeldGlideTakesItsVerticalCurrentFromTheHintsNotFromItsResi
     }));
     ASSERT_GT(glide, 1000);
     EXPECT_TRUE(known);
-    EXPECT_EQ(held, glide);  // held all through
+    // Held from the end of the pitch floor on (its drag known: drag_floor_alpha), to the pull-up.
+    EXPECT_GT(held, glide * 9 / 10);
     // By the pull-up only the hints have moved it since (0.02 m/s of sigma each, telling still
     // water): the -1.5 mm/s the entry learnt has gone back to 0; learnt from the residual it is the
     // updraft, -3.9 mm/s (measured).
@@ -257,4 +258,65 @@ TEST(Identification, AHeldGlideLearnsItsDragFromItsPitch) {
     EXPECT_GT(held, glide * 9 / 10);  // a held glide, not one that pitch pins
     EXPECT_NEAR(d.out.C_D0_est, 0.85f * vp::C_D0, 0.05f * 0.85f * vp::C_D0);
     EXPECT_NEAR(d.loop.polar().C_D0, d.out.C_D0_est, gg::params::polar_refresh_fraction * vp::C_D0);
+}
+
+// A glide whose optimum sits next to the top of theta(alpha) (a +0.15 m/s tail current: alpha 0.098
+// on the file's polar) flies no flatter than the top of a polar pitch_floor_drag_sigmas draggier while
+// its drag is not known (GuidanceLoop::drag_floor_alpha): there pitch pins alpha, and a vehicle
+// draggier than its file (whose top is steeper) still has a low-alpha glide. The floor rises as the
+// drag is learnt; this vehicle is its file's, so it is let go once the sigma is below
+// pitch_floor_confirm_fraction with the drag learnt within it (before the sigma reaches
+// pitch_floor_release_fraction). The glide then flies its optimum, held from the sink rate. The
+// (L/D)max baseline is never floored.
+TEST(Identification, AGlideNextToTheTopFliesThePitchFloorUntilItsDragIsKnown) {
+    DraggyDive d(1.0f);
+    d.hint_u = 0.15f;
+    d.k.theta = -0.33f;
+    const gg::Polar& file = gg::Polar::compiled();
+    const float C_L = vp::C_L_alpha * file.alpha_peak, C_D = file.C_D(C_L);
+    const float top = gg::steady_pitch(file.alpha_peak, file);
+    const float release = gg::params::pitch_floor_release_fraction * vp::C_D0;
+    const float confirm = gg::params::pitch_floor_confirm_fraction * vp::C_D0;
+    int floored = 0;
+    float sigma_at_release = NAN, t_release = NAN, alpha_after_release = NAN;
+    for (int i = 0; i < 20000 && d.loop.mode() != gg::Mode::PULLUP; ++i) {
+        d.step();
+        ASSERT_TRUE(std::isfinite(d.out.mass_cmd) && std::isfinite(d.out.pump_volume_cmd));
+        const float sigma = d.out.C_D0_sigma, offset = std::fabs(d.out.C_D0_est - vp::C_D0);
+        if (std::isnan(sigma_at_release) && (sigma < release || (sigma <= confirm && offset <= sigma))) {
+            sigma_at_release = sigma;
+            t_release = d.k.t;
+        }
+        if (std::isnan(alpha_after_release) && d.k.t > t_release + 1.0f) alpha_after_release = std::fabs(d.out.alpha_target);
+        // Clear of the thresholds (5 %), with the file's polar flown: the floor below is its.
+        const bool known = sigma < 1.05f * release || (sigma < 1.05f * confirm && offset < 1.05f * sigma);
+        if (d.loop.mode() != gg::Mode::GLIDE_DOWN || !std::isnan(sigma_at_release) || known ||
+            d.loop.polar().C_D0 != vp::C_D0)
+            continue;
+        ++floored;
+        // The target is the low-branch glide at the floor (its pitch reference slews there).
+        const float floor_theta = top - gg::params::pitch_floor_drag_sigmas * sigma * C_L / (C_L * C_L + C_D * C_D);
+        const gg::SteadyState at_floor = gg::steady_from_pitch(floor_theta, vp::W_m_nominal, false, file);
+        ASSERT_TRUE(at_floor.ok);
+        EXPECT_LE(std::fabs(d.out.alpha_target), at_floor.alpha + 1e-3f) << "t " << d.k.t << " sigma " << sigma;
+        EXPECT_FALSE(d.out.alpha_held) << "t " << d.k.t;
+    }
+    ASSERT_EQ(d.loop.mode(), gg::Mode::PULLUP) << gg::mode_name(d.loop.mode());
+    EXPECT_GT(floored, 200);  // a floor was flown, for the first 20 s of the glide at least
+    ASSERT_FALSE(std::isnan(sigma_at_release));
+    EXPECT_GT(sigma_at_release, release);  // let go as its file's vehicle, before 7 %
+    // A second after, the optimum's alpha (beyond the floor's, 0.07 there).
+    EXPECT_GT(alpha_after_release, gg::params::alpha_hold_from_fraction * file.alpha_pitch_limit) << "t " << t_release;
+    // Once let go, the optimum: held from the sink rate, its alpha beyond the floor's.
+    EXPECT_TRUE(d.out.alpha_held);
+    EXPECT_GT(std::fabs(d.out.alpha_target), gg::params::alpha_hold_from_fraction * file.alpha_pitch_limit);
+
+    DraggyDive base(1.0f);
+    base.hint_u = 0.15f;
+    base.k.theta = -0.33f;
+    base.cfg.guidance = gg::Guidance::LDMAX;
+    base.loop = gg::GuidanceLoop(base.cfg);
+    const float ldmax_alpha = gg::ldmax_C_L(file) / vp::C_L_alpha;
+    int n = 0, m = 0;
+    ASSERT_NO_FATAL_FAILURE(base.fly_dive(n, m, [&] { EXPECT_NEAR(std::fabs(base.out.alpha_target), ldmax_alpha, 1e-4f); }));
 }

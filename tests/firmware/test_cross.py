@@ -34,7 +34,7 @@ def test_qemu_selftest_exits_0(arm_elves):
     p = run_qemu(arm_elves["selftest"])
     out = p.stdout + p.stderr
     assert p.returncode == 0, out[-2000:]
-    assert "selftest steps 12000 failures 0" in out
+    assert "flown selftest steps 12000 failures 0" in out and "floored selftest steps 5000 failures 0" in out
 
 
 def _rows(text):

@@ -10,7 +10,9 @@ commit dc2e6a5 (before the mission layer was split into handlers), kept in
 tests/sil/pinned_summaries.json. Re-record them only for a change that is meant to alter
 behaviour, and say so in the commit.
 
-    scripts/netns.sh .venv/bin/python tests/sil/pinned.py record [--pil]
+    scripts/netns.sh .venv/bin/python tests/sil/pinned.py record [--pil] [NAME ...]
+
+NAME: only these scenarios (of FAST and SWEEP), the other records kept as they are.
 """
 from __future__ import annotations
 
@@ -80,7 +82,12 @@ def main(argv: list[str]) -> int:
         if "--pil" in argv:
             pins["pil:default"] = fly("default", Path(tmp), target="qemu")
         else:
-            for name in FAST + SWEEP:
+            names = [a for a in argv[1:] if not a.startswith("--")] or FAST + SWEEP
+            unknown = sorted(set(names) - set(FAST + SWEEP))
+            if unknown:
+                print(f"not a pinned scenario: {', '.join(unknown)} (pinned: {', '.join(FAST + SWEEP)})", file=sys.stderr)
+                return 2
+            for name in names:
                 pins[name] = fly(name, Path(tmp))
                 print(name, pins[name]["main"]["range_m"], file=sys.stderr)
     PIN_FILE.write_text(json.dumps(pins, indent=1, sort_keys=True) + "\n")

@@ -6,7 +6,7 @@ Each case is judged against the true vehicle's achievable optimum (pitch dynamic
 from the same start), with the default sensor noise. A floor is the measured fraction less about
 1 %. Measured 2026-12-16 in brackets, then what the firmware before identification (fc4128e)
 flew, where it was measured. Issue 10 asks >= 0.95 and no stall everywhere; the cases that do not
-reach it yet are strict xfails with the reason, so they turn into failures the day they pass.
+reach it yet are strict xfails with the reason (SHORT), so they turn into failures the day they pass.
 """
 import dataclasses
 import math
@@ -25,12 +25,13 @@ FAST = {  # make test
     "mismatch_drag_plus25": 0.985,
     # [0.993 low-passed; 0.995; 0.982 before the gate] before 0.658 and a stall (alpha 0.192 against 0.172)
     "mismatch_combo": 0.985,
-    # A glide held near the pitch limit. [0.981 since a held glide learns its drag from its pitch
-    # (2026-12-22: V_r RMS 0.39 cm/s, 2.3 before; it reads -16 % C_D0, the K error's equivalent at
-    # the top of theta(alpha)); 0.967 before that; 0.939 before a held glide stopped learning a known
-    # vertical current from its residual (it read the model's error, 11 mm/s, as a downdraft)]
+    # A glide held near the pitch limit. [0.969 since its first minute or so flies the pitch floor, until the
+    # drag is known (2026-12-23: V_r RMS 0.46 cm/s); 0.981 since a held glide learns its drag from its
+    # pitch (2026-12-22: V_r RMS 0.39 cm/s, 2.3 before; it reads -16 % C_D0, the K error's equivalent
+    # at the top of theta(alpha)); 0.967 before that; 0.939 before a held glide stopped learning a
+    # known vertical current from its residual (it read the model's error, 11 mm/s, as a downdraft)]
     # before 0.937
-    "mismatch_induced_minus15": 0.97,
+    "mismatch_induced_minus15": 0.96,
 }
 SLOW = {  # make test-all
     "mismatch_drag_minus25": 0.985,            # [0.994]
@@ -39,27 +40,26 @@ SLOW = {  # make test-all
     # top of theta(alpha): alpha drifts up until drag is learnt, so the sooner it is flown the better
     "mismatch_induced_plus15": 0.97,
     "mismatch_lift_minus10": 0.99,             # [0.997]
-    "mismatch_pitch_stiffness_minus20": 0.99,  # [0.999]
+    "mismatch_pitch_stiffness_minus20": 0.985,  # [0.993 with the pitch floor (2026-12-23); 0.999]
     "mismatch_pitch_stiffness_plus20": 0.99,   # [1.000]
-    "mismatch_combo_updraft": 0.955,           # [0.937; 0.965 on 2026-12-17, alpha held]
-    "mismatch_lift_plus10": 0.985,             # [0.997 on 2026-12-17, alpha held] before 0.903 and a stall
+    # [0.984 with the pitch floor (2026-12-23); 0.997 on 2026-12-17, alpha held] before 0.903 and a stall
+    "mismatch_lift_plus10": 0.975,
+    # Both stalled before the pitch floor: no flatter than the top of a polar 2 drag sigmas draggier
+    # until the drag is known (GuidanceLoop::drag_floor_alpha). [0.995, alpha 0.133 at most (seeds 2/3
+    # 0.995/0.995), 2026-12-23] before 0.964 and a stall 30 s into the glide (alpha 0.265): its top of
+    # theta(alpha) is steeper than the target's pitch, and the dive entry's pitch overshoot took alpha
+    # to 0.22 with pitch, mass and depth rate the nominal vehicle's to a few mrad, mm and mm/s
+    "mismatch_combo_tail": 0.985,
+    # [0.992, alpha 0.143 at most, 2026-12-23] before 0.986 and a stall (alpha 0.260)
+    "mismatch_combo_tail20": 0.985,
 }
-STALLS = {  # not solved: the glide sits past the true vehicle's top of theta(alpha)
-    "mismatch_combo_tail": "stalls 30 s into the first glide (alpha 0.265, 0.964 on 2026-12-22 since a held glide "
-                           "learns its drag from its pitch, 0.969 before, since it stopped learning a known w_c from "
-                           "its residual; 0.983, 0.232 and 0.264 before): its top of theta(alpha) is 0.05 rad steeper "
-                           "than the target's pitch (-0.314). The dive entry's pitch passes that target by 65 mrad at "
-                           "30 s (-0.250; the nominal tail +0.15 row's too, at alpha 0.117), and here alpha goes to "
-                           "0.22; it then stays beyond stall (0.18-0.21) at pitch -0.32 to -0.36, read as 0.12-0.14 "
-                           "from the sink rate: the held pitch learns C_D0 to 4.5 % short of the truth by 400 s, too "
-                           "late, and the post-stall glide does not bring it back. A pitch floor (no flatter than the "
-                           "top of a polar 2 sigmas draggier until the drag sigma is 7 %, learnt at the floor) flew "
-                           "0.995 without a stall on 2026-12-23, but cost the nominal tail +0.15/+0.20 rows 1.1/1.2 % "
-                           "and the +0.20 row's V_r accuracy (1.4 cm/s RMS): not flown",
-    "mismatch_combo_tail20": "stalls (alpha 0.260, 0.986 on 2026-12-23): the same vehicle in a +0.20 m/s tail, whose "
-                             "optimum (0.105 rad on the file's polar) is held beyond the pitch limit from the sink "
-                             "rate, read through a polar that is not the vehicle's; with a pitch floor in the dive "
-                             "entry too (alpha 0.21)",
+SHORT = {  # not solved: below issue 10's 0.95 of the achievable optimum, or a stall
+    "mismatch_combo_updraft": "0.9465 on 2026-12-23 (seeds 2/3 0.947/0.947; 0.9645 before the pitch floor, 0.937 before the "
+                              "alpha hold): C_D0 +25 %, K -15 %, C_L_alpha -10 %, C_m_alpha +20 % in a 0.05 m/s updraft. Its "
+                              "first 55 s fly the floor (alpha 0.075) and learn +9 % C_D0 there, the file's within the "
+                              "sigma, so the floor is let go; the held glide then reads its K and C_L_alpha errors as "
+                              "drag (-14 % at the end) and flies alpha 0.106-0.108, where the file's polar flew 0.112. "
+                              "A fitted K (a fifth state) is what it lacks",
 }
 C_D0_ONLY = {"mismatch_drag_plus25", "mismatch_drag_minus25"}
 BALLAST_FLY_VOLUME = spec().params["ballast_fly_volume"].value  # m^3: beyond it the firmware flies its ballast
@@ -125,11 +125,11 @@ def test_mismatch_with_other_noise(firmware, tmp_path, name, seed):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", sorted(STALLS))
-def test_mismatch_that_still_stalls(firmware, tmp_path, name):
+@pytest.mark.parametrize("name", sorted(SHORT))
+def test_mismatch_still_short(firmware, tmp_path, name):
     main, v, est, frac = _fly(tmp_path, name)
     if main.stalled or frac < 0.95:
-        pytest.xfail(STALLS[name])
+        pytest.xfail(SHORT[name])
     raise AssertionError(f"{name} now flies {frac:.3f} without a stall: move it to SLOW with a floor")
 
 

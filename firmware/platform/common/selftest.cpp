@@ -50,6 +50,11 @@ void str(char*& p, const char* s) { while (*s) *p++ = *s++; }
 // short of the pitch limit (its drag learnt from its pitch), and from step 5000 to the turn a
 // 0.1 m/s updraft hint puts it beyond the top, where it holds alpha from the sink rate. Its step
 // cost is the bench's figure.
+// Kind::FLOORED flies the same dive with a +0.15 m/s tail hint from its first step to step 5000: its
+// glide starts next to the top of theta(alpha) with its drag unknown, so it flies the pitch floor
+// (GuidanceLoop::drag_floor_alpha) until its drag is learnt, then the held glide; the bench times its
+// first 5000 steps (at 5000 this sequence's crude pitch model leaves the mass balance of the steeper
+// glide its floor made it learn, and the pitch monitor aborts: PITCH_IMPLAUSIBLE).
 // Its outputs are not compared across targets: the pitch follows the commands, so float libm
 // differences grow through the loop (1.6 mm of mass within the held phase, measured).
 struct Sequence {
@@ -81,15 +86,17 @@ struct Sequence {
         in.t = t;
         in.depth = {depth + noise(), t, true};
         const float recorded_pitch = (k < 6000 ? -0.3245f : 0.3245f) + 0.01f * static_cast<float>((k % 200) - 100) / 100.0f;
-        in.pitch = {kind == Kind::FLOWN ? flown_pitch(k, last) : recorded_pitch, t, true};
+        const bool flown = kind != Kind::RECORDED;
+        in.pitch = {flown ? flown_pitch(k, last) : recorded_pitch, t, true};
         in.pitch_rate = {noise() * 0.1f, t, true};
         in.mass_position = {k == 0 ? 0.02f : last.mass_cmd, t, true};
         in.pump_volume = {k == 0 ? -2.434e-4f : last.pump_volume_cmd, t, true};
         in.gps_x = {0.0f, t, depth < 0.5f};
-        if (k >= 1000 && k % 100 == 0) {  // a CURRENT_HINT every 10 s, as the SIL plant sends
-            const bool tail = kind == Kind::FLOWN && k >= 4000 && k < 5000;
-            const bool updraft = kind == Kind::FLOWN && k >= 5000 && k < 6000;
-            in.hint_u_c = {updraft ? 0.0f : (tail ? 0.1f : -0.2f), t, true};
+        const bool floored = kind == Kind::FLOORED;
+        if ((k >= 1000 || floored) && k % 100 == 0) {  // a CURRENT_HINT every 10 s, as the SIL plant sends
+            const bool tail = flown && (floored ? k < 5000 : k >= 4000 && k < 5000);
+            const bool updraft = flown && k >= 5000 && k < 6000;
+            in.hint_u_c = {updraft ? 0.0f : (tail ? (floored ? 0.15f : 0.1f) : -0.2f), t, true};
             in.hint_w_c = {updraft ? -0.1f : 0.0f, t, true};
             in.hint_sigma = updraft || tail ? 0.002f : 0.02f;
         }
@@ -103,11 +110,11 @@ Result run(Print print, Timer timer, int steps, Kind kind) {
     Config cfg;
     cfg.target_depth = 70.0f;  // the ramp turns at 72 m
     // static: no large object on a small stack; one per kind, each run from its start
-    static GuidanceLoop recorded_loop(cfg), flown_loop(cfg);
-    GuidanceLoop& loop = kind == Kind::FLOWN ? flown_loop : recorded_loop;
+    static GuidanceLoop recorded_loop(cfg), flown_loop(cfg), floored_loop(cfg);
+    GuidanceLoop& loop = kind == Kind::FLOWN ? flown_loop : (kind == Kind::FLOORED ? floored_loop : recorded_loop);
     Sequence seq;
     seq.kind = kind;
-    const char* prefix = kind == Kind::FLOWN ? "flown " : "";
+    const char* prefix = kind == Kind::FLOWN ? "flown " : (kind == Kind::FLOORED ? "floored " : "");
     Inputs in;
     Outputs out;
     char line[160];

@@ -17,8 +17,9 @@ struct Result {
 using Timer = void (*)(bool start);
 
 // RECORDED: the open-loop sequence both targets compare; FLOWN: the same dive flown whole (its
-// pitch follows the commands), whose step cost the Cortex-M image reports (selftest.cpp).
-enum class Kind { RECORDED, FLOWN };
+// pitch follows the commands), whose step cost the Cortex-M image reports (selftest.cpp);
+// FLOORED: FLOWN in a tail current from its start, so its glide flies the pitch floor first.
+enum class Kind { RECORDED, FLOWN, FLOORED };
 Result run(Print print, Timer timer, int steps, Kind kind = Kind::RECORDED);
 
 }  // namespace gg::selftest

@@ -29,14 +29,19 @@ void no_timer(bool) {}
 }  // namespace
 
 // The recorded sequence first (its report is the one the host's is compared with), then the
-// flown one, timed: the step cost of a whole dive with identification and a held glide.
+// flown one and the floored one, timed: the step cost of whole dives with identification, a pitch
+// floor and held glides.
 int main() {
     board::systick_start();
     const gg::selftest::Result recorded = gg::selftest::run(board::semihost_write, no_timer, 12000);
     const gg::selftest::Result r = gg::selftest::run(board::semihost_write, timer, 12000, gg::selftest::Kind::FLOWN);
+    // The mean is the flown dive's; the floored one (its first 5000 steps: the floor, then the held
+    // glide, to the end of its tail current) adds to the worst.
     const auto per_step = static_cast<std::uint32_t>(total_ticks * board::instructions_per_tick / r.steps);
+    steps_timed = 0;  // its first step is a first step too
+    const gg::selftest::Result f = gg::selftest::run(board::semihost_write, timer, 5000, gg::selftest::Kind::FLOORED);
     print_u("instructions_per_step_mean ", per_step);
     print_u("instructions_per_step_max ", max_ticks * board::instructions_per_tick);
     print_u("instructions_per_step_max_after_init ", max_after_init * board::instructions_per_tick);
-    return recorded.failures + r.failures;
+    return recorded.failures + r.failures + f.failures;
 }
