@@ -787,8 +787,8 @@ float GuidanceLoop::drag_floor_alpha(float alpha_optimal) {
     const bool confirmed = sigma <= params::pitch_floor_confirm_fraction * vp::C_D0 && std::fabs(est_.drag_offset()) <= sigma;
     const bool unknown = sigma > params::pitch_floor_release_fraction * vp::C_D0 && !confirmed;
     if (floor_ == Floor::UNDECIDED) {
-        const float a = alpha_optimal;
-        const bool near_top = a > params::alpha_hold_from_fraction * polar_.alpha_pitch_limit && a <= polar_.alpha_peak;
+        const bool near_top = alpha_optimal > params::alpha_hold_from_fraction * polar_.alpha_pitch_limit &&
+                              alpha_optimal <= polar_.alpha_peak;
         floor_ = cfg_.guidance == Guidance::OPTIMAL && unknown && near_top ? Floor::FLOORED : Floor::NONE;
     } else if (floor_ == Floor::FLOORED && !unknown) {
         floor_ = Floor::NONE;
