@@ -48,12 +48,12 @@ firmware-arm: setup
 ## test: every fast test (firmware ctest, then pytest)
 test: setup check-generated firmware firmware-arm
 	cd $(BUILD) && ctest --output-on-failure
-	@bash scripts/netns.sh $(PY) -m pytest -q --durations=12
+	@bash scripts/netns.sh $(PY) -m pytest -q -n $(JOBS) --dist loadfile --durations=12
 
 ## test-all: the fast tests plus the slow sweeps and a one-minute fuzz run
 test-all: setup check-generated firmware firmware-arm
 	cd $(BUILD) && ctest --output-on-failure
-	@bash scripts/netns.sh $(PY) -m pytest -q -m ""
+	@bash scripts/netns.sh $(PY) -m pytest -q -n $(JOBS) --dist loadfile -m ""
 	@bash scripts/fuzz.sh 20
 
 ## sanitize: ASan+UBSan firmware: the unit tests and a whole SIL mission

@@ -1,10 +1,11 @@
 """Shared fixtures. The package is installed editable by `make setup`."""
-import subprocess
 from pathlib import Path
 
 import pytest
 
 from glider_tools.vehicle import load_vehicle
+
+from build_lock import make  # tests/build_lock.py
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -44,7 +45,7 @@ def netns():
 @pytest.fixture(scope="session")
 def firmware(netns):
     from glider_sil.runner import FIRMWARE
-    subprocess.run(["make", "-s", "firmware"], cwd=REPO, check=True, capture_output=True)
+    make("firmware")
     assert FIRMWARE.exists()
     return FIRMWARE
 
@@ -52,6 +53,6 @@ def firmware(netns):
 @pytest.fixture(scope="session")
 def flight_image():
     from glider_sil.runner import FLIGHT_IMAGE
-    subprocess.run(["make", "-s", "firmware-arm"], cwd=REPO, check=True, capture_output=True)
+    make("firmware-arm")
     assert FLIGHT_IMAGE.exists()
     return FLIGHT_IMAGE

@@ -5,6 +5,8 @@ from pathlib import Path
 
 import pytest
 
+from build_lock import make  # tests/build_lock.py
+
 REPO = Path(__file__).resolve().parents[2]
 HOST_BUILD = REPO / "build" / "host"
 ARM_BUILD = REPO / "build" / "arm"
@@ -15,13 +17,13 @@ ARM_ELF = {name: ARM_BUILD / "platform" / "cortex_m" / f"gg_{name}.elf" for name
 def arm_elves():
     if shutil.which("arm-none-eabi-gcc") is None:
         pytest.fail("arm-none-eabi-gcc is missing: run `make setup`")
-    subprocess.run(["make", "-s", "firmware-arm"], cwd=REPO, check=True, capture_output=True)
+    make("firmware-arm")
     return ARM_ELF
 
 
 @pytest.fixture(scope="session")
 def host_selftest():
-    subprocess.run(["make", "-s", "firmware"], cwd=REPO, check=True, capture_output=True)
+    make("firmware")
     return HOST_BUILD / "gg_selftest"
 
 
