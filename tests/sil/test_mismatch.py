@@ -59,7 +59,12 @@ SHORT = {  # not solved: below issue 10's 0.95 of the achievable optimum, or a s
                               "first 55 s fly the floor (alpha 0.075) and learn +9 % C_D0 there, the file's within the "
                               "sigma, so the floor is let go; the held glide then reads its K and C_L_alpha errors as "
                               "drag (-14 % at the end) and flies alpha 0.106-0.108, where the file's polar flew 0.112. "
-                              "A fitted K (a fifth state) is what it lacks",
+                              "The true optimum is alpha 0.140 (C_L 0.40). A fitted K (a fifth state) does not reach it: "
+                              "the exact two-point fit of C_D0 and K to the floor's and the held glide's readings "
+                              "(+23 %, -23 %, K absorbing the C_L_alpha error) flies alpha 0.184, beyond the stall "
+                              "margin (0.172; stall 0.191) for 0.953 (benchmarks/identifiability.py); learning the held glide's drag short of the peak instead (0.966) stalled "
+                              "combo_tail and combo_tail20, and flying the file's polar below 10 % (0.956) is the unsafe "
+                              "side for a truly draggier vehicle (it reads less alpha)",
 }
 C_D0_ONLY = {"mismatch_drag_plus25", "mismatch_drag_minus25"}
 BALLAST_FLY_VOLUME = spec().params["ballast_fly_volume"].value  # m^3: beyond it the firmware flies its ballast
