@@ -25,6 +25,7 @@ int rx_slot(std::uint32_t id) {
         case GLIDER_MISSION_HEADER_FRAME_ID: return 9;
         case GLIDER_MISSION_BAND_FRAME_ID: return 10;
         case GLIDER_MISSION_WAYPOINT_FRAME_ID: return 11;
+        case GLIDER_MISSION_PRIORS_FRAME_ID: return 12;
         default: return -1;
     }
 }

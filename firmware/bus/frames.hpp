@@ -48,7 +48,7 @@ public:
     const RxStats& stats() const { return stats_; }
 private:
     bool sequence_ok(int slot, std::uint8_t counter);
-    std::int8_t last_[12] = {-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1};
+    std::int8_t last_[13] = {-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1};
     RxStats stats_{};
 };
 

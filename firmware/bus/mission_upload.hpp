@@ -1,6 +1,7 @@
-// A mission uploaded over the bus (issue 12): MISSION_HEADER starts a block, MISSION_BAND and one
-// MISSION_WAYPOINT per waypoint complete it (after the header, the band anywhere among the
-// waypoints; one ID's frames in their counter's order), and the block CRC
+// A mission uploaded over the bus (issue 12): MISSION_HEADER starts a block, MISSION_BAND,
+// MISSION_PRIORS (format 2: the identification's priors) and one MISSION_WAYPOINT per waypoint
+// complete it (after the header, the band and the priors anywhere among the waypoints; one ID's
+// frames in their counter's order), and the block CRC
 // over them all (interfaces/glider.dbc) says they belong together. A complete block is checked
 // like any mission (check_mission) and answered with MISSION_ACK: accepted, or refused with the
 // reason. An upload is taken before the first step only; a refused or incomplete one blocks the
@@ -40,9 +41,10 @@ private:
     MissionAck ack_{};                 // of the block being received, or of the last one
     std::uint8_t header_[4] = {};      // the header's bytes 0..3 (the CRC's first part)
     std::uint8_t band_[payload] = {};
+    std::uint8_t priors_[payload] = {};
     std::uint8_t waypoints_[NavConfig::max_waypoints][payload] = {};
     std::uint32_t seen_ = 0;           // bit i: waypoint i received
-    bool have_band_ = false;
+    bool have_band_ = false, have_priors_ = false;
     Config mission_{};
 };
 

@@ -6,27 +6,29 @@
 
 namespace gg {
 
-FlightEstimator::FlightEstimator() { reset(); }
+FlightEstimator::FlightEstimator(const Priors& priors) : prior_(priors) { reset(); }
 
 namespace vp = gg::generated::vehicle;
 
 void FlightEstimator::reset() {
     x_.setZero();
+    x_(2) = prior_.drag * vp::C_D0;
+    x_(3) = prior_.ballast;
     P_.setZero();
     P_(0, 0) = P_(1, 1) = params::current_initial_sigma * params::current_initial_sigma;
-    const float sd = params::drag_initial_sigma * vp::C_D0;
+    const float sd = prior_.drag_sigma * vp::C_D0;
     P_(2, 2) = sd * sd;
-    P_(3, 3) = params::ballast_initial_sigma * params::ballast_initial_sigma;
+    P_(3, 3) = prior_.ballast_sigma * prior_.ballast_sigma;
     rejected_in_a_row_ = 0;
 }
 
 void FlightEstimator::reacquire() {
-    const float sw = params::current_initial_sigma, sd = params::drag_initial_sigma * vp::C_D0;
+    const float sw = params::current_initial_sigma, sd = prior_.drag_sigma * vp::C_D0;
     for (int i = 0; i < 4; ++i)
         for (int j = 1; j < 4; ++j) P_(j, i) = P_(i, j) = 0.0f;
     P_(1, 1) = sw * sw;
     P_(2, 2) = sd * sd;
-    P_(3, 3) = params::ballast_initial_sigma * params::ballast_initial_sigma;
+    P_(3, 3) = prior_.ballast_sigma * prior_.ballast_sigma;
     rejected_in_a_row_ = 0;
 }
 

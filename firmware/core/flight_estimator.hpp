@@ -26,11 +26,14 @@
 
 #include <Eigen/Core>
 
+#include "types.hpp"
+
 namespace gg {
 
 class FlightEstimator {
 public:
-    FlightEstimator();
+    // Starts from the mission's priors: the drag offset and the ballast, with their sigmas.
+    explicit FlightEstimator(const Priors& priors = Priors{});
     void predict(float dt);                       // random walk
     void update_u(float u_c, float sigma);
     void update_w(float w_c, float sigma);
@@ -53,7 +56,7 @@ public:
     float sigma_drag() const;
     int rejected_in_a_row() const { return rejected_in_a_row_; }
     bool finite() const;
-    void reset();
+    void reset();  // to the priors
     // After a divergence: the vertical current, the drag and the ballast are as uncertain as at start again
     // (their values kept), so the next residuals are taken up instead of gated away forever.
     void reacquire();
@@ -75,6 +78,7 @@ private:
     void update(int i, float z, float sigma);
     // The gated scalar update with row H and innovation nu; false (and counted) when rejected.
     bool update_gated(const Eigen::RowVector4f& H, float nu, float sigma);
+    Priors prior_;
     Eigen::Matrix<float, 4, 1> x_;
     Eigen::Matrix4f P_;
     int rejected_in_a_row_ = 0;

@@ -55,7 +55,7 @@ GlideTarget glide_target(float u_c, const FlightEstimator& est, Guidance guidanc
 }  // namespace
 
 GuidanceLoop::GuidanceLoop(const Config& cfg)
-    : cfg_(cfg), polar_(Polar::compiled()), mass_(0.0f), pump_cmd_(params::dive_volume), pump_target_(params::dive_volume) {
+    : cfg_(cfg), est_(cfg.priors), polar_(Polar::compiled()), mass_(0.0f), pump_cmd_(params::dive_volume), pump_target_(params::dive_volume) {
     nav_.configure(cfg.nav);
 }
 
@@ -773,18 +773,20 @@ float GuidanceLoop::held_speed(float alpha_held, float W_m, bool climb) const {
 // were the nominal vehicle's to a few mrad, mm and mm/s (SIL, measured): nothing in them says which
 // vehicle it is before it stalls. At the floor pitch pins alpha (low branch), so its depth rate
 // learns the drag (update_from_depth_rate); once its sigma is below pitch_floor_release_fraction, or
-// below pitch_floor_confirm_fraction with the drag learnt the file's within that sigma (a nominal row
-// lets go 60-80 s into the dive, not 120 s: Table 3.5's 0.05 m/s updraft flew 0.983 of its achievable
-// optimum, 0.979 held to 7 %), the floor is let go for the rest of the glide. Decided at the glide's
+// below pitch_floor_confirm_fraction with the drag learnt the mission's prior (the file's unless told)
+// within that sigma (a nominal row lets go 60-80 s into the dive, not 120 s: Table 3.5's 0.05 m/s
+// updraft flew 0.983 of its achievable optimum, 0.979 held to 7 %), the floor is let go for the rest
+// of the glide. Decided at the glide's
 // first step on the optimum before any cap: beyond the peak (the 0.1 m/s updraft's alpha 0.145) the
 // floor cost 3.6 % of range and no case of the mismatch sweep stalls unfloored. The top moves by
 // d theta / d C_D0 = -C_L / (C_L^2 + C_D^2) at alpha_peak (the envelope of (3.3), (3.6)); the floor is
 // the alpha of the flown polar's low-branch glide at that pitch (theta(alpha) does not depend on the
-// weight), found again only when the sigma or the polar has moved. Returns the |alpha| cap
-// (glide_alpha_limit: none).
+// weight), found again only when the sigma or the polar has moved. Its sigma is what this flight
+// has measured (floor_drag_sigma). Returns the |alpha| cap (glide_alpha_limit: none).
 float GuidanceLoop::drag_floor_alpha(float alpha_optimal) {
-    const float sigma = est_.sigma_drag();
-    const bool confirmed = sigma <= params::pitch_floor_confirm_fraction * vp::C_D0 && std::fabs(est_.drag_offset()) <= sigma;
+    const float sigma = floor_drag_sigma();
+    const bool confirmed = sigma <= params::pitch_floor_confirm_fraction * vp::C_D0 &&
+                           std::fabs(est_.drag_offset() - cfg_.priors.drag * vp::C_D0) <= sigma;
     const bool unknown = sigma > params::pitch_floor_release_fraction * vp::C_D0 && !confirmed;
     if (floor_ == Floor::UNDECIDED) {
         const bool near_top = alpha_optimal > params::alpha_hold_from_fraction * polar_.alpha_pitch_limit &&
@@ -805,6 +807,22 @@ float GuidanceLoop::drag_floor_alpha(float alpha_optimal) {
         floor_C_D0_ = polar_.C_D0;
     }
     return floor_alpha_;
+}
+
+// The drag sigma the pitch floor goes by: the one the file's vehicle (the spec's default prior) would
+// have with what this flight has measured, 1 / sigma^2 - 1 / sigma_prior^2 of information, added, or
+// the estimator's own where that is larger (a prior less sure than the default). A mission's drag
+// prior (the last deployment's, a calibration) says C_D0, not where this vehicle's top of
+// theta(alpha) is, and the dive entry's pitch overshoot is what the floor's margin is for:
+// C_D0 +25 %, K +9 %, C_m_alpha -18 % in the +0.15 m/s tail, with its learnt +39 % uploaded at a 5 %
+// sigma, stalled in its dive entry unfloored (alpha 0.178) and floored at that sigma (0.194: the
+// pitch overshot its target by 64 mrad; SIL, measured). With the default prior this is the sigma.
+float GuidanceLoop::floor_drag_sigma() const {
+    const float s = est_.sigma_drag(), s_prior = cfg_.priors.drag_sigma * vp::C_D0;
+    const float s_file = spec::prior_drag_sigma * vp::C_D0;
+    if (s_prior >= s_file) return s;  // the estimator's own is then the larger
+    const float measured = std::fmax(1.0f / (s * s) - 1.0f / (s_prior * s_prior), 0.0f);
+    return std::fmax(s, 1.0f / std::sqrt(1.0f / (s_file * s_file) + measured));
 }
 
 // The alpha the stall guard reads: the larger of the pitch's and, in a held glide whose depth rate

@@ -96,6 +96,7 @@ private:
     float held_speed(float alpha_held, float W_m, bool climb) const;
     float guarded_alpha(float alpha_pitch, float alpha_held) const;
     float drag_floor_alpha(float alpha_optimal);
+    float floor_drag_sigma() const;
 
     Config cfg_;
     Mode mode_ = Mode::INIT;

@@ -29,6 +29,12 @@ Refusal check_mission(const Config& c) {
         c.dives < spec::dives_min || c.dives > spec::dives_max ||
         (c.guidance != Guidance::OPTIMAL && c.guidance != Guidance::LDMAX))
         return Refusal::OUT_OF_RANGE;
+    const Priors& p = c.priors;
+    if (!within(p.drag, spec::prior_drag_min, spec::prior_drag_max) ||
+        !within(p.drag_sigma, spec::prior_drag_sigma_min, spec::prior_drag_sigma_max) ||
+        !within(p.ballast, spec::prior_ballast_min, spec::prior_ballast_max) ||
+        !within(p.ballast_sigma, spec::prior_ballast_sigma_min, spec::prior_ballast_sigma_max))
+        return Refusal::OUT_OF_RANGE;
     if (c.nav.count == 0) return Refusal::ACCEPTED;  // the rest is the waypoint mission's
     if (!within(c.depth_min, spec::depth_min_min, spec::depth_min_max) ||
         !within(c.nav.capture_radius, spec::capture_radius_min, spec::capture_radius_max) ||

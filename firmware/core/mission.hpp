@@ -26,6 +26,7 @@ struct Config {
     NavConfig nav{};
     float depth_min = spec::depth_min;                            // m, top of the yo band
     int yos_per_surfacing = spec::yos_per_surfacing;
+    Priors priors{};                                              // the identification's start
 };
 
 struct Transition {

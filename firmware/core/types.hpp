@@ -16,6 +16,15 @@ struct Sample {
 
 // Mode, Reason, Guidance and Flag come from the mission spec (interfaces/mission.toml).
 
+// What the vehicle is believed to be at the start: the priors of its identification
+// (FlightEstimator), part of the mission (the spec's prior_* keys, MISSION_PRIORS).
+struct Priors {
+    float drag = spec::prior_drag;                    // C_D0 / the vehicle file's - 1
+    float drag_sigma = spec::prior_drag_sigma;        // 1-sigma, a fraction of the file's C_D0
+    float ballast = spec::prior_ballast;              // m^3 displaced beyond the file's (lighter)
+    float ballast_sigma = spec::prior_ballast_sigma;  // m^3, 1-sigma
+};
+
 struct Inputs {
     float t = 0.0f;                 // s, sim time of this step
     Sample depth;                   // m, z positive down

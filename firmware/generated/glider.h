@@ -65,6 +65,7 @@ extern "C" {
 #define GLIDER_MISSION_HEADER_FRAME_ID (0x400u)
 #define GLIDER_MISSION_BAND_FRAME_ID (0x401u)
 #define GLIDER_MISSION_WAYPOINT_FRAME_ID (0x402u)
+#define GLIDER_MISSION_PRIORS_FRAME_ID (0x403u)
 #define GLIDER_MISSION_ACK_FRAME_ID (0x410u)
 #define GLIDER_STEP_DONE_FRAME_ID (0x7f0u)
 
@@ -89,6 +90,7 @@ extern "C" {
 #define GLIDER_MISSION_HEADER_LENGTH (8u)
 #define GLIDER_MISSION_BAND_LENGTH (8u)
 #define GLIDER_MISSION_WAYPOINT_LENGTH (8u)
+#define GLIDER_MISSION_PRIORS_LENGTH (8u)
 #define GLIDER_MISSION_ACK_LENGTH (8u)
 #define GLIDER_STEP_DONE_LENGTH (8u)
 
@@ -113,6 +115,7 @@ extern "C" {
 #define GLIDER_MISSION_HEADER_IS_EXTENDED (0)
 #define GLIDER_MISSION_BAND_IS_EXTENDED (0)
 #define GLIDER_MISSION_WAYPOINT_IS_EXTENDED (0)
+#define GLIDER_MISSION_PRIORS_IS_EXTENDED (0)
 #define GLIDER_MISSION_ACK_IS_EXTENDED (0)
 #define GLIDER_STEP_DONE_IS_EXTENDED (0)
 
@@ -264,6 +267,7 @@ extern "C" {
 #define GLIDER_MISSION_HEADER_NAME "MISSION_HEADER"
 #define GLIDER_MISSION_BAND_NAME "MISSION_BAND"
 #define GLIDER_MISSION_WAYPOINT_NAME "MISSION_WAYPOINT"
+#define GLIDER_MISSION_PRIORS_NAME "MISSION_PRIORS"
 #define GLIDER_MISSION_ACK_NAME "MISSION_ACK"
 #define GLIDER_STEP_DONE_NAME "STEP_DONE"
 
@@ -386,6 +390,12 @@ extern "C" {
 #define GLIDER_MISSION_WAYPOINT_NORTH_NAME "north"
 #define GLIDER_MISSION_WAYPOINT_COUNTER_NAME "counter"
 #define GLIDER_MISSION_WAYPOINT_CRC_NAME "crc"
+#define GLIDER_MISSION_PRIORS_DRAG_NAME "drag"
+#define GLIDER_MISSION_PRIORS_DRAG_SIGMA_NAME "drag_sigma"
+#define GLIDER_MISSION_PRIORS_BALLAST_NAME "ballast"
+#define GLIDER_MISSION_PRIORS_BALLAST_SIGMA_NAME "ballast_sigma"
+#define GLIDER_MISSION_PRIORS_COUNTER_NAME "counter"
+#define GLIDER_MISSION_PRIORS_CRC_NAME "crc"
 #define GLIDER_MISSION_ACK_REASON_NAME "reason"
 #define GLIDER_MISSION_ACK_VERSION_NAME "version"
 #define GLIDER_MISSION_ACK_WAYPOINTS_NAME "waypoints"
@@ -1338,7 +1348,7 @@ struct glider_guidance_dac_t {
 /**
  * Signals in message MISSION_HEADER.
  *
- * Mission upload (issue 12), first frame of a block: a header starts a new block. The block is the header, MISSION_BAND and one MISSION_WAYPOINT per waypoint (any order after the header); the firmware answers MISSION_ACK once it has them all. Taken before the first step only.
+ * Mission upload (issue 12), first frame of a block: a header starts a new block. The block is the header, MISSION_BAND, MISSION_PRIORS and one MISSION_WAYPOINT per waypoint (any order after the header); the firmware answers MISSION_ACK once it has them all. Taken before the first step only.
  *
  * All signal values are as on the CAN bus.
  */
@@ -1398,7 +1408,7 @@ struct glider_mission_header_t {
     uint8_t yos;
 
     /**
-     * CRC-16/CCITT-FALSE (poly 0x1021, init 0xFFFF, no reflection, no xor-out) over bytes 0..3 of this header, bytes 0..5 of MISSION_BAND, then bytes 0..5 of each MISSION_WAYPOINT in index order.
+     * CRC-16/CCITT-FALSE (poly 0x1021, init 0xFFFF, no reflection, no xor-out) over bytes 0..3 of this header, bytes 0..5 of MISSION_BAND, bytes 0..5 of MISSION_PRIORS, then bytes 0..5 of each MISSION_WAYPOINT in index order.
      *
      * Range: 0..65535 (0..65535 -)
      * Scale: 1
@@ -1501,6 +1511,65 @@ struct glider_mission_waypoint_t {
      * Offset: 0
      */
     int32_t north;
+
+    /**
+     * Range: 0..15 (0..15 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t counter;
+
+    /**
+     * Range: 0..255 (0..255 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t crc;
+};
+
+/**
+ * Signals in message MISSION_PRIORS.
+ *
+ * Mission upload (format 2): what the vehicle is believed to be at the start, the priors of its identification (the mission spec's prior_* keys, whose ranges the firmware checks).
+ *
+ * All signal values are as on the CAN bus.
+ */
+struct glider_mission_priors_t {
+    /**
+     * C_D0 at the start as a fraction of the vehicle file's, less 1.
+     *
+     * Range: -1024..1023 (-1.024..1.023 -)
+     * Scale: 0.001
+     * Offset: 0
+     */
+    int16_t drag;
+
+    /**
+     * 1-sigma of that C_D0, as a fraction of the file's.
+     *
+     * Range: 0..1023 (0..1.023 -)
+     * Scale: 0.001
+     * Offset: 0
+     */
+    uint16_t drag_sigma;
+
+    /**
+     * Displacement beyond the vehicle file's at the start (positive: lighter).
+     *
+     * Range: -2048..2047 (-0.0002..0.0002 m^3)
+     * Scale: 1e-07
+     * Offset: 0
+     */
+    int16_t ballast;
+
+    /**
+     * 1-sigma of that displacement.
+     *
+     * Range: 0..1023 (0..0.0001 m^3)
+     * Scale: 1e-07
+     * Offset: 0
+     */
+    uint16_t ballast_sigma;
 
     /**
      * Range: 0..15 (0..15 -)
@@ -7068,6 +7137,283 @@ bool glider_mission_waypoint_crc_is_in_range(uint8_t value);
  * @return true if in range, false otherwise.
  */
 bool glider_mission_waypoint_crc_is_in_phys_range(float value);
+
+/**
+ * Pack message MISSION_PRIORS.
+ *
+ * @param[out] dst_p Buffer to pack the message into.
+ * @param[in] src_p Data to pack.
+ * @param[in] size Size of dst_p.
+ *
+ * @return Size of packed data, or negative error code.
+ */
+int glider_mission_priors_pack(
+    uint8_t *dst_p,
+    const struct glider_mission_priors_t *src_p,
+    size_t size);
+
+/**
+ * Unpack message MISSION_PRIORS.
+ *
+ * @param[out] dst_p Object to unpack the message into.
+ * @param[in] src_p Message to unpack.
+ * @param[in] size Size of src_p.
+ *
+ * @return zero(0) or negative error code.
+ */
+int glider_mission_priors_unpack(
+    struct glider_mission_priors_t *dst_p,
+    const uint8_t *src_p,
+    size_t size);
+
+/**
+ * Init message fields to default values from MISSION_PRIORS.
+ *
+ * @param[in] msg_p Message to init.
+ *
+ * @return zero(0) on success or (-1) in case of nullptr argument.
+ */
+int glider_mission_priors_init(struct glider_mission_priors_t *msg_p);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+int16_t glider_mission_priors_drag_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_mission_priors_drag_decode(int16_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_priors_drag_is_in_range(int16_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_priors_drag_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint16_t glider_mission_priors_drag_sigma_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_mission_priors_drag_sigma_decode(uint16_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_priors_drag_sigma_is_in_range(uint16_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_priors_drag_sigma_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+int16_t glider_mission_priors_ballast_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_mission_priors_ballast_decode(int16_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_priors_ballast_is_in_range(int16_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_priors_ballast_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint16_t glider_mission_priors_ballast_sigma_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_mission_priors_ballast_sigma_decode(uint16_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_priors_ballast_sigma_is_in_range(uint16_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_priors_ballast_sigma_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_mission_priors_counter_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_mission_priors_counter_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_priors_counter_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_priors_counter_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_mission_priors_crc_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_mission_priors_crc_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_priors_crc_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_priors_crc_is_in_phys_range(float value);
 
 /**
  * Pack message MISSION_ACK.

@@ -111,7 +111,7 @@ TEST(FlightEstimator, DiveClimbPairSeparatesDragFromVerticalCurrent) {
     EXPECT_NEAR(est.drag_offset(), 0.25f * vp::C_D0, 0.1f * 0.25f * vp::C_D0);
     EXPECT_NEAR(est.w_c(), w_true, 0.002f);
     EXPECT_LT(std::fabs(after_dive - 0.25f * vp::C_D0), std::fabs(0.25f * vp::C_D0));
-    EXPECT_LT(est.sigma_drag(), 0.5f * gg::params::drag_initial_sigma * vp::C_D0);
+    EXPECT_LT(est.sigma_drag(), 0.5f * gg::spec::prior_drag_sigma * vp::C_D0);
 }
 
 // Bad updates are refused and counted: an innovation beyond the gate (a 0.5 m/s residual), a

@@ -123,7 +123,7 @@ TEST(Identification, LearnsABallastErrorFromTheDiveClimbPairAndTrimsItOut) {
     }
     ASSERT_EQ(pullups, 2) << gg::mode_name(d.loop.mode());
     EXPECT_NEAR(d.out.ballast_est, 30e-6f, 6e-6f) << d.out.ballast_est;
-    EXPECT_LT(d.out.ballast_sigma, 0.5f * gg::params::ballast_initial_sigma);
+    EXPECT_LT(d.out.ballast_sigma, 0.5f * gg::spec::prior_ballast_sigma);
     EXPECT_NEAR(d.out.C_D0_est, vp::C_D0, 0.08f * vp::C_D0);
     // The second dive's pump: the file's dive volume less the identified ballast.
     EXPECT_NEAR(volume_in_glide, gg::params::dive_volume - d.out.ballast_est, 1e-6f);
@@ -319,4 +319,41 @@ TEST(Identification, AGlideNextToTheTopFliesThePitchFloorUntilItsDragIsKnown) {
     const float ldmax_alpha = gg::ldmax_C_L(file) / vp::C_L_alpha;
     int n = 0, m = 0;
     ASSERT_NO_FATAL_FAILURE(base.fly_dive(n, m, [&] { EXPECT_NEAR(std::fabs(base.out.alpha_target), ldmax_alpha, 1e-4f); }));
+}
+
+// The mission's priors (MISSION_PRIORS; the last deployment's logs, a calibration) start the
+// estimate: a vehicle known to be 25 % draggier than its file flies that polar from its first
+// glide. They say C_D0, not where this vehicle's top of theta(alpha) is: a glide next to the top
+// flies the floor the file's vehicle flies until this flight has measured the drag
+// (GuidanceLoop::floor_drag_sigma), however small the prior's sigma.
+TEST(Identification, TheMissionsDragPriorStartsTheEstimateButNotTheFloor) {
+    DraggyDive known(1.25f);
+    known.cfg.priors.drag = 0.25f;
+    known.cfg.priors.drag_sigma = 0.05f;
+    known.loop = gg::GuidanceLoop(known.cfg);
+    for (int i = 0; i < 200; ++i) known.step();  // 20 s: the polar's landmarks are built over steps
+    EXPECT_NEAR(known.out.C_D0_est, 1.25f * vp::C_D0, 1e-6f);
+    EXPECT_NEAR(known.out.C_D0_sigma, 0.05f * vp::C_D0, 1e-4f * vp::C_D0);
+    EXPECT_FLOAT_EQ(known.loop.polar().C_D0, 1.25f * vp::C_D0);
+    EXPECT_TRUE(has(known.out, gg::FLAG_DRAG_IDENTIFIED));
+
+    DraggyDive file(1.0f), calibrated(1.0f);
+    for (DraggyDive* d : {&file, &calibrated}) {
+        d->hint_u = 0.15f;
+        d->k.theta = -0.33f;
+    }
+    calibrated.cfg.priors.drag_sigma = 0.03f;  // "the file is right to 3 %"
+    calibrated.loop = gg::GuidanceLoop(calibrated.cfg);
+    int floored = 0;
+    for (int i = 0; i < 400; ++i) {  // 40 s, before the first steady window has measured anything
+        file.step();
+        calibrated.step();
+        ASSERT_FLOAT_EQ(file.out.C_D0_sigma, gg::spec::prior_drag_sigma * vp::C_D0);
+        if (file.loop.mode() != gg::Mode::GLIDE_DOWN) continue;
+        const bool capped = has(file.out, gg::FLAG_C_L_CAPPED);
+        floored += capped;
+        EXPECT_EQ(capped, has(calibrated.out, gg::FLAG_C_L_CAPPED));
+        EXPECT_NEAR(std::fabs(calibrated.out.alpha_target), std::fabs(file.out.alpha_target), 1e-4f) << "t " << file.k.t;
+    }
+    EXPECT_GT(floored, 100);
 }

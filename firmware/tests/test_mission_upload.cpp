@@ -83,19 +83,24 @@ TEST(MissionUpload, TheEncodedBlockIsTheMissionItDescribes) {
     EXPECT_FLOAT_EQ(c.nav.waypoints[1].north, 1500.5f);
     EXPECT_FLOAT_EQ(c.nav.waypoints[2].east, -250.5f);
     EXPECT_FLOAT_EQ(c.nav.waypoints[2].north, 1500.0f);
+    // the priors: LSB 0.001 of C_D0 and 1e-7 m^3, exact to float
+    EXPECT_NEAR(c.priors.drag, 0.12f, 1e-6f);
+    EXPECT_NEAR(c.priors.drag_sigma, 0.05f, 1e-6f);
+    EXPECT_NEAR(c.priors.ballast, -15e-6f, 1e-11f);
+    EXPECT_NEAR(c.priors.ballast_sigma, 5e-6f, 1e-11f);
     gg::bus::CanFrame out[gg::Lockstep::max_out];
     const int n = first_tick(ls, out);
     EXPECT_EQ(ls.steps(), 1u);
     EXPECT_GE(n, 8) << "a waypoint mission's step sends the rudder and the navigation frames";
 }
 
-// The frames of one ID keep their counter's order (a frame from the past is refused), but the band
-// and the waypoints may interleave in any way after the header.
+// The frames of one ID keep their counter's order (a frame from the past is refused), but the band,
+// the priors and the waypoints may interleave in any way after the header.
 TEST(MissionUpload, TheBandMayComeAfterTheWaypoints) {
     gg::Lockstep ls(gg::Config{}, no_cost);
     gg::bus::CanFrame out[gg::Lockstep::max_out];
     int n = 0;
-    for (int i : {0, 2, 3, 4, 1}) n = ls.on_frame(frame(cv::mission_block[i]), out);
+    for (int i : {0, 3, 4, 5, 2, 1}) n = ls.on_frame(frame(cv::mission_block[i]), out);
     EXPECT_EQ(n, 1);
     EXPECT_EQ(ls.mission().state(), gg::bus::MissionLoader::State::ACCEPTED);
 }
@@ -224,4 +229,25 @@ TEST(CheckMission, RulesOfTheMissionSpec) {
     c.nav.capture_radius = 100.0f;
     c.depth_min = 120.0f;  // deeper than the 100 m target
     EXPECT_EQ(gg::check_mission(c), gg::Refusal::DEPTH_BAND);
+    c = gg::Config{};
+    c.priors.drag = 1.5f;  // spec prior_drag max +100 %
+    EXPECT_EQ(gg::check_mission(c), gg::Refusal::OUT_OF_RANGE);
+    c = gg::Config{};
+    c.priors.drag_sigma = 0.0f;  // a certainty the estimator cannot leave
+    EXPECT_EQ(gg::check_mission(c), gg::Refusal::OUT_OF_RANGE);
+    c = gg::Config{};
+    c.priors.ballast = std::numeric_limits<float>::quiet_NaN();
+    EXPECT_EQ(gg::check_mission(c), gg::Refusal::OUT_OF_RANGE);
+}
+
+// Without MISSION_PRIORS the block is incomplete (format 2 carries it): never flown.
+TEST(MissionUpload, ABlockWithoutItsPriorsIsIncomplete) {
+    gg::Lockstep ls(gg::Config{}, no_cost);
+    gg::bus::CanFrame out[gg::Lockstep::max_out];
+    int n = 0;
+    for (int i : {0, 1, 3, 4, 5}) n = ls.on_frame(frame(cv::mission_block[i]), out);
+    EXPECT_EQ(n, 0);
+    EXPECT_EQ(ls.mission().state(), gg::bus::MissionLoader::State::RECEIVING);
+    EXPECT_EQ(first_tick(ls, out), 2) << "the refusal (INCOMPLETE) and STEP_DONE";
+    EXPECT_EQ(ls.steps(), 0u);
 }

@@ -338,7 +338,8 @@ CAN_VECTORS = [
 # A mission block for the firmware's upload tests: three waypoints, 1-2 km legs, a yo band.
 MISSION_VECTOR = {"target_depth": 100.0, "dives": 12, "guidance": "optimal", "depth_min": 5.0, "yos_per_surfacing": 3,
                   "capture_radius": 100.0, "steering": "crab",
-                  "waypoints": [(1500.0, 0.0), (1500.0, 1500.5), (-250.5, 1500.0)]}
+                  "waypoints": [(1500.0, 0.0), (1500.0, 1500.5), (-250.5, 1500.0)],
+                  "prior_drag": 0.12, "prior_drag_sigma": 0.05, "prior_ballast": -15e-6, "prior_ballast_sigma": 5e-6}
 
 
 def _vector_row(fid: int, counter: int, data: bytes, what: str) -> str:

@@ -1,7 +1,7 @@
 """A mission as the frames that upload it (interfaces/glider.dbc: MISSION_HEADER, MISSION_BAND,
-MISSION_WAYPOINT; the firmware answers MISSION_ACK). The layout, scaling and value tables are the
-DBC's, encoded by cantools; the block CRC is the DBC's CRC-16/CCITT-FALSE over bytes 0..3 of the
-header and bytes 0..5 of the band and of each waypoint in index order. The firmware's decoder is
+MISSION_PRIORS, MISSION_WAYPOINT; the firmware answers MISSION_ACK). The layout, scaling and value
+tables are the DBC's, encoded by cantools; the block CRC is the DBC's CRC-16/CCITT-FALSE over bytes
+0..3 of the header and bytes 0..5 of the band, of the priors and of each waypoint in index order. The firmware's decoder is
 firmware/bus/mission_upload.cpp; its unit tests decode blocks this module wrote
 (generated/can_vectors.hpp)."""
 from __future__ import annotations
@@ -12,7 +12,10 @@ from dataclasses import dataclass, field
 from .can_codec import Encoder, load_db
 from .mission_spec import spec
 
-HEADER, BAND, WAYPOINT, ACK = "MISSION_HEADER", "MISSION_BAND", "MISSION_WAYPOINT", "MISSION_ACK"
+HEADER, BAND, PRIORS, WAYPOINT, ACK = "MISSION_HEADER", "MISSION_BAND", "MISSION_PRIORS", "MISSION_WAYPOINT", "MISSION_ACK"
+# MissionBlock's prior fields and the MISSION_PRIORS signals that carry them
+PRIOR_SIGNALS = {"prior_drag": "drag", "prior_drag_sigma": "drag_sigma", "prior_ballast": "ballast",
+                 "prior_ballast_sigma": "ballast_sigma"}
 PAYLOAD = 6  # data bytes 0..5 carry the signals (6: counter, 7: CRC-8)
 
 
@@ -32,6 +35,11 @@ class MissionBlock:
     yos_per_surfacing: int = field(default_factory=lambda: spec().mission["yos_per_surfacing"].value)
     capture_radius: float = field(default_factory=lambda: spec().mission["capture_radius"].value)
     steering: str = field(default_factory=lambda: spec().mission["steering"].value)
+    # What the vehicle is believed to be at the start: the identification's priors (mission spec prior_*)
+    prior_drag: float = field(default_factory=lambda: spec().mission["prior_drag"].value)
+    prior_drag_sigma: float = field(default_factory=lambda: spec().mission["prior_drag_sigma"].value)
+    prior_ballast: float = field(default_factory=lambda: spec().mission["prior_ballast"].value)
+    prior_ballast_sigma: float = field(default_factory=lambda: spec().mission["prior_ballast_sigma"].value)
     version: int = field(default_factory=lambda: spec().params["mission_format_version"].value)
 
 
@@ -47,7 +55,8 @@ def block_values(m: MissionBlock) -> list[tuple[str, dict]]:
     header = {"version": m.version, "waypoints": len(m.waypoints), "guidance": _choice("guidance", m.guidance),
               "steering": _choice("steering", m.steering), "dives": m.dives, "yos": m.yos_per_surfacing}
     out = [(HEADER, header), (BAND, {"depth_min": m.depth_min, "depth_max": m.target_depth,
-                                     "capture_radius": m.capture_radius})]
+                                     "capture_radius": m.capture_radius}),
+           (PRIORS, {sig: getattr(m, key) for key, sig in PRIOR_SIGNALS.items()})]
     out += [(WAYPOINT, {"index": i, "east": e, "north": n}) for i, (e, n) in enumerate(m.waypoints)]
     return out
 
@@ -106,6 +115,9 @@ def accepted_mission(frames) -> MissionBlock | None:
             break
         if name == BAND:
             m.depth_min, m.target_depth, m.capture_radius = v["depth_min"], v["depth_max"], v["capture_radius"]
+        elif name == PRIORS:
+            for key, sig in PRIOR_SIGNALS.items():
+                setattr(m, key, float(v[sig]))
         elif name == WAYPOINT:
             wps[int(v["index"])] = (float(v["east"]), float(v["north"]))
     m.waypoints = [wps[i] for i in range(int(h["waypoints"])) if i in wps]

@@ -17,10 +17,11 @@ RESEND_S = 0.5  # s of wall time without MISSION_ACK before the block is sent ag
 
 def mission_block(sc, guidance: str) -> MissionBlock:
     """What the scenario asks the firmware to fly."""
-    m = sc.mission
+    m, p = sc.mission, sc.priors
     return MissionBlock(target_depth=sc.target_depth, dives=sc.dives, guidance=guidance,
                         waypoints=list(m.waypoints), depth_min=m.depth_min, yos_per_surfacing=m.yos_per_surfacing,
-                        capture_radius=m.capture_radius_m, steering=m.steering)
+                        capture_radius=m.capture_radius_m, steering=m.steering, prior_drag=p.drag,
+                        prior_drag_sigma=p.drag_sigma, prior_ballast=p.ballast, prior_ballast_sigma=p.ballast_sigma)
 
 
 def upload(ls, block: MissionBlock, timeout_s: float, t: float = 0.0) -> dict:

@@ -14,6 +14,7 @@ from glider_tools.shown_path import shown_path
 from glider_tools.vehicle import DEFAULT_VEHICLE, REPO_ROOT, load_vehicle
 
 from .faults import Fault, FaultError
+from .priors import Priors, read_priors
 from .waypoints import Mission, read_mission
 
 # Sim time 0 when a scenario names no epoch: a fixed date, so two runs of a scenario log the same.
@@ -57,6 +58,7 @@ class Scenario:
     dt: float = spec().dt.value          # s, the firmware's step (interfaces/mission.toml)
     plant_substeps: int = 2              # plant RK4 steps per firmware step (20 Hz)
     mission: Mission = field(default_factory=Mission)
+    priors: Priors = field(default_factory=Priors)
 
 
 _NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,63}")  # a run folder's name: no path, no dot first
@@ -70,7 +72,7 @@ _BOOLS = ("current_hint", "munk_moment")
 # Coefficients a scenario may scale for the plant, and by how much (issue 10's mismatch sweep).
 SCALABLE = ("C_D0", "K", "C_L_alpha", "C_m_alpha", "C_m_q", "m_net", "I_q", "m_u", "m_w")
 _SCALE_RANGE = (0.5, 2.0)
-_TOP = {"name", "epoch", "vehicle", "vehicle_scale", "guidance", "initial", "current", "sensors", "faults", "mission",
+_TOP = {"name", "epoch", "vehicle", "vehicle_scale", "guidance", "initial", "current", "sensors", "faults", "mission", "priors",
         *_NUMBERS, *_INTS, *_BOOLS}
 
 
@@ -163,6 +165,7 @@ def load_scenario(path: str | Path) -> Scenario:
     sc.current = _current(r, r.table("current", doc.get("current", {})), sc.target_depth)
     sc.sensors = _sensors(r, r.table("sensors", doc.get("sensors", {})))
     sc.mission = read_mission(r, r.table("mission", doc.get("mission", {})), sc)
+    sc.priors = read_priors(r, r.table("priors", doc.get("priors", {})))
     if sc.mission.active:
         if not plant_vehicle(sc).has_rudder:
             raise r.fail("mission.waypoints", f"the vehicle {sc.vehicle} has no [rudder]: it cannot steer to waypoints")

@@ -52,6 +52,10 @@ SLOW = {  # make test-all
     "mismatch_combo_tail": 0.985,
     # [0.992, alpha 0.143 at most, 2026-12-23] before 0.986 and a stall (alpha 0.260)
     "mismatch_combo_tail20": 0.985,
+    # combo_tail's next deployment, its learnt C_D0 (+45 %) uploaded at a 5 % sigma: the pitch floor
+    # stays until this flight has measured the drag [0.988, alpha 0.138, 2026-12-23]; floored at the
+    # prior's sigma it stalled in the dive entry (alpha 0.194), unfloored too (0.178)
+    "mismatch_combo_tail_prior": 0.98,
 }
 SHORT = {  # not solved: below issue 10's 0.95 of the achievable optimum, or a stall
     "mismatch_combo_updraft": "0.9465 on 2026-12-23 (seeds 2/3 0.947/0.947; 0.9645 before the pitch floor, 0.937 before the "
@@ -176,6 +180,25 @@ def test_a_ballast_error_is_learnt_from_the_dive_climb_pair_and_trimmed_out(firm
     assert est["alpha_rms_rad"] <= math.radians(0.5)
     assert est["w_c_rms_mps"] <= 0.01
     assert main.range_m / report.achievable_optimum(sc, v).range_m >= 0.985
+
+
+def test_a_ballast_known_before_the_dive_is_trimmed_out_from_the_first(firmware, tmp_path):
+    """The mission's priors (MISSION_PRIORS): 30 cc light in a 0.2 m/s head current, one dive, the
+    ballast uploaded as 30 +- 3 cc. Without it the first dive flies 0.219 kg and the pump trims the
+    ballast out from the second (test_a_ballast_error_is_learnt...); with it the pump trims to the
+    file's 0.25 kg from the first, so the dive is judged against the achievable optimum at that
+    buoyancy [measured 0.998 of it (106.9 m), and 1.067 of the best any glide at 0.219 kg reaches]."""
+    sc = load_scenario("ballast_light30_prior.toml")
+    v = plant_vehicle(sc)
+    main = run(sc, tmp_path / "main")
+    est = estimator_errors(tmp_path / "main" / "run.lcmlog", v.C_D0, sc.ballast_offset)
+    trimmed = report.achievable_optimum(dataclasses.replace(sc, ballast_offset=0.0), v)  # the pump's buoyancy
+    light = report.achievable_optimum(sc, v)
+    print(est["ballast_m3"], main.range_m, trimmed.range_m, light.range_m)
+    assert not main.stalled and main.surfaced and not main.aborted
+    assert est["ballast_m3"]["at_each_pullup"][0] == pytest.approx(30e-6, abs=3e-6)  # flown from the start
+    assert main.range_m >= 0.98 * trimmed.range_m
+    assert main.range_m >= 1.03 * light.range_m
 
 
 @pytest.mark.parametrize("name, seed", [("table33_up015", 3), ("table33_up010", 2)])

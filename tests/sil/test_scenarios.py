@@ -91,6 +91,11 @@ def test_a_path_with_a_newline_is_named_on_one_line():
     ("[mission]\nwaypoints = [[1, 2]]\nsteering = 'zigzag'\n", "mission.steering"),
     ("[mission]\nwaypoints = [" + ", ".join(["[1, 2]"] * 17) + "]\n", "mission.waypoints"),
     ("[mission]\nspeed = 3\n", "mission.speed"),
+    ("[priors]\ndrag = 3.0\n", "priors.drag"),            # beyond the mission spec's prior_drag range
+    ("[priors]\ndrag_sigma = 0\n", "priors.drag_sigma"),
+    ("[priors]\nballast = nan\n", "priors.ballast"),
+    ("[priors]\nfouling = 1\n", "priors.fouling"),
+    ("priors = 1\n", "priors"),
 ])
 def test_hostile_scenarios_are_refused_naming_the_key(tmp_path, text, key):
     p = tmp_path / "s.toml"

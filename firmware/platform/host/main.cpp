@@ -57,7 +57,8 @@ void usage() {
                  "                 [--target-depth M] [--dives N] [--guidance optimal|ldmax] [--yo]\n"
                  "                 [--idle-exit S] [--realtime] [--node-id N]\n"
                  "                 [--waypoint EAST,NORTH]... [--capture-radius M] [--depth-min M] [--yos N]\n"
-                 "                 [--steering crab|straight]\n");
+                 "                 [--steering crab|straight]\n"
+                 "                 [--prior-drag FRACTION] [--prior-drag-sigma FRACTION]\n");
 }
 
 bool number(const char* s, double& out) {
@@ -201,6 +202,8 @@ int main(int argc, char** argv) {
             else if (g == "straight") cfg.nav.straight = true;
             else { std::fprintf(stderr, "glider_fw: unknown steering '%s' (crab or straight)\n", g.c_str()); return 2; }
         } else if (a == "--yos" && has && number(argv[k + 1], v) && v >= 1) { cfg.yos_per_surfacing = static_cast<int>(v); ++k; }
+        else if (a == "--prior-drag" && has && number(argv[k + 1], v)) { cfg.priors.drag = static_cast<float>(v); ++k; }
+        else if (a == "--prior-drag-sigma" && has && number(argv[k + 1], v)) { cfg.priors.drag_sigma = static_cast<float>(v); ++k; }
         else if (a == "--idle-exit" && has && number(argv[k + 1], v) && v > 0) { idle_exit = v; ++k; }
         else if (a == "--realtime") realtime = true;
         else if (a == "--node-id" && has && number(argv[k + 1], node_id)) ++k;
