@@ -20,7 +20,11 @@ const char* refusal_text(Refusal r) {
 }
 
 namespace {
-bool within(float x, float lo, float hi) { return x >= lo && x <= hi; }  // false for NaN
+// false for NaN. A bound is met to float rounding (1e-6 of it): a value decoded from the wire is the
+// raw integer times the LSB in float, and 1000 x 1e-7 m^3 is 1.00000005e-4 against the spec's 1e-4.
+bool within(float x, float lo, float hi) {
+    return x >= lo - 1e-6f * std::fabs(lo) && x <= hi + 1e-6f * std::fabs(hi);
+}
 }  // namespace
 
 Refusal check_mission(const Config& c) {

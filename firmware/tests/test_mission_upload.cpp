@@ -240,6 +240,26 @@ TEST(CheckMission, RulesOfTheMissionSpec) {
     EXPECT_EQ(gg::check_mission(c), gg::Refusal::OUT_OF_RANGE);
 }
 
+// The priors at the spec's edges, as the wire carries them (the raw value Python's encoder rounds to,
+// decoded in float), are a mission the rules accept.
+TEST(CheckMission, ThePriorsAtTheSpecsEdgesSurviveTheWire) {
+    auto wire = [](auto decode, float v) {
+        const float lsb = decode(1) - decode(0);
+        return decode(static_cast<decltype(std::lround(v))>(std::lround(v / lsb)));
+    };
+    for (int edge = 0; edge < 2; ++edge) {
+        gg::Config c;
+        const bool hi = edge == 1;
+        c.priors.drag = wire(glider_mission_priors_drag_decode, hi ? gg::spec::prior_drag_max : gg::spec::prior_drag_min);
+        c.priors.drag_sigma = wire(glider_mission_priors_drag_sigma_decode,
+                                   hi ? gg::spec::prior_drag_sigma_max : gg::spec::prior_drag_sigma_min);
+        c.priors.ballast = wire(glider_mission_priors_ballast_decode, hi ? gg::spec::prior_ballast_max : gg::spec::prior_ballast_min);
+        c.priors.ballast_sigma = wire(glider_mission_priors_ballast_sigma_decode,
+                                      hi ? gg::spec::prior_ballast_sigma_max : gg::spec::prior_ballast_sigma_min);
+        EXPECT_EQ(gg::check_mission(c), gg::Refusal::ACCEPTED) << (hi ? "max" : "min") << " ballast " << c.priors.ballast;
+    }
+}
+
 // Without MISSION_PRIORS the block is incomplete (format 2 carries it): never flown.
 TEST(MissionUpload, ABlockWithoutItsPriorsIsIncomplete) {
     gg::Lockstep ls(gg::Config{}, no_cost);

@@ -1,9 +1,9 @@
 """A mission as the frames that upload it (interfaces/glider.dbc: MISSION_HEADER, MISSION_BAND,
 MISSION_PRIORS, MISSION_WAYPOINT; the firmware answers MISSION_ACK). The layout, scaling and value
 tables are the DBC's, encoded by cantools; the block CRC is the DBC's CRC-16/CCITT-FALSE over bytes
-0..3 of the header and bytes 0..5 of the band, of the priors and of each waypoint in index order. The firmware's decoder is
-firmware/bus/mission_upload.cpp; its unit tests decode blocks this module wrote
-(generated/can_vectors.hpp)."""
+0..3 of the header and bytes 0..5 of the band, of the priors and of each waypoint in index order.
+The firmware's decoder is firmware/bus/mission_upload.cpp; its unit tests decode blocks this module
+wrote (generated/can_vectors.hpp)."""
 from __future__ import annotations
 
 import binascii
