@@ -15,18 +15,20 @@ void FlightEstimator::reset() {
     x_(2) = prior_.drag * vp::C_D0;
     x_(3) = prior_.ballast;
     P_.setZero();
-    P_(0, 0) = P_(1, 1) = params::current_initial_sigma * params::current_initial_sigma;
-    const float sd = prior_.drag_sigma * vp::C_D0;
-    P_(2, 2) = sd * sd;
-    P_(3, 3) = prior_.ballast_sigma * prior_.ballast_sigma;
-    rejected_in_a_row_ = 0;
+    P_(0, 0) = params::current_initial_sigma * params::current_initial_sigma;
+    start_variances();
 }
 
 void FlightEstimator::reacquire() {
-    const float sw = params::current_initial_sigma, sd = prior_.drag_sigma * vp::C_D0;
     for (int i = 0; i < 4; ++i)
         for (int j = 1; j < 4; ++j) P_(j, i) = P_(i, j) = 0.0f;
-    P_(1, 1) = sw * sw;
+    start_variances();
+}
+
+// w_c, the drag and the ballast as uncertain as at the start (the current's prior, the mission's).
+void FlightEstimator::start_variances() {
+    const float sd = prior_.drag_sigma * vp::C_D0;
+    P_(1, 1) = params::current_initial_sigma * params::current_initial_sigma;
     P_(2, 2) = sd * sd;
     P_(3, 3) = prior_.ballast_sigma * prior_.ballast_sigma;
     rejected_in_a_row_ = 0;

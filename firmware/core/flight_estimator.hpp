@@ -76,6 +76,7 @@ public:
 
 private:
     void update(int i, float z, float sigma);
+    void start_variances();
     // The gated scalar update with row H and innovation nu; false (and counted) when rejected.
     bool update_gated(const Eigen::RowVector4f& H, float nu, float sigma);
     Priors prior_;

@@ -13,9 +13,9 @@ from .can_codec import Encoder, load_db
 from .mission_spec import spec
 
 HEADER, BAND, PRIORS, WAYPOINT, ACK = "MISSION_HEADER", "MISSION_BAND", "MISSION_PRIORS", "MISSION_WAYPOINT", "MISSION_ACK"
-# MissionBlock's prior fields and the MISSION_PRIORS signals that carry them
-PRIOR_SIGNALS = {"prior_drag": "drag", "prior_drag_sigma": "drag_sigma", "prior_ballast": "ballast",
-                 "prior_ballast_sigma": "ballast_sigma"}
+# MissionBlock's prior fields (the mission spec's prior_* keys) and the MISSION_PRIORS signals that
+# carry them: the key less its prefix
+PRIOR_SIGNALS = {k: k.removeprefix("prior_") for k in spec().mission if k.startswith("prior_")}
 PAYLOAD = 6  # data bytes 0..5 carry the signals (6: counter, 7: CRC-8)
 
 

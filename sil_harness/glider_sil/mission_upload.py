@@ -4,6 +4,7 @@ the host build and the Cortex-M flight image fly the same scenario file from the
 refusal stops the run with its reason, before anything is flown."""
 from __future__ import annotations
 
+import dataclasses
 import time
 
 import can
@@ -20,8 +21,8 @@ def mission_block(sc, guidance: str) -> MissionBlock:
     m, p = sc.mission, sc.priors
     return MissionBlock(target_depth=sc.target_depth, dives=sc.dives, guidance=guidance,
                         waypoints=list(m.waypoints), depth_min=m.depth_min, yos_per_surfacing=m.yos_per_surfacing,
-                        capture_radius=m.capture_radius_m, steering=m.steering, prior_drag=p.drag,
-                        prior_drag_sigma=p.drag_sigma, prior_ballast=p.ballast, prior_ballast_sigma=p.ballast_sigma)
+                        capture_radius=m.capture_radius_m, steering=m.steering,
+                        **{f"prior_{k}": v for k, v in dataclasses.asdict(p).items()})
 
 
 def upload(ls, block: MissionBlock, timeout_s: float, t: float = 0.0) -> dict:
