@@ -49,6 +49,7 @@ unsigned tx_slot(std::uint32_t id) {
         case GLIDER_NAV_HEADING_FRAME_ID: return 14;
         case GLIDER_NAV_GPS_NORTH_FRAME_ID: return 15;
         case GLIDER_MISSION_ACK_FRAME_ID: return 16;
+        case GLIDER_GUIDANCE_ID_FRAME_ID: return 17;
         default: return 19;
     }
 }
@@ -59,14 +60,16 @@ void stamp(Sample& s, float value, bool valid, float t) {
 }
 // cantools' C encoders wrap out-of-range values and truncate toward zero, where its Python
 // encoder rounds: check the physical range, then round to the nearest raw value (the LSB and
-// offset come from the generated decoder, so no DBC fact is restated here).
+// offset come from the generated decoder, so no DBC fact is restated here). A value in range is
+// moved by half an LSB away from the offset and truncated: at the range's end that is the end's
+// raw value (the half LSB beyond it truncates back), where truncating the value itself lost an LSB
+// to float rounding (1.023f / 0.001 = 1022.9999: 1.022).
 template <typename Raw, typename Enc, typename Dec, typename InRange>
 Raw encode_checked(float v, Enc enc, Dec dec, InRange in_range, std::uint32_t& oor) {
     if (!std::isfinite(v) || !in_range(v)) { ++oor; return enc(0.0f); }
     const float offset = dec(static_cast<Raw>(0));
     const float half_lsb = 0.5f * (dec(static_cast<Raw>(1)) - offset);
-    const float rounded = v + (v >= offset ? half_lsb : -half_lsb);
-    return enc(in_range(rounded) ? rounded : v);
+    return enc(v + (v >= offset ? half_lsb : -half_lsb));
 }
 #define GG_ENC(var, msg, sig, v)                                                                  \
     encode_checked<decltype(var.sig)>(v, glider_##msg##_##sig##_encode, glider_##msg##_##sig##_decode, \
@@ -294,6 +297,31 @@ CanFrame Transmitter::step_done(std::uint16_t step, std::uint32_t cost_ns) {
     return sealed(GLIDER_STEP_DONE_FRAME_ID, m, glider_step_done_pack);
 }
 
+namespace {
+float saturated(float v, float lo, float hi) { return v < lo ? lo : (v > hi ? hi : v); }
+}  // namespace
+
+// What the vehicle has learnt (GUIDANCE_ID), in MISSION_PRIORS' terms: the drag as a fraction of
+// the file's C_D0 less 1, the ballast offset, their sigmas; saturated at the DBC's ends (a report
+// is never dropped for its range). Not valid once the estimator has diverged or is not finite: the
+// next mission must not start from it.
+CanFrame Transmitter::guidance_id(const Outputs& out) {
+    namespace dbc = gg::generated::dbc;
+    const bool finite = std::isfinite(out.C_D0_est) && std::isfinite(out.C_D0_sigma) &&
+                        std::isfinite(out.ballast_est) && std::isfinite(out.ballast_sigma);
+    const bool diverged = (out.flags & FLAG_ESTIMATOR_DIVERGED) != 0u;
+    glider_guidance_id_t m{};
+    if (finite) {
+        const float C_D0 = gg::generated::vehicle::C_D0;
+        m.drag = GG_ENC(m, guidance_id, drag, saturated(out.C_D0_est / C_D0 - 1.0f, dbc::guidance_id_drag_min, dbc::guidance_id_drag_max));
+        m.drag_sigma = GG_ENC(m, guidance_id, drag_sigma, saturated(out.C_D0_sigma / C_D0, 0.0f, dbc::guidance_id_drag_sigma_max));
+        m.ballast = GG_ENC(m, guidance_id, ballast, saturated(out.ballast_est, dbc::guidance_id_ballast_min, dbc::guidance_id_ballast_max));
+        m.ballast_sigma = GG_ENC(m, guidance_id, ballast_sigma, saturated(out.ballast_sigma, 0.0f, dbc::guidance_id_ballast_sigma_max));
+    }
+    m.valid = finite && !diverged ? 1u : 0u;
+    return sealed(GLIDER_GUIDANCE_ID_FRAME_ID, m, glider_guidance_id_pack);
+}
+
 int Transmitter::encode_outputs(const Outputs& out, std::uint16_t step, CanFrame* frames, int max) {
     if (max < 4) return 0;
     frames[0] = cmd_mass(out.mass_cmd, step);
@@ -336,6 +364,8 @@ int Transmitter::encode_outputs(const Outputs& out, std::uint16_t step, CanFrame
         d.surfacings = static_cast<std::uint8_t>(out.dac_count & 0xFF);
         frames[n++] = sealed(GLIDER_GUIDANCE_DAC_FRAME_ID, d, glider_guidance_dac_pack);
     }
+    if (id_due_ == 0 && max >= n + 1) frames[n++] = guidance_id(out);
+    if (++id_due_ >= gg::generated::dbc::guidance_id_cycle_steps) id_due_ = 0;
     if (out.transitions == last_transitions_ || max < n + 1) return n;
     // The mode changed in this step: say from what, to what and why (GUIDANCE_EVENT, an event
     // frame). Several changes in one step show as a jump of the transition count.

@@ -54,7 +54,8 @@ private:
 
 // Encodes frames, each safety frame with the next rolling counter and its CRC. The firmware
 // sends CMD_MASS, CMD_PUMP, GUIDANCE_STATUS, GUIDANCE_EST and STEP_DONE (and in a waypoint
-// mission CMD_RUDDER, GUIDANCE_NAV and GUIDANCE_DAC); the plant-side
+// mission CMD_RUDDER, GUIDANCE_NAV and GUIDANCE_DAC; GUIDANCE_ID in the first step and every
+// guidance_id_cycle_steps after; GUIDANCE_EVENT in a step that changes the mode); the plant-side
 // encoders serve tests and the on-target self-test.
 class Transmitter {
 public:
@@ -72,6 +73,7 @@ public:
     CanFrame current_hint(float u_c, float w_c, float sigma, bool valid_u, bool valid_w);
     CanFrame cmd_mass(float mass_position, std::uint16_t step);
     CanFrame cmd_pump(float pump_volume, bool drop_weight, std::uint16_t step);
+    CanFrame guidance_id(const Outputs& out);  // sent by encode_outputs every guidance_id_cycle_steps
     void set_counter(std::uint32_t id, std::uint8_t next);  // tests: force the next counter
     std::uint32_t out_of_range() const { return out_of_range_; }
 private:
@@ -83,6 +85,7 @@ private:
     std::uint32_t out_of_range_ = 0;
     std::uint16_t last_transitions_ = 0;  // GUIDANCE_EVENT: the mode change already reported
     Mode last_mode_ = Mode::INIT;
+    int id_due_ = 0;  // steps until GUIDANCE_ID is due again (0: this step)
 };
 
 }  // namespace gg::bus

@@ -22,6 +22,7 @@ inline constexpr Vector frames[] = {
     {0x200u, 4, {0xD0, 0xF3, 0x4D, 0x00, 0x00, 0x00, 0x04, 0x41}},  // CMD_MASS {'mass_position': -0.0312, 'step': 77}
     {0x201u, 4, {0x17, 0x5F, 0x4D, 0x00, 0x01, 0x00, 0x04, 0xDD}},  // CMD_PUMP {'pump_volume': 0.00024343, 'step': 77, 'drop_weight': 1}
     {0x7F0u, 4, {0x4D, 0x00, 0x53, 0xBC, 0x00, 0x00, 0x04, 0x5D}},  // STEP_DONE {'step': 77, 'cost': 48211}
+    {0x305u, 4, {0x7B, 0xF8, 0xA0, 0x23, 0x48, 0x08, 0x04, 0xDA}},  // GUIDANCE_ID {'drag': 0.123, 'drag_sigma': 0.031, 'ballast': 2.85e-05, 'ballast_sigma': 3.6e-06, 'valid': 1}
 };
 
 // The upload of {'target_depth': 100.0, 'dives': 12, 'guidance': 'optimal', 'depth_min': 5.0, 'yos_per_surfacing': 3, 'capture_radius': 100.0, 'steering': 'crab', 'waypoints': [(1500.0, 0.0), (1500.0, 1500.5), (-250.5, 1500.0)], 'prior_drag': 0.12, 'prior_drag_sigma': 0.05, 'prior_ballast': -1.5e-05, 'prior_ballast_sigma': 5e-06}

@@ -135,6 +135,18 @@ inline constexpr float guidance_dac_dac_north_lsb = 9.99999975e-05f;
 inline constexpr float guidance_dac_surfacings_min = 0.0f;  // GUIDANCE_DAC.surfacings
 inline constexpr float guidance_dac_surfacings_max = 255.0f;
 inline constexpr float guidance_dac_surfacings_lsb = 1.0f;
+inline constexpr float guidance_id_drag_min = -1.02400005f;  // GUIDANCE_ID.drag
+inline constexpr float guidance_id_drag_max = 1.023f;
+inline constexpr float guidance_id_drag_lsb = 0.00100000005f;
+inline constexpr float guidance_id_drag_sigma_min = 0.0f;  // GUIDANCE_ID.drag_sigma
+inline constexpr float guidance_id_drag_sigma_max = 1.023f;
+inline constexpr float guidance_id_drag_sigma_lsb = 0.00100000005f;
+inline constexpr float guidance_id_ballast_min = -0.000204800002f;  // GUIDANCE_ID.ballast m^3
+inline constexpr float guidance_id_ballast_max = 0.000204700002f;
+inline constexpr float guidance_id_ballast_lsb = 1.00000001e-07f;
+inline constexpr float guidance_id_ballast_sigma_min = 0.0f;  // GUIDANCE_ID.ballast_sigma m^3
+inline constexpr float guidance_id_ballast_sigma_max = 0.0001023f;
+inline constexpr float guidance_id_ballast_sigma_lsb = 1.00000001e-07f;
 inline constexpr float mission_header_version_min = 0.0f;  // MISSION_HEADER.version
 inline constexpr float mission_header_version_max = 15.0f;
 inline constexpr float mission_header_version_lsb = 1.0f;
@@ -198,6 +210,10 @@ inline constexpr float step_done_step_lsb = 1.0f;
 inline constexpr float step_done_cost_min = 0.0f;  // STEP_DONE.cost ns
 inline constexpr float step_done_cost_max = 4.2949673e+09f;
 inline constexpr float step_done_cost_lsb = 1.0f;
+
+// Cyclic frames sent every GGCycleSteps guidance steps (the DBC attribute, where set).
+inline constexpr int current_hint_cycle_steps = 100;
+inline constexpr int guidance_id_cycle_steps = 10;
 
 // A receiver accepts a rolling counter that jumps by up to this (frames lost; GGMaxCounterJump).
 inline constexpr int max_counter_jump = 7;

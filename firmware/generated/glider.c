@@ -3219,6 +3219,229 @@ bool glider_guidance_dac_crc_is_in_phys_range(float value)
     return ((value >= 0.0f) && (value <= 255.0f));
 }
 
+int glider_guidance_id_pack(
+    uint8_t *dst_p,
+    const struct glider_guidance_id_t *src_p,
+    size_t size)
+{
+    uint16_t ballast;
+    uint16_t drag;
+
+    if (size < 8u) {
+        return (-EINVAL);
+    }
+
+    memset(&dst_p[0], 0, 8);
+
+    drag = (uint16_t)src_p->drag;
+    dst_p[0] |= pack_left_shift_u16(drag, 0u, 0xffu);
+    dst_p[1] |= pack_right_shift_u16(drag, 8u, 0x07u);
+    dst_p[1] |= pack_left_shift_u16(src_p->drag_sigma, 3u, 0xf8u);
+    dst_p[2] |= pack_right_shift_u16(src_p->drag_sigma, 5u, 0x1fu);
+    ballast = (uint16_t)src_p->ballast;
+    dst_p[2] |= pack_left_shift_u16(ballast, 5u, 0xe0u);
+    dst_p[3] |= pack_right_shift_u16(ballast, 3u, 0xffu);
+    dst_p[4] |= pack_right_shift_u16(ballast, 11u, 0x01u);
+    dst_p[4] |= pack_left_shift_u16(src_p->ballast_sigma, 1u, 0xfeu);
+    dst_p[5] |= pack_right_shift_u16(src_p->ballast_sigma, 7u, 0x07u);
+    dst_p[5] |= pack_left_shift_u8(src_p->valid, 3u, 0x08u);
+    dst_p[6] |= pack_left_shift_u8(src_p->counter, 0u, 0x0fu);
+    dst_p[7] |= pack_left_shift_u8(src_p->crc, 0u, 0xffu);
+
+    return (8);
+}
+
+int glider_guidance_id_unpack(
+    struct glider_guidance_id_t *dst_p,
+    const uint8_t *src_p,
+    size_t size)
+{
+    uint16_t ballast;
+    uint16_t drag;
+
+    if (size < 8u) {
+        return (-EINVAL);
+    }
+
+    drag = unpack_right_shift_u16(src_p[0], 0u, 0xffu);
+    drag |= unpack_left_shift_u16(src_p[1], 8u, 0x07u);
+
+    if ((drag & (1u << 10)) != 0u) {
+        drag |= 0xf800u;
+    }
+
+    dst_p->drag = (int16_t)drag;
+    dst_p->drag_sigma = unpack_right_shift_u16(src_p[1], 3u, 0xf8u);
+    dst_p->drag_sigma |= unpack_left_shift_u16(src_p[2], 5u, 0x1fu);
+    ballast = unpack_right_shift_u16(src_p[2], 5u, 0xe0u);
+    ballast |= unpack_left_shift_u16(src_p[3], 3u, 0xffu);
+    ballast |= unpack_left_shift_u16(src_p[4], 11u, 0x01u);
+
+    if ((ballast & (1u << 11)) != 0u) {
+        ballast |= 0xf000u;
+    }
+
+    dst_p->ballast = (int16_t)ballast;
+    dst_p->ballast_sigma = unpack_right_shift_u16(src_p[4], 1u, 0xfeu);
+    dst_p->ballast_sigma |= unpack_left_shift_u16(src_p[5], 7u, 0x07u);
+    dst_p->valid = unpack_right_shift_u8(src_p[5], 3u, 0x08u);
+    dst_p->counter = unpack_right_shift_u8(src_p[6], 0u, 0x0fu);
+    dst_p->crc = unpack_right_shift_u8(src_p[7], 0u, 0xffu);
+
+    return (0);
+}
+
+int glider_guidance_id_init(struct glider_guidance_id_t *msg_p)
+{
+    if (msg_p == NULL) return -1;
+
+    memset(msg_p, 0, sizeof(struct glider_guidance_id_t));
+
+    return 0;
+}
+
+int16_t glider_guidance_id_drag_encode(float value)
+{
+    return (int16_t)(value / 0.001f);
+}
+
+float glider_guidance_id_drag_decode(int16_t value)
+{
+    return ((float)value * 0.001f);
+}
+
+bool glider_guidance_id_drag_is_in_range(int16_t value)
+{
+    return ((value >= -1024) && (value <= 1023));
+}
+
+bool glider_guidance_id_drag_is_in_phys_range(float value)
+{
+    return ((value >= -1.024f) && (value <= 1.023f));
+}
+
+uint16_t glider_guidance_id_drag_sigma_encode(float value)
+{
+    return (uint16_t)(cantools_unsigned_from_double(value / 0.001f));
+}
+
+float glider_guidance_id_drag_sigma_decode(uint16_t value)
+{
+    return ((float)value * 0.001f);
+}
+
+bool glider_guidance_id_drag_sigma_is_in_range(uint16_t value)
+{
+    return (value <= 1023u);
+}
+
+bool glider_guidance_id_drag_sigma_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 1.023f));
+}
+
+int16_t glider_guidance_id_ballast_encode(float value)
+{
+    return (int16_t)(value / 1e-07f);
+}
+
+float glider_guidance_id_ballast_decode(int16_t value)
+{
+    return ((float)value * 1e-07f);
+}
+
+bool glider_guidance_id_ballast_is_in_range(int16_t value)
+{
+    return ((value >= -2048) && (value <= 2047));
+}
+
+bool glider_guidance_id_ballast_is_in_phys_range(float value)
+{
+    return ((value >= -0.0002048f) && (value <= 0.0002047f));
+}
+
+uint16_t glider_guidance_id_ballast_sigma_encode(float value)
+{
+    return (uint16_t)(cantools_unsigned_from_double(value / 1e-07f));
+}
+
+float glider_guidance_id_ballast_sigma_decode(uint16_t value)
+{
+    return ((float)value * 1e-07f);
+}
+
+bool glider_guidance_id_ballast_sigma_is_in_range(uint16_t value)
+{
+    return (value <= 1023u);
+}
+
+bool glider_guidance_id_ballast_sigma_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 0.0001023f));
+}
+
+uint8_t glider_guidance_id_valid_encode(float value)
+{
+    return (uint8_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_guidance_id_valid_decode(uint8_t value)
+{
+    return ((float)value);
+}
+
+bool glider_guidance_id_valid_is_in_range(uint8_t value)
+{
+    return (value <= 1u);
+}
+
+bool glider_guidance_id_valid_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 1.0f));
+}
+
+uint8_t glider_guidance_id_counter_encode(float value)
+{
+    return (uint8_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_guidance_id_counter_decode(uint8_t value)
+{
+    return ((float)value);
+}
+
+bool glider_guidance_id_counter_is_in_range(uint8_t value)
+{
+    return (value <= 15u);
+}
+
+bool glider_guidance_id_counter_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 15.0f));
+}
+
+uint8_t glider_guidance_id_crc_encode(float value)
+{
+    return (uint8_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_guidance_id_crc_decode(uint8_t value)
+{
+    return ((float)value);
+}
+
+bool glider_guidance_id_crc_is_in_range(uint8_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool glider_guidance_id_crc_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 255.0f));
+}
+
 int glider_mission_header_pack(
     uint8_t *dst_p,
     const struct glider_mission_header_t *src_p,

@@ -62,6 +62,7 @@ extern "C" {
 #define GLIDER_GUIDANCE_EVENT_FRAME_ID (0x302u)
 #define GLIDER_GUIDANCE_NAV_FRAME_ID (0x303u)
 #define GLIDER_GUIDANCE_DAC_FRAME_ID (0x304u)
+#define GLIDER_GUIDANCE_ID_FRAME_ID (0x305u)
 #define GLIDER_MISSION_HEADER_FRAME_ID (0x400u)
 #define GLIDER_MISSION_BAND_FRAME_ID (0x401u)
 #define GLIDER_MISSION_WAYPOINT_FRAME_ID (0x402u)
@@ -87,6 +88,7 @@ extern "C" {
 #define GLIDER_GUIDANCE_EVENT_LENGTH (8u)
 #define GLIDER_GUIDANCE_NAV_LENGTH (8u)
 #define GLIDER_GUIDANCE_DAC_LENGTH (8u)
+#define GLIDER_GUIDANCE_ID_LENGTH (8u)
 #define GLIDER_MISSION_HEADER_LENGTH (8u)
 #define GLIDER_MISSION_BAND_LENGTH (8u)
 #define GLIDER_MISSION_WAYPOINT_LENGTH (8u)
@@ -112,6 +114,7 @@ extern "C" {
 #define GLIDER_GUIDANCE_EVENT_IS_EXTENDED (0)
 #define GLIDER_GUIDANCE_NAV_IS_EXTENDED (0)
 #define GLIDER_GUIDANCE_DAC_IS_EXTENDED (0)
+#define GLIDER_GUIDANCE_ID_IS_EXTENDED (0)
 #define GLIDER_MISSION_HEADER_IS_EXTENDED (0)
 #define GLIDER_MISSION_BAND_IS_EXTENDED (0)
 #define GLIDER_MISSION_WAYPOINT_IS_EXTENDED (0)
@@ -129,6 +132,7 @@ extern "C" {
 #define GLIDER_CMD_PUMP_CYCLE_TIME_MS (100u)
 #define GLIDER_GUIDANCE_STATUS_CYCLE_TIME_MS (100u)
 #define GLIDER_GUIDANCE_EST_CYCLE_TIME_MS (100u)
+#define GLIDER_GUIDANCE_ID_CYCLE_TIME_MS (1000u)
 #define GLIDER_STEP_DONE_CYCLE_TIME_MS (100u)
 
 /* Signal choices. */
@@ -264,6 +268,7 @@ extern "C" {
 #define GLIDER_GUIDANCE_EVENT_NAME "GUIDANCE_EVENT"
 #define GLIDER_GUIDANCE_NAV_NAME "GUIDANCE_NAV"
 #define GLIDER_GUIDANCE_DAC_NAME "GUIDANCE_DAC"
+#define GLIDER_GUIDANCE_ID_NAME "GUIDANCE_ID"
 #define GLIDER_MISSION_HEADER_NAME "MISSION_HEADER"
 #define GLIDER_MISSION_BAND_NAME "MISSION_BAND"
 #define GLIDER_MISSION_WAYPOINT_NAME "MISSION_WAYPOINT"
@@ -371,6 +376,13 @@ extern "C" {
 #define GLIDER_GUIDANCE_DAC_SURFACINGS_NAME "surfacings"
 #define GLIDER_GUIDANCE_DAC_COUNTER_NAME "counter"
 #define GLIDER_GUIDANCE_DAC_CRC_NAME "crc"
+#define GLIDER_GUIDANCE_ID_DRAG_NAME "drag"
+#define GLIDER_GUIDANCE_ID_DRAG_SIGMA_NAME "drag_sigma"
+#define GLIDER_GUIDANCE_ID_BALLAST_NAME "ballast"
+#define GLIDER_GUIDANCE_ID_BALLAST_SIGMA_NAME "ballast_sigma"
+#define GLIDER_GUIDANCE_ID_VALID_NAME "valid"
+#define GLIDER_GUIDANCE_ID_COUNTER_NAME "counter"
+#define GLIDER_GUIDANCE_ID_CRC_NAME "crc"
 #define GLIDER_MISSION_HEADER_VERSION_NAME "version"
 #define GLIDER_MISSION_HEADER_WAYPOINTS_NAME "waypoints"
 #define GLIDER_MISSION_HEADER_GUIDANCE_NAME "guidance"
@@ -1329,6 +1341,74 @@ struct glider_guidance_dac_t {
      * Offset: 0
      */
     uint8_t surfacings;
+
+    /**
+     * Range: 0..15 (0..15 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t counter;
+
+    /**
+     * Range: 0..255 (0..255 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t crc;
+};
+
+/**
+ * Signals in message GUIDANCE_ID.
+ *
+ * What the vehicle has learnt of itself in flight, every GGCycleSteps steps, in MISSION_PRIORS' layout and scaling: a log's last valid frame is the next mission's priors (glider-tools telemetry priors).
+ *
+ * All signal values are as on the CAN bus.
+ */
+struct glider_guidance_id_t {
+    /**
+     * C_D0 identified in flight as a fraction of the vehicle file's, less 1 (saturated at the ends of its range).
+     *
+     * Range: -1024..1023 (-1.024..1.023 -)
+     * Scale: 0.001
+     * Offset: 0
+     */
+    int16_t drag;
+
+    /**
+     * 1-sigma of that C_D0, as a fraction of the file's (saturated at the top of its range).
+     *
+     * Range: 0..1023 (0..1.023 -)
+     * Scale: 0.001
+     * Offset: 0
+     */
+    uint16_t drag_sigma;
+
+    /**
+     * Ballast offset identified in flight: displacement beyond the vehicle file's (positive: lighter).
+     *
+     * Range: -2048..2047 (-0.0002..0.0002 m^3)
+     * Scale: 1e-07
+     * Offset: 0
+     */
+    int16_t ballast;
+
+    /**
+     * 1-sigma of that displacement (saturated at the top of its range).
+     *
+     * Range: 0..1023 (0..0.0001 m^3)
+     * Scale: 1e-07
+     * Offset: 0
+     */
+    uint16_t ballast_sigma;
+
+    /**
+     * 0: not to be carried over: the estimator has diverged (the file's polar is flown) or is not finite.
+     *
+     * Range: 0..1 (0..1 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t valid;
 
     /**
      * Range: 0..15 (0..15 -)
@@ -6266,6 +6346,323 @@ bool glider_guidance_dac_crc_is_in_range(uint8_t value);
  * @return true if in range, false otherwise.
  */
 bool glider_guidance_dac_crc_is_in_phys_range(float value);
+
+/**
+ * Pack message GUIDANCE_ID.
+ *
+ * @param[out] dst_p Buffer to pack the message into.
+ * @param[in] src_p Data to pack.
+ * @param[in] size Size of dst_p.
+ *
+ * @return Size of packed data, or negative error code.
+ */
+int glider_guidance_id_pack(
+    uint8_t *dst_p,
+    const struct glider_guidance_id_t *src_p,
+    size_t size);
+
+/**
+ * Unpack message GUIDANCE_ID.
+ *
+ * @param[out] dst_p Object to unpack the message into.
+ * @param[in] src_p Message to unpack.
+ * @param[in] size Size of src_p.
+ *
+ * @return zero(0) or negative error code.
+ */
+int glider_guidance_id_unpack(
+    struct glider_guidance_id_t *dst_p,
+    const uint8_t *src_p,
+    size_t size);
+
+/**
+ * Init message fields to default values from GUIDANCE_ID.
+ *
+ * @param[in] msg_p Message to init.
+ *
+ * @return zero(0) on success or (-1) in case of nullptr argument.
+ */
+int glider_guidance_id_init(struct glider_guidance_id_t *msg_p);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+int16_t glider_guidance_id_drag_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_guidance_id_drag_decode(int16_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_id_drag_is_in_range(int16_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_id_drag_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint16_t glider_guidance_id_drag_sigma_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_guidance_id_drag_sigma_decode(uint16_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_id_drag_sigma_is_in_range(uint16_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_id_drag_sigma_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+int16_t glider_guidance_id_ballast_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_guidance_id_ballast_decode(int16_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_id_ballast_is_in_range(int16_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_id_ballast_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint16_t glider_guidance_id_ballast_sigma_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_guidance_id_ballast_sigma_decode(uint16_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_id_ballast_sigma_is_in_range(uint16_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_id_ballast_sigma_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_guidance_id_valid_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_guidance_id_valid_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_id_valid_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_id_valid_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_guidance_id_counter_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_guidance_id_counter_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_id_counter_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_id_counter_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_guidance_id_crc_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_guidance_id_crc_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_id_crc_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_id_crc_is_in_phys_range(float value);
 
 /**
  * Pack message MISSION_HEADER.

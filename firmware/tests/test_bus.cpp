@@ -1,9 +1,13 @@
 // CAN codec: the same bytes as cantools (shared vectors), CRC/counter rejection, SLCAN.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
+#include <vector>
 
 #include "can_vectors.hpp"
+#include "dbc_ranges.hpp"
+#include "vehicle_params.hpp"
 #include "crc8.hpp"
 #include "frames.hpp"
 #include "glider.h"
@@ -48,6 +52,50 @@ TEST(Bus, SameBytesAsCantools) {
     enc(GLIDER_CMD_MASS_FRAME_ID);       expect_bytes(tx.cmd_mass(-0.0312f, 77u), vec(GLIDER_CMD_MASS_FRAME_ID));
     enc(GLIDER_CMD_PUMP_FRAME_ID);       expect_bytes(tx.cmd_pump(2.4343e-4f, true, 77u), vec(GLIDER_CMD_PUMP_FRAME_ID));
     enc(GLIDER_STEP_DONE_FRAME_ID);      expect_bytes(tx.step_done(77u, 48211u), vec(GLIDER_STEP_DONE_FRAME_ID));
+    gg::Outputs learnt;
+    const float C_D0 = gg::generated::vehicle::C_D0;
+    learnt.C_D0_est = 1.123f * C_D0;
+    learnt.C_D0_sigma = 0.031f * C_D0;
+    learnt.ballast_est = 2.85e-5f;
+    learnt.ballast_sigma = 3.6e-6f;
+    enc(GLIDER_GUIDANCE_ID_FRAME_ID);    expect_bytes(tx.guidance_id(learnt), vec(GLIDER_GUIDANCE_ID_FRAME_ID));
+}
+
+// GUIDANCE_ID: in the first step and every guidance_id_cycle_steps; saturated, never NaN; not
+// valid once the estimator has diverged or is not finite (the next mission must not start there).
+TEST(Bus, GuidanceIdIsCyclicSaturatedAndInvalidWhenDiverged) {
+    gg::bus::Transmitter tx;
+    gg::Outputs out;
+    out.C_D0_est = gg::generated::vehicle::C_D0 * 3.0f;  // +200 %: beyond the DBC's +102.3 %
+    out.C_D0_sigma = 0.01f;
+    out.ballast_sigma = 1e-5f;
+    const int cycle = gg::generated::dbc::guidance_id_cycle_steps;
+    std::vector<int> sent;
+    for (int step = 0; step < 2 * cycle + 1; ++step) {
+        CanFrame f[9];
+        const int n = tx.encode_outputs(out, static_cast<std::uint16_t>(step), f, 9);
+        for (int i = 0; i < n; ++i) {
+            if (f[i].id != GLIDER_GUIDANCE_ID_FRAME_ID) continue;
+            sent.push_back(step);
+            glider_guidance_id_t m{};
+            ASSERT_EQ(glider_guidance_id_unpack(&m, f[i].data, 8), 0);
+            EXPECT_FLOAT_EQ(static_cast<float>(glider_guidance_id_drag_decode(m.drag)), 1.023f);
+            EXPECT_EQ(m.valid, 1u);
+        }
+    }
+    EXPECT_EQ(sent, (std::vector<int>{0, cycle, 2 * cycle}));
+    glider_guidance_id_t m{};
+    out.flags = gg::FLAG_ESTIMATOR_DIVERGED;
+    CanFrame f = tx.guidance_id(out);
+    ASSERT_EQ(glider_guidance_id_unpack(&m, f.data, 8), 0);
+    EXPECT_EQ(m.valid, 0u);
+    out.flags = 0;
+    out.ballast_est = std::nanf("");
+    f = tx.guidance_id(out);
+    ASSERT_EQ(glider_guidance_id_unpack(&m, f.data, 8), 0);
+    EXPECT_EQ(m.valid, 0u);
+    EXPECT_EQ(m.drag, 0);
+    EXPECT_EQ(tx.out_of_range(), 0u);  // saturated, not counted as an encoding fault
 }
 
 TEST(Bus, DecodesCantoolsFrames) {

@@ -86,6 +86,15 @@ def cmd_tables(args, v) -> dict:
     return {"written": [str(p) for p in written]}
 
 
+def cmd_priors(args) -> dict:
+    from .telemetry.priors import priors_from, priors_toml, read_frames
+    r = priors_from(read_frames(args.log), args.at, args.widen_drag, args.widen_ballast, source=args.log)
+    if args.out:
+        Path(args.out).write_text(priors_toml(r, args.log, args.widen_drag, args.widen_ballast))
+        r["out"] = args.out
+    return r
+
+
 def cmd_telemetry(args, v) -> dict:
     from .telemetry import logs
     sub = args.tcommand
@@ -95,6 +104,8 @@ def cmd_telemetry(args, v) -> dict:
     if sub == "can-decode":
         from .telemetry.can_decode import decode
         return decode(args.log, args.dbc, args.csv)
+    if sub == "priors":
+        return cmd_priors(args)
     if sub == "watch":
         from .telemetry.watch import watch
         return {"updates": watch(args.lcm_url, args.duration)}
@@ -195,6 +206,14 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("log")
     t.add_argument("--dbc", default=str(Path(__file__).resolve().parents[2] / "interfaces" / "glider.dbc"))
     t.add_argument("--csv", help="write the decoded signals here")
+    t = tsub.add_parser("priors", parents=[common], help="the next mission's [priors] from a log's GUIDANCE_ID")
+    t.add_argument("log", help="a CAN log (.log, .asc, .blf) or a SIL run's .lcmlog")
+    t.add_argument("--out", help="write the [priors] table here (TOML)")
+    t.add_argument("--at", type=float, help="the last frame at or before this log time, s (default: the last)")
+    t.add_argument("--widen-drag", type=float, default=0.0,
+                   help="added in quadrature to the drag sigma (a fraction of the file's C_D0): fouling since")
+    t.add_argument("--widen-ballast", type=float, default=0.0,
+                   help="added in quadrature to the ballast sigma, m^3: a re-ballast, another water since")
     t = tsub.add_parser("watch", parents=[common], help="live view in the terminal")
     t.add_argument("--duration", type=float)
     t.add_argument("--lcm-url")

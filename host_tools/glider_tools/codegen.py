@@ -332,6 +332,7 @@ CAN_VECTORS = [
     ("CMD_MASS", {"mass_position": -0.0312, "step": 77}, 4),
     ("CMD_PUMP", {"pump_volume": 2.4343e-4, "step": 77, "drop_weight": 1}, 4),
     ("STEP_DONE", {"step": 77, "cost": 48211}, 4),
+    ("GUIDANCE_ID", {"drag": 0.123, "drag_sigma": 0.031, "ballast": 2.85e-5, "ballast_sigma": 3.6e-6, "valid": 1}, 4),
 ]
 
 
@@ -384,6 +385,11 @@ def dbc_ranges_hpp(v: Vehicle) -> str:
             lines.append(f"inline constexpr float {name}_min = {f32(s.minimum)};  // {m.name}.{s.name}{unit}")
             lines.append(f"inline constexpr float {name}_max = {f32(s.maximum)};")
             lines.append(f"inline constexpr float {name}_lsb = {f32(s.scale)};")
+    lines.append("\n// Cyclic frames sent every GGCycleSteps guidance steps (the DBC attribute, where set).")
+    for m in sorted(db.messages, key=lambda m: m.frame_id):
+        a = m.dbc.attributes.get("GGCycleSteps")
+        if a is not None and int(a.value) > 0:
+            lines.append(f"inline constexpr int {m.name.lower()}_cycle_steps = {int(a.value)};")
     from .can_codec import max_counter_jump
     lines.append(f"\n// A receiver accepts a rolling counter that jumps by up to this (frames lost; GGMaxCounterJump).\n"
                  f"inline constexpr int max_counter_jump = {max_counter_jump(db)};")

@@ -19,7 +19,7 @@ namespace gg {
 class Lockstep {
 public:
     static constexpr int max_pending = 24;
-    static constexpr int max_out = 10;  // a waypoint mission's step: 8 frames and STEP_DONE
+    static constexpr int max_out = 10;  // a waypoint mission's step: 9 frames (GUIDANCE_ID and GUIDANCE_EVENT due) and STEP_DONE
     using CostFn = std::uint32_t (*)(bool start);  // start: begin timing; !start: ns since begin
 
     Lockstep(const Config& cfg, CostFn cost) : cfg_(cfg), loop_(cfg), cost_(cost) {}

@@ -1,0 +1,51 @@
+"""A deployment's learnt vehicle carried over to the next: the firmware's GUIDANCE_ID frames in the
+first flight's CAN log become the second flight's MISSION_PRIORS (glider-tools telemetry priors).
+
+C_D0 +25 %, one 100 m dive, default sensor noise. Measured 2026-12-24: the first flight learnt
++24.6 % (0.9972 of the achievable optimum); the second, started there with the sigma widened by 5 %
+of the file's C_D0, flew 0.9986, its alpha RMS 0.55 mrad against 1.98 (the drag is known from its
+first glide, so its polar is flown from the start).
+"""
+import dataclasses
+
+import pytest
+
+from glider_sil import report
+from glider_sil.priors import Priors
+from glider_sil.runner import run
+from glider_sil.scenario import DEFAULT_VEHICLE, load_scenario, plant_vehicle
+from glider_tools.telemetry.logs import read_log
+from glider_tools.telemetry.priors import priors_from, read_frames
+from glider_tools.vehicle import load_vehicle
+
+WIDEN_DRAG = 0.05  # the weeks between deployments: fouling
+
+
+def _guidance(path):
+    return read_log(path / "run.lcmlog", {"GUIDANCE"}).rows["GUIDANCE"]
+
+
+def test_the_next_deployment_starts_from_what_the_last_one_learnt(tmp_path):
+    sc = load_scenario("mismatch_drag_plus25.toml")
+    C_D0 = load_vehicle(DEFAULT_VEHICLE).C_D0
+    first = tmp_path / "first"
+    run(sc, first)
+    from_logger = priors_from(read_frames(first / "can.log"), widen_drag=WIDEN_DRAG)
+    from_lcm = priors_from(read_frames(first / "run.lcmlog"), widen_drag=WIDEN_DRAG)
+    assert from_logger["priors"] == from_lcm["priors"]  # the same frames, as the bus logger and LCM saw them
+    assert from_logger["rejected"] == 0
+    p = from_logger["priors"]
+    last = _guidance(first)[-1]  # what the firmware held at the end, in full precision
+    assert p["drag"] == pytest.approx(last["x_C_D0"] / C_D0 - 1.0, abs=0.5e-3 + 1e-6)  # half the frame's LSB
+    assert p["ballast"] == pytest.approx(last["x_ballast"], abs=0.5e-7 + 1e-12)
+    assert 0.20 < p["drag"] < 0.30  # it did learn the +25 %
+
+    nxt = dataclasses.replace(sc, priors=Priors(**p))
+    second = tmp_path / "second"
+    res = run(nxt, second)
+    g0 = _guidance(second)[0]
+    assert g0["x_C_D0"] == pytest.approx(C_D0 * (1.0 + p["drag"]), rel=1e-5)
+    assert g0["x_C_D0_sigma"] == pytest.approx(C_D0 * p["drag_sigma"], rel=1e-5)
+    achievable = report.achievable_optimum(sc, plant_vehicle(sc)).range_m
+    assert not res.stalled and res.surfaced
+    assert res.range_m / achievable >= 0.997  # measured 0.9986; the first flight 0.9972
