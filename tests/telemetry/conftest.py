@@ -7,6 +7,7 @@ import pytest
 from gg_lcm import can_batch_t, can_frame_t, guidance_state_t, plant_truth_t
 
 MODE_SEQ = [(0.0, 1), (5.0, 2), (60.0, 3), (90.0, 4)]  # (t, mode)
+X_C_D0 = 0.0616  # the identified drag the log says: the Slocum file's 0.056, +10 %
 
 
 def mode_at(t):
@@ -33,6 +34,7 @@ def write_dive(path, steps=1200, dt=0.1):
         g.sim_time, g.step, g.mode = t, k, mode_at(t)
         g.m_depth, g.m_pitch, g.x_theta_target = tr.s_depth, -0.3245, -0.3245
         g.x_u_c, g.x_w_c, g.m_mass_position, g.m_pump_volume = -0.19, 0.0, 0.0266, -2.434e-4
+        g.x_C_D0, g.x_ballast = X_C_D0, 12e-6
         log.write_event(us, "GUIDANCE", g.encode())
         fid, data = enc.encode("NAV_DEPTH", {"depth": tr.s_depth, "valid": 1})
         c = can_frame_t()

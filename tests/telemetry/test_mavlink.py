@@ -87,7 +87,10 @@ def test_stream_has_submarine_heartbeat_our_modes_and_exact_times(netns, dive_lo
     assert abs(got["VFR_HUD"][-1].alt + 8.0) < 1e-3
     assert abs(got["LOCAL_POSITION_NED"][-1].z - 8.0) < 1e-6
     names = {n.name for n in got["NAMED_VALUE_FLOAT"]}
-    assert {"mass_pos", "pump_vol", "u_c_est", "w_c_est", "alpha_est", "pitch_true", "alpha_true"} == names
+    assert {"mass_pos", "pump_vol", "u_c_est", "w_c_est", "alpha_est", "drag_est", "ballast", "pitch_true",
+            "alpha_true"} == names
+    drag = [n.value for n in got["NAMED_VALUE_FLOAT"] if n.name == "drag_est"]
+    assert drag and all(abs(d - 0.10) < 1e-5 for d in drag)  # the synthetic log's x_C_D0 (0.0616) over the file's 0.056, less 1
     # time_boot_ms is the sample's time, never 1 ms early (int(t*1000) of 0.1 k was, 95 of 10916)
     att = got["ATTITUDE"]
     assert all(a.time_boot_ms % 100 == 0 for a in att)

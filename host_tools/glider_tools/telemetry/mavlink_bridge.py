@@ -23,7 +23,9 @@ at any --speed, and nothing is dropped on the way):
   is; a real one dead-reckons: its estimate is in NAV_CONTROLLER_OUTPUT's bearing and distance).
 - In a waypoint mission (issue 12): MISSION_CURRENT 1 Hz and NAV_CONTROLLER_OUTPUT 2 Hz, and the
   uploaded waypoints on request (mavlink_nav.py); ATTITUDE's yaw is then the compass heading.
-- NAMED_VALUE_FLOAT 2 Hz: mass_pos, pump_vol, u_c_est, w_c_est, alpha_est, pitch_true, alpha_true.
+- NAMED_VALUE_FLOAT 2 Hz: mass_pos, pump_vol, u_c_est, w_c_est, alpha_est, drag_est and ballast (the
+  identified C_D0 as a fraction of the vehicle file's less 1, and the ballast offset in m^3: what
+  GUIDANCE_ID carries), pitch_true, alpha_true.
 Answers: PARAM_REQUEST_LIST / PARAM_REQUEST_READ (mavlink_params.py), REQUEST_DATA_STREAM,
 MAV_CMD_SET/GET_MESSAGE_INTERVAL, MAV_CMD_REQUEST_MESSAGE, MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES,
 MAV_CMD_GET_HOME_POSITION, MISSION_REQUEST_LIST / MISSION_REQUEST_INT (the waypoints the firmware
@@ -305,7 +307,9 @@ class Bridge:
         vals = []
         if g:
             vals += [("mass_pos", g["m_mass_position"]), ("pump_vol", g["m_pump_volume"]), ("u_c_est", g["x_u_c"]),
-                     ("w_c_est", g["x_w_c"]), ("alpha_est", g["x_alpha"])]
+                     ("w_c_est", g["x_w_c"]), ("alpha_est", g["x_alpha"]),
+                     # what it has learnt, as GUIDANCE_ID says it: C_D0 as a fraction of the file's less 1, m^3
+                     ("drag_est", g["x_C_D0"] / self.v.C_D0 - 1.0), ("ballast", g["x_ballast"])]
         if tr:
             vals += [("pitch_true", tr["s_theta"]), ("alpha_true", tr["s_alpha"])]
         for name, val in vals:
