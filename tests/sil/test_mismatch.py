@@ -68,7 +68,10 @@ SHORT = {  # not solved: below issue 10's 0.95 of the achievable optimum, or a s
                               "(+23 %, -23 %, K absorbing the C_L_alpha error) flies alpha 0.184, beyond the stall "
                               "margin (0.172; stall 0.191) for 0.953 (benchmarks/identifiability.py); learning the held glide's drag short of the peak instead (0.966) stalled "
                               "combo_tail and combo_tail20, and flying the file's polar below 10 % (0.956) is the unsafe "
-                              "side for a truly draggier vehicle (it reads less alpha)",
+                              "side for a truly draggier vehicle (it reads less alpha). 2026-12-24: K and C_L_alpha as "
+                              "estimator states (15 %/10 % priors) with the held pitch read beyond the pitch limit flew it "
+                              "0.954 but stalled combo_tail, combo_tail20 and lift_plus10 (alpha 0.21-0.32); the two "
+                              "readings leave the fit to the priors' ratio (benchmarks/identifiability_map.py)",
 }
 C_D0_ONLY = {"mismatch_drag_plus25", "mismatch_drag_minus25"}
 BALLAST_FLY_VOLUME = spec().params["ballast_fly_volume"].value  # m^3: beyond it the firmware flies its ballast
