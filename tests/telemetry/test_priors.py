@@ -99,3 +99,14 @@ def test_the_cli_writes_a_priors_table_a_scenario_takes(tmp_path):
     r = subprocess.run([sys.executable, "-m", "glider_tools.cli", "telemetry", "priors", str(tmp_path / "no.log")],
                        capture_output=True, text=True, timeout=60)
     assert r.returncode != 0 and "log not found" in r.stderr
+
+
+def test_guidance_id_carries_the_priors_in_mission_priors_own_layout():
+    """The tool writes a frame's values as the next upload's: the two frames' signals must agree."""
+    from glider_tools.can_codec import load_db
+    from glider_tools.telemetry.priors import KEYS
+    db = load_db()
+    said, uploaded = db.get_message_by_name("GUIDANCE_ID"), db.get_message_by_name("MISSION_PRIORS")
+    for k in KEYS:
+        a, b = said.get_signal_by_name(k), uploaded.get_signal_by_name(k)
+        assert (a.start, a.length, a.is_signed, a.scale, a.offset) == (b.start, b.length, b.is_signed, b.scale, b.offset), k
