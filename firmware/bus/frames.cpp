@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "../generated/dbc_ranges.hpp"
+#include "clamp.hpp"
 #include "crc8.hpp"
 #include "glider.h"
 #include "params.hpp"
@@ -297,10 +298,6 @@ CanFrame Transmitter::step_done(std::uint16_t step, std::uint32_t cost_ns) {
     return sealed(GLIDER_STEP_DONE_FRAME_ID, m, glider_step_done_pack);
 }
 
-namespace {
-float saturated(float v, float lo, float hi) { return v < lo ? lo : (v > hi ? hi : v); }
-}  // namespace
-
 // What the vehicle has learnt (GUIDANCE_ID), in MISSION_PRIORS' terms: the drag as a fraction of
 // the file's C_D0 less 1, the ballast offset, their sigmas; saturated at the DBC's ends (a report
 // is never dropped for its range). Not valid once the estimator has diverged or is not finite: the
@@ -313,10 +310,10 @@ CanFrame Transmitter::guidance_id(const Outputs& out) {
     glider_guidance_id_t m{};
     if (finite) {
         const float C_D0 = gg::generated::vehicle::C_D0;
-        m.drag = GG_ENC(m, guidance_id, drag, saturated(out.C_D0_est / C_D0 - 1.0f, dbc::guidance_id_drag_min, dbc::guidance_id_drag_max));
-        m.drag_sigma = GG_ENC(m, guidance_id, drag_sigma, saturated(out.C_D0_sigma / C_D0, 0.0f, dbc::guidance_id_drag_sigma_max));
-        m.ballast = GG_ENC(m, guidance_id, ballast, saturated(out.ballast_est, dbc::guidance_id_ballast_min, dbc::guidance_id_ballast_max));
-        m.ballast_sigma = GG_ENC(m, guidance_id, ballast_sigma, saturated(out.ballast_sigma, 0.0f, dbc::guidance_id_ballast_sigma_max));
+        m.drag = GG_ENC(m, guidance_id, drag, clampf(out.C_D0_est / C_D0 - 1.0f, dbc::guidance_id_drag_min, dbc::guidance_id_drag_max));
+        m.drag_sigma = GG_ENC(m, guidance_id, drag_sigma, clampf(out.C_D0_sigma / C_D0, 0.0f, dbc::guidance_id_drag_sigma_max));
+        m.ballast = GG_ENC(m, guidance_id, ballast, clampf(out.ballast_est, dbc::guidance_id_ballast_min, dbc::guidance_id_ballast_max));
+        m.ballast_sigma = GG_ENC(m, guidance_id, ballast_sigma, clampf(out.ballast_sigma, 0.0f, dbc::guidance_id_ballast_sigma_max));
     }
     m.valid = finite && !diverged ? 1u : 0u;
     return sealed(GLIDER_GUIDANCE_ID_FRAME_ID, m, glider_guidance_id_pack);

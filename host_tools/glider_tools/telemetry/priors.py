@@ -12,6 +12,7 @@ priors for another vehicle are the file's business (`glider-tools tables` stamps
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -51,7 +52,7 @@ def read_frames(path: str | Path) -> Frames:
     import can
 
     from ..can_codec import Checker
-    checker, fid = Checker(), _frame_id()
+    checker, fid = Checker(_db()), _frame_id()
     out = Frames([])
     try:
         for msg in can.LogReader(str(path)):
@@ -67,14 +68,18 @@ def read_frames(path: str | Path) -> Frames:
     return out
 
 
-def _frame_id() -> int:
+@functools.cache
+def _db():
     from ..can_codec import load_db
-    return load_db().get_message_by_name(FRAME).frame_id
+    return load_db()
+
+
+def _frame_id() -> int:
+    return _db().get_message_by_name(FRAME).frame_id
 
 
 def _lsb(key: str) -> float:
-    from ..can_codec import load_db
-    return load_db().get_message_by_name("MISSION_PRIORS").get_signal_by_name(key).scale
+    return _db().get_message_by_name("MISSION_PRIORS").get_signal_by_name(key).scale
 
 
 def priors_from(frames: Frames, at: float | None = None, widen_drag: float = 0.0,
