@@ -16,8 +16,11 @@ find_path(EIGEN3_INCLUDE_DIR Eigen/Core PATHS /usr/include/eigen3 /usr/local/inc
 
 set(GG_CORE_SOURCES
   core/polar_table.cpp core/moving_mass.cpp core/singular_arc.cpp core/flight_model.cpp core/alpha_hold.cpp
-  core/flight_estimator.cpp core/pullup.cpp core/pitch_reference.cpp core/fault_monitor.cpp core/mission.cpp
+  core/flight_estimator.cpp core/polar_fit.cpp core/pullup.cpp core/pitch_reference.cpp core/fault_monitor.cpp core/mission.cpp
   core/navigation.cpp core/guidance_loop.cpp)
+# The polar fit runs a few times a mission, an iteration a step: size before speed (flash is the M4F's
+# tightest budget; its worst step is measured by make bench).
+set_source_files_properties(core/polar_fit.cpp PROPERTIES COMPILE_OPTIONS -Os)
 set(GG_BUS_SOURCES bus/frames.cpp bus/crc8.cpp bus/crc16.cpp bus/mission_upload.cpp bus/slcan.cpp generated/glider.c)
 
 # Embedded rules for everything that flies: no exceptions, no RTTI, Eigen never allocates.

@@ -10,7 +10,7 @@ namespace gg {
 namespace vp = gg::generated::vehicle;
 
 float steady_sink(float alpha_abs, float W_m_abs, const Polar& p) {
-    const float C_L = vp::C_L_alpha * alpha_abs;                  // (2.45)
+    const float C_L = p.C_L_of(alpha_abs);                        // (2.45)
     const float C_D = p.C_D(C_L);                                 // (2.46)
     const float n = std::sqrt(C_L * C_L + C_D * C_D);
     const float V_r = steady_speed(n, W_m_abs);                   // (3.1)-(3.2)

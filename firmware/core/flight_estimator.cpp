@@ -95,6 +95,14 @@ bool FlightEstimator::update_gated(const Eigen::RowVector4f& H, float nu, float 
 
 void FlightEstimator::update_u(float u_c, float sigma) { update(0, u_c, sigma); }
 void FlightEstimator::update_w(float w_c, float sigma) { update(1, w_c, sigma); }
+void FlightEstimator::set_drag(float offset, float sigma) {
+    if (!std::isfinite(offset) || !std::isfinite(sigma) || !(sigma > 0.0f)) return;
+    x_(2) = offset;
+    P_.row(2).setZero();
+    P_.col(2).setZero();
+    P_(2, 2) = sigma * sigma;
+}
+
 float FlightEstimator::sigma_u() const { return std::sqrt(P_(0, 0)); }
 float FlightEstimator::sigma_w() const { return std::sqrt(P_(1, 1)); }
 float FlightEstimator::sigma_drag() const { return std::sqrt(P_(2, 2)); }

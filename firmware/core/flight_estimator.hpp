@@ -60,6 +60,9 @@ public:
     // After a divergence: the vertical current, the drag and the ballast are as uncertain as at start again
     // (their values kept), so the next residuals are taken up instead of gated away forever.
     void reacquire();
+    // The drag offset a fit of the polar's shape found (polar_fit.hpp), with its sigma: it replaces the
+    // state, uncorrelated with the others (the fit read the same glides on another K).
+    void set_drag(float offset, float sigma);
 
     // Depth-rate filter (alpha-beta) fed every step; returns the filtered z'.
     float filter_depth(float depth, float dt);

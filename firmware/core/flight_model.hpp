@@ -15,11 +15,18 @@ struct Polar {
     float K;
     float alpha_peak;         // rad: |theta| along the steady family is smallest here
     float alpha_pitch_limit;  // rad: the largest alpha where pitch still says where alpha is
+    // C_L_alpha as a fraction of the file's (2.45): 1 unless identified (polar_fit.hpp). The glide is
+    // chosen and held in C_L (the sink rate says C_L, the optimum and the stall are at a C_L); the lift
+    // scale says which pitch and which alpha that C_L is.
+    float lift_scale = 1.0f;
     // The landmarks are searched once per polar (about 130 residual evaluations, 23,000
     // instructions on the M4F): in the loop a PolarBuilder spreads them over steps.
-    static Polar make(float C_D0, float K);
+    static Polar make(float C_D0, float K, float lift_scale = 1.0f);
     static const Polar& compiled();  // vehicles/slocum.toml's
-    float C_D(float C_L) const { return C_D0 + K * C_L * C_L; }
+    float C_D(float C_L) const { return C_D0 + K * C_L * C_L; }                               // (2.46)
+    float C_L_of(float alpha) const { return generated::vehicle::C_L_alpha * lift_scale * alpha; }  // (2.45)
+    float alpha_of(float C_L) const { return C_L / (generated::vehicle::C_L_alpha * lift_scale); }
+    bool is_compiled() const { return C_D0 == generated::vehicle::C_D0 && K == generated::vehicle::K && lift_scale == 1.0f; }
 };
 
 // Builds a Polar a bounded number of residual evaluations at a time: golden-section search for
@@ -27,7 +34,7 @@ struct Polar {
 // moves in float (the result is the full search's, bit for bit).
 class PolarBuilder {
 public:
-    void start(float C_D0, float K);
+    void start(float C_D0, float K, float lift_scale = 1.0f);
     void cancel() { phase_ = Phase::IDLE; }
     bool busy() const { return phase_ == Phase::PEAK || phase_ == Phase::LIMIT; }
     // At most `budget` evaluations (2 per iteration); true once the polar is complete.

@@ -44,7 +44,7 @@ GlideTarget glide_target(float u_c, const FlightEstimator& est, Guidance guidanc
     GlideTarget g = polar_target(u_c, est.w_c(), std::fabs(W_m), climb, est.finite() ? guidance : Guidance::LDMAX, polar);
     alpha_optimal = std::fabs(g.alpha);
     if (g.clamped) flags = set(flags, FLAG_TABLE_CLAMPED);
-    const float C_L_cap = std::fmin(params::glide_C_L_max, vp::C_L_alpha * alpha_cap);
+    const float C_L_cap = std::fmin(params::glide_C_L_max, polar.C_L_of(alpha_cap));
     if (std::fabs(g.C_L) > C_L_cap) {
         g = steady_glide(C_L_cap, std::fabs(W_m), climb, polar);
         flags = set(flags, FLAG_C_L_CAPPED);
@@ -54,7 +54,8 @@ GlideTarget glide_target(float u_c, const FlightEstimator& est, Guidance guidanc
 }
 }  // namespace
 
-GuidanceLoop::GuidanceLoop(const Config& cfg)
+// Cold code (once at init, or once a window) is built for size: flash is the M4F's tightest budget.
+[[gnu::cold]] GuidanceLoop::GuidanceLoop(const Config& cfg)
     : cfg_(cfg), est_(cfg.priors), polar_(Polar::compiled()), mass_(0.0f), pump_cmd_(params::dive_volume), pump_target_(params::dive_volume) {
     nav_.configure(cfg.nav);
 }
@@ -196,11 +197,13 @@ void GuidanceLoop::estimate(Step& s) {
     const bool pitch_residual = residual_due && current_known_to_the_hold();
     if (pitch_residual || (residual_due && ss.ok)) {
         if (pitch_residual) update_from_held_pitch(s); else update_from_depth_rate(s);
+        if (pitch_residual) read_held_glide(s);  // the polar fit's held windows
         next_w_update_ = t + params::w_update_period;
     }
     if (glide && s.att_ok && s.act_ok && !s.holding && ss.ok && t - mode_since_ > params::settle_time &&
         std::fabs(last_q_) < params::level_pitch_rate)
         watch_pitch(s, ss);
+    follow_polar_fit(s);
     follow_identified_polar(s);
     follow_identified_ballast();
     follow_identified_trim();
@@ -230,14 +233,17 @@ void GuidanceLoop::watch_pitch(const Step& s, const SteadyState& ss) {
 
 // The steady glide (3.1)-(3.3) of the measured pitch at net weight W_m on the flown polar: the
 // estimate and the pitch law ask for the same one in a glide, and it is solved once a step (each
-// solve is an iteration of atan2s, the largest part of a step on the M4F). The polar is identified
-// by its C_D0 (its K is the file's): it may change between the two asks (follow_identified_polar).
+// solve is an iteration of atan2s, the largest part of a step on the M4F). The polar may change
+// between the two asks (follow_identified_polar): it is told by its C_D0, K and lift scale.
 SteadyState GuidanceLoop::pitch_glide(Step& s, float W_m, bool high_branch) const {
-    if (s.pitch_ss_solved && W_m == s.pitch_ss_W_m && high_branch == s.pitch_ss_high && polar_.C_D0 == s.pitch_ss_C_D0)
+    if (s.pitch_ss_solved && W_m == s.pitch_ss_W_m && high_branch == s.pitch_ss_high && polar_.C_D0 == s.pitch_ss_C_D0 &&
+        polar_.K == s.pitch_ss_K && polar_.lift_scale == s.pitch_ss_lift)
         return s.pitch_ss;
     s.pitch_ss = steady_from_pitch(last_theta_, W_m, high_branch, polar_);
     s.pitch_ss_W_m = W_m;
     s.pitch_ss_C_D0 = polar_.C_D0;
+    s.pitch_ss_K = polar_.K;
+    s.pitch_ss_lift = polar_.lift_scale;
     s.pitch_ss_high = high_branch;
     s.pitch_ss_solved = true;
     return s.pitch_ss;
@@ -293,9 +299,10 @@ void GuidanceLoop::update_from_depth_rate(Step& s) {
         }
     }
     if (est_.update_depth_rate(est_.depth_rate() - zdot_model, h, polar_.C_D0 - vp::C_D0, h_b, ballast_flown_,
-                               params::w_meas_sigma))
+                               params::w_meas_sigma)) {
         diverged_ = false;  // explained again
-    else
+        if (h != 0.0f) read_pinned_glide(s);
+    } else
         s.flags = set(s.flags, FLAG_ESTIMATE_REJECTED);
 }
 
@@ -315,8 +322,11 @@ void GuidanceLoop::update_from_depth_rate(Step& s) {
 // corrected by V' cos|gamma_r| / W_m (V' over the last steadiness window), and not read beyond
 // held_pitch_accel_max. Uncorrected, the nominal tail +0.15 m/s row read +3.7 % C_D0 from its
 // settling glide at 150 s (+0.8 % corrected) and flew 0.9978 of its achievable optimum (0.9987).
+// Not once a polar fit is flown: the fit has read the held glide's pitch with K and the lift free, and
+// this update, their errors left, reads them as drag (combo_updraft's fitted +23 % went to +13 % in
+// 90 s and its hold, reading the sink rate through that polar, stalled; SIL, measured).
 void GuidanceLoop::update_from_held_pitch(Step& s) {
-    if (!holding_alpha_ || hold_beyond_ || !depth_rate_steady_ || !held_accel_ok_ || alpha_sink_C_D0_ != polar_.C_D0 ||
+    if (fit_flown_ || !holding_alpha_ || hold_beyond_ || !depth_rate_steady_ || !held_accel_ok_ || alpha_sink_C_D0_ != polar_.C_D0 ||
         !(std::fabs(held_accel_) <= params::held_pitch_accel_max * alpha_sink_W_))
         return;
     const bool climb = mode_ == Mode::GLIDE_UP;
@@ -358,6 +368,95 @@ void GuidanceLoop::watch_depth_rate_steadiness(float t) {
     q_max_ = 0.0f;
 }
 
+// The polar fit's first reading: a steady dive where pitch pins alpha, its drag being learnt
+// (update_from_depth_rate; the pitch floor's, in a glide whose optimum is held). A window whose pitch
+// moves (the floor rises as the drag sigma falls) starts again; the last complete one is kept.
+[[gnu::cold]] void GuidanceLoop::read_pinned_glide(const Step& s) {
+    if (mode_ != Mode::GLIDE_DOWN || fit_.state() != PolarFit::State::IDLE) return;
+    GlideReading& w = pinned_window_;
+    const float sink = est_.depth_rate() - est_.w_c();
+    // Pitch pins alpha here: the sink rate moves with pitch steeply, and the floor is let go within a
+    // minute (combo_updraft: 6 steady updates), so the window is the drag's steadiness, not the hold's.
+    if (!w.holds(theta_lp_, sink, 2.0f * params::steady_pitch_tolerance, params::drag_steady_tolerance)) w.clear();
+    w.add(theta_lp_, sink, std::fabs(s.W_m), s.t);
+    if (w.n >= params::polar_fit_pinned_samples) readings_[0] = w;
+}
+
+// The held ones: a dive held beyond the pitch limit (its vertical current known), for
+// polar_fit_held_window of its steady updates (update_from_held_pitch's conditions; the others are
+// skipped, not the window). Beyond the limit only, where nothing else learns (combo_updraft's held
+// dive flew the floor's drag: 0.9465 of its achievable optimum); short of it the held pitch learns
+// the one drag number (update_from_held_pitch), which keeps the model right where it is held. Once a
+// fit is flown, its glide is read wherever it is held, for the next fit. The glide need not have
+// reached its target: the hold climbs to it over hundreds of seconds (combo_updraft: 0.012 rad short
+// at 130 s, 0.003 at 500 s), each step a steady glide of its own C_L, which the fit solves for. A
+// glide that moves off the window's mean (GlideReading::holds) starts it again: the mean of a
+// transient is no steady glide (a window across the re-trim to a fitted optimum read 3 mrad flatter
+// than the steady glide of its mean sink rate; SIL, truth).
+[[gnu::cold]] void GuidanceLoop::read_held_glide(const Step& s) {
+    if (fit_.state() == PolarFit::State::RUNNING) return;
+    GlideReading& w = held_window_;
+    const float sink = est_.depth_rate() - est_.w_c();
+    const bool read = holding_alpha_ && (hold_beyond_ || fit_flown_);
+    if (mode_ != Mode::GLIDE_DOWN || !read ||
+        !w.holds(theta_lp_, sink, params::polar_fit_window_pitch, params::polar_fit_window_sink)) {
+        w.clear();
+    }
+    const bool steady = mode_ == Mode::GLIDE_DOWN && read && depth_rate_steady_ && held_accel_ok_ &&
+                        std::fabs(held_accel_) <= params::held_pitch_accel_max * alpha_sink_W_;
+    if (!steady) return;
+    w.add(theta_lp_, sink, alpha_sink_W_, s.t);
+    if (w.last - w.since < params::polar_fit_held_window) return;
+    readings_[readings_[1].n == 0 ? 1 : 2] = w;
+    held_ready_ = true;
+    w.clear();
+}
+
+// Once a held window completes after a window where pitch pins alpha, the fit runs, an iteration a
+// step, on the two (the first fit) or three (the latest held window too, once a fit is flown);
+// accepted, its drag replaces the estimator's and its K and lift are flown from then on
+// (follow_identified_polar). A rejected fit is flagged; the next held window tries again,
+// polar_fit_attempts fits in a mission.
+void GuidanceLoop::follow_polar_fit(Step& s) {
+    if (cfg_.guidance != Guidance::OPTIMAL) return;
+    if (fit_builder_.busy()) {
+        if (fit_builder_.advance(params::polar_build_budget)) judge_fitted_polar(s, fit_builder_.result());
+        return;
+    }
+    if (fit_.state() != PolarFit::State::RUNNING) {
+        if (fit_attempts_ >= params::polar_fit_attempts || !held_ready_ || readings_[0].n == 0) return;
+        const FitPriors priors{cfg_.priors.drag, cfg_.priors.drag_sigma, params::prior_K_sigma, params::prior_lift_sigma};
+        fit_.start(readings_, readings_[2].n > 0 ? 3 : 2, polar_, priors);
+        held_ready_ = false;
+        ++fit_attempts_;
+        return;
+    }
+    fit_.advance();
+    if (fit_.state() == PolarFit::State::ACCEPTED)
+        fit_builder_.start(fit_.C_D0(), fit_.K(), fit_.lift_scale());  // its landmarks, then judged
+    else if (fit_.state() == PolarFit::State::REJECTED)
+        s.flags = set(s.flags, FLAG_ESTIMATE_REJECTED);
+}
+
+// A fitted polar is flown only if this glide's optimum on it sits polar_fit_top_margin of pitch short
+// of (or beyond) its top of theta(alpha): within its pitch sigma of the top, pitch says nothing of C_L
+// and a fit's own error moves the top across the glide. combo_tail's optimum is 1.2 mrad short of its
+// top (the truth's); its fit (+39 % C_D0, the file's K) put the measured pitch past the fitted top, the
+// pitch's steady glide had no solution, and the pitch law ran it to alpha 0.19 (SIL, measured), where
+// the one-number drag of the file's K flies it 0.995. combo_updraft's sits 6 mrad short.
+[[gnu::cold]] void GuidanceLoop::judge_fitted_polar(Step& s, const Polar& fitted) {
+    const GlideTarget g = polar_target(est_.u_c(), est_.w_c(), std::fabs(s.W_m), false, Guidance::OPTIMAL, fitted);
+    const float margin = steady_pitch(fitted.alpha_peak, fitted) - steady_pitch(std::fabs(g.alpha), fitted);
+    if (!(margin >= params::polar_fit_top_margin)) {
+        s.flags = set(s.flags, FLAG_ESTIMATE_REJECTED);
+        return;
+    }
+    est_.set_drag(fitted.C_D0 - vp::C_D0, fit_.sigma_C_D0());
+    fit_K_ = fitted.K;
+    fit_lift_ = fitted.lift_scale;
+    fit_flown_ = true;
+}
+
 // The glide flies the identified polar once it is significant, rebuilt when it has moved by
 // polar_refresh_fraction from the one flown; the (L/D)max baseline flies the file's (what a pilot flies without
 // identification), and so does a diverged estimator: it re-acquires (its uncertainty back to the
@@ -375,18 +474,20 @@ void GuidanceLoop::follow_identified_polar(Step& s) {
     // measured), let go below half that: no chatter at the threshold.
     const float offset = std::fabs(est_.drag_offset());
     const float engage = std::fmax(params::drag_fly_fraction * vp::C_D0, params::drag_fly_sigmas * est_.sigma_drag());
-    flying_identified_ = offset > (flying_identified_ ? 0.5f * engage : engage);
+    flying_identified_ = fit_flown_ || offset > (flying_identified_ ? 0.5f * engage : engage);
     const bool use = cfg_.guidance == Guidance::OPTIMAL && !diverged_ && flying_identified_;
     const float goal = vp::C_D0 + est_.drag_offset();
+    const float goal_K = fit_flown_ ? fit_K_ : vp::K, goal_lift = fit_flown_ ? fit_lift_ : 1.0f;
     if (!use) {
         polar_ = Polar::compiled();
         builder_.cancel();
     } else if (builder_.busy()) {
         if (builder_.advance(params::polar_build_budget)) polar_ = builder_.result();
-    } else if (std::fabs(goal - polar_.C_D0) > params::polar_refresh_fraction * vp::C_D0) {
-        builder_.start(goal, vp::K);  // flown a few steps later, once its landmarks are found
+    } else if (std::fabs(goal - polar_.C_D0) > params::polar_refresh_fraction * vp::C_D0 || goal_K != polar_.K ||
+               goal_lift != polar_.lift_scale) {
+        builder_.start(goal, goal_K, goal_lift);  // flown a few steps later, once its landmarks are found
     }
-    if (polar_.C_D0 != vp::C_D0) s.flags = set(s.flags, FLAG_DRAG_IDENTIFIED);
+    if (!polar_.is_compiled()) s.flags = set(s.flags, FLAG_DRAG_IDENTIFIED);
 }
 
 // The identified ballast offset is flown the same way: once significant, the net weight of every
@@ -498,6 +599,8 @@ void GuidanceLoop::command(const Step& s, Outputs& out) {
     out.w_c_sigma = est_.sigma_w();
     out.C_D0_est = vp::C_D0 + est_.drag_offset();
     out.C_D0_sigma = est_.sigma_drag();
+    out.K_est = polar_.K;              // the polar flown: the file's, or a polar fit's (polar_fit.hpp)
+    out.lift_scale_est = polar_.lift_scale;
     out.ballast_est = est_.ballast();
     out.ballast_sigma = est_.sigma_ballast();
     out.mass_trim_est = pitch_mon_.trim();
@@ -761,7 +864,7 @@ float GuidanceLoop::hold_alpha(bool hold_ok, const GlideTarget& g, float W_m, bo
 // +0.2 m/s row read V_r to 0.84 cm/s RMS from the pitch, 0.05 cm/s from the held alpha (SIL,
 // measured). The pitch law does not read it (it is evaluated on the target glide).
 float GuidanceLoop::held_speed(float alpha_held, float W_m, bool climb) const {
-    return steady_glide(vp::C_L_alpha * std::fabs(alpha_held), std::fabs(W_m), climb, polar_).V_r;
+    return steady_glide(polar_.C_L_of(std::fabs(alpha_held)), std::fabs(W_m), climb, polar_).V_r;
 }
 
 // A glide whose optimum would be held and sits short of the peak (next to the top of theta(alpha):
@@ -797,12 +900,12 @@ float GuidanceLoop::drag_floor_alpha(float alpha_optimal) {
     }
     if (floor_ != Floor::FLOORED) return params::glide_alpha_limit;
     if (polar_.C_D0 != floor_C_D0_ || !(std::fabs(sigma - floor_sigma_) <= params::pitch_floor_resolve * floor_sigma_)) {
-        const float C_L = vp::C_L_alpha * polar_.alpha_peak;
+        const float C_L = polar_.C_L_of(polar_.alpha_peak);
         const float C_D = polar_.C_D(C_L);
         const float top = steady_pitch(polar_.alpha_peak, polar_);  // the dive's (negative)
         const float theta_floor = top - params::pitch_floor_drag_sigmas * sigma * C_L / (C_L * C_L + C_D * C_D);
         const SteadyState ss = steady_from_pitch(theta_floor, vp::W_m_nominal, false, polar_);
-        floor_alpha_ = ss.ok ? std::fabs(ss.alpha) : ldmax_C_L(polar_) / vp::C_L_alpha;
+        floor_alpha_ = ss.ok ? std::fabs(ss.alpha) : polar_.alpha_of(ldmax_C_L(polar_));
         floor_sigma_ = sigma;
         floor_C_D0_ = polar_.C_D0;
     }
@@ -876,7 +979,7 @@ float GuidanceLoop::glide_mass_command(Step& s, float W_m, bool climb, Outputs& 
     GlideTarget g = glide_target(u_c, est_, cfg_.guidance, polar_, W_m, climb, alpha_cap, alpha_optimal, s.flags);
     const float floor_alpha = drag_floor_alpha(alpha_optimal);
     if (std::fabs(g.alpha) > floor_alpha) {
-        g = steady_glide(vp::C_L_alpha * floor_alpha, std::fabs(W_m), climb, polar_);
+        g = steady_glide(polar_.C_L_of(floor_alpha), std::fabs(W_m), climb, polar_);
         s.flags = set(s.flags, FLAG_C_L_CAPPED);
     }
     const float hold_offset = hold_alpha(hold_ok && floor_ != Floor::FLOORED, g, W_m, climb);
@@ -900,7 +1003,9 @@ float GuidanceLoop::glide_mass_command(Step& s, float W_m, bool climb, Outputs& 
     out.alpha_est = alpha_est;
     out.alpha_held = holding_alpha_;
     out.V_r_est = holding_alpha_ && !(s.flags & FLAG_FLOW_USED) ? held_speed(alpha_held, W_m, climb) : ps.V_r;
-    out.U_q = U_pitch + stall_guard(guarded_alpha(alpha_pitch, alpha_held), params::glide_alpha_limit, s.flags);
+    // The stall is at a C_L (C_L_max): in the flown polar's alpha (its lift scale), glide_alpha_limit's C_L.
+    const float stall_alpha = polar_.alpha_of(vp::C_L_max);  // glide_alpha_limit on the file's polar
+    out.U_q = U_pitch + stall_guard(guarded_alpha(alpha_pitch, alpha_held), stall_alpha, s.flags);
     return mass_from_uq(out.U_q, last_theta_) - mass_trim();
 }
 

@@ -14,6 +14,7 @@
 #include "moving_mass.hpp"
 #include "navigation.hpp"
 #include "pitch_reference.hpp"
+#include "polar_fit.hpp"
 #include "polar_table.hpp"
 #include "pullup.hpp"
 #include "singular_arc.hpp"
@@ -47,7 +48,7 @@ private:
         float mass_target;    // m, the handler's moving-mass target
         // The steady glide of the measured pitch, once solved this step (pitch_glide), and what it was solved for.
         SteadyState pitch_ss{};
-        float pitch_ss_W_m = 0.0f, pitch_ss_C_D0 = 0.0f;
+        float pitch_ss_W_m = 0.0f, pitch_ss_C_D0 = 0.0f, pitch_ss_K = 0.0f, pitch_ss_lift = 0.0f;
         bool pitch_ss_high = false, pitch_ss_solved = false;
     };
 
@@ -61,6 +62,10 @@ private:
     bool target_high_branch() const { return std::fabs(alpha_target_) > polar_.alpha_peak; }
     void update_from_depth_rate(Step& s);
     void update_from_held_pitch(Step& s);
+    void read_pinned_glide(const Step& s);
+    void read_held_glide(const Step& s);
+    void follow_polar_fit(Step& s);
+    void judge_fitted_polar(Step& s, const Polar& fitted);
     void follow_identified_polar(Step& s);
     void follow_identified_ballast();
     void follow_identified_trim();
@@ -106,6 +111,17 @@ private:
     FlightEstimator est_;
     Polar polar_;              // the drag polar flown: the file's, or the one identified in flight
     PolarBuilder builder_;     // the next identified polar, built over a few steps
+    // The polar's shape fitted to steady dives (polar_fit.hpp): the windows in progress, the readings
+    // (the last complete window where pitch pins alpha, the first held one, the latest held one), the
+    // fit, and whether its K and lift are flown.
+    GlideReading pinned_window_, held_window_;
+    GlideReading readings_[PolarFit::max_readings];
+    bool held_ready_ = false;  // a held window completed since the last fit started
+    PolarFit fit_;
+    PolarBuilder fit_builder_;  // an accepted fit's landmarks, before it is judged (judge_fitted_polar)
+    int fit_attempts_ = 0;
+    bool fit_flown_ = false;
+    float fit_K_ = 0.0f, fit_lift_ = 1.0f;  // the K and lift scale of the last accepted fit
     bool diverged_ = false;
     bool flying_identified_ = false;  // the identified drag is significant enough to fly
     bool flying_ballast_ = false;     // and the identified ballast offset

@@ -86,7 +86,7 @@ GlideTarget steady_glide(float C_L_abs, float W_m_abs, bool climb, const Polar& 
     const float norm = std::sqrt(C_L_abs * C_L_abs + C_D * C_D);
     const float s = climb ? -1.0f : 1.0f;
     g.C_L = s * C_L_abs;
-    g.alpha = g.C_L / vp::C_L_alpha;                                  // (2.45)
+    g.alpha = p.alpha_of(g.C_L);                                      // (2.45)
     g.V_r = steady_speed(norm, W_m_abs);                               // (3.1)-(3.2)
     g.gamma_r = -s * std::atan2(C_D, C_L_abs);                        // (3.3), < 0 diving
     g.theta = g.gamma_r + g.alpha;                                    // (3.6)
@@ -104,7 +104,7 @@ GlideTarget polar_target(float u_c, float w_c, float W_m_abs, bool climb, Guidan
     const float c = std::sqrt(W / vp::R_m);  // sqrt(W_m / R_m): the table's speed scale
     bool clamped = false;
     const float un = u_c / c, wn = (climb ? -w_c : w_c) / c;
-    const bool compiled = p.C_D0 == vp::C_D0 && p.K == vp::K;
+    const bool compiled = p.C_D0 == vp::C_D0 && p.K == vp::K;  // the table is in C_L: the lift scale does not move it
     const float C_L = compiled ? table_C_L(un, wn, clamped) : tangent_C_L(un, wn, p, clamped);
     GlideTarget g = steady_glide(C_L, W, climb, p);
     g.clamped = clamped;

@@ -62,6 +62,8 @@ struct Outputs {
     float V_r_est = 0.0f;           // m/s, flow-relative speed: the steady glide of the measured pitch, or of the held alpha
     float C_D0_est = 0.0f;          // parasite drag identified in flight
     float C_D0_sigma = 0.0f;
+    float K_est = 0.0f;             // induced-drag factor of the polar flown (the file's until a polar fit is flown)
+    float lift_scale_est = 1.0f;    // its C_L_alpha as a fraction of the file's
     float ballast_est = 0.0f;       // m^3, ballast offset identified in flight (the hull displaces this beyond the file's)
     float ballast_sigma = 0.0f;
     float mass_trim_est = 0.0f;     // m, the pitch trim learned in flight (moving-mass metres, + the centre of gravity forward)

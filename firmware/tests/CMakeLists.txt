@@ -1,7 +1,7 @@
 find_package(GTest REQUIRED)
 add_executable(gg_tests
   test_polar_table.cpp test_moving_mass_singular.cpp test_estimator.cpp test_mission.cpp
-  test_robustness.cpp test_bus.cpp test_fault_monitor.cpp test_identification.cpp test_lockstep.cpp test_navigation.cpp test_mission_upload.cpp test_alpha_hold.cpp
+  test_robustness.cpp test_bus.cpp test_fault_monitor.cpp test_identification.cpp test_polar_fit.cpp test_lockstep.cpp test_navigation.cpp test_mission_upload.cpp test_alpha_hold.cpp
   heap_guard.cpp)
 target_link_libraries(gg_tests PRIVATE gg_platform_common gg_bus gg_core GTest::gtest_main)
 target_compile_options(gg_tests PRIVATE -Wall -Wextra -Werror)

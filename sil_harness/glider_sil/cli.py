@@ -13,7 +13,7 @@ import sys
 import time
 from pathlib import Path
 
-from glider_tools.vehicle import REPO_ROOT, VehicleError, load_vehicle
+from glider_tools.vehicle import DEFAULT_VEHICLE, REPO_ROOT, VehicleError, load_vehicle
 
 
 COMPARE = ("full", "optimum", "none")  # full: the (L/D)max baseline run and both optima; optimum: the optima only
@@ -53,7 +53,9 @@ def _run_one(path, out, guidance, compare, lcm_url, target="host", optimum_cache
             achievable = cached("achievable", report.achievable_optimum, sc, v, optimum_cache)
     s = report.summary(main, baseline, optimum, achievable)
     s["alpha_stall"] = v.alpha_stall
-    s["estimator"] = estimator_errors(out / "run.lcmlog", v.C_D0, sc.ballast_offset, sc.trim_offset)
+    file = load_vehicle(DEFAULT_VEHICLE)  # the firmware's tables' vehicle: its shape is what a fit moves
+    s["estimator"] = estimator_errors(out / "run.lcmlog", v.C_D0, sc.ballast_offset, sc.trim_offset,
+                                      true_K=v.K, true_lift_scale=v.C_L_alpha / file.C_L_alpha)
     report.write_summary(out / "summary.json", s)
     report.plot(out / "trajectory.png", main, v, baseline, optimum, achievable)
     return s, str(out)

@@ -22,11 +22,14 @@ def _rms(xs: list[float]) -> float | None:
 
 
 def estimator_errors(log_path: str | Path, true_C_D0: float, true_ballast: float = 0.0,
-                     true_trim: float = 0.0) -> dict | None:
+                     true_trim: float = 0.0, true_K: float | None = None,
+                     true_lift_scale: float | None = None) -> dict | None:
     """RMS of alpha, V_r and w_c errors after settling, the samples they are over, and the
     identified C_D0 and ballast offset (m^3; at the end, and at the start of each pull-up, i.e. per
     dive) with the truth (the scenario's ballast_offset), and the learned pitch trim (m of moving
-    mass) with the truth (the scenario's trim_offset) and the largest trim flown. None when the log
+    mass) with the truth (the scenario's trim_offset) and the largest trim flown, and the polar's shape
+    flown at the end (K, and C_L_alpha as a fraction of the file's: a polar fit's, or the file's) with
+    the truth where it is given. None when the log
     has no guidance state (the Cortex-M image sends none over the bus)."""
     t = read_log(log_path, {"TRUTH", "GUIDANCE"})
     G, T = t.rows.get("GUIDANCE", []), t.rows.get("TRUTH", [])
@@ -55,4 +58,6 @@ def estimator_errors(log_path: str | Path, true_C_D0: float, true_ballast: float
                            "error": last["x_ballast"] - true_ballast, "at_each_pullup": ballast_per_dive},
             "mass_trim_m": {"identified": last["x_mass_trim"], "true": true_trim,
                             "error": last["x_mass_trim"] - true_trim,
-                            "flown_max": max((abs(g["x_mass_trim_flown"]) for g in G), default=0.0)}}
+                            "flown_max": max((abs(g["x_mass_trim_flown"]) for g in G), default=0.0)},
+            "K": {"flown": last["x_K"], "true": true_K},
+            "lift_scale": {"flown": last["x_lift_scale"], "true": true_lift_scale}}

@@ -5,8 +5,8 @@ the file and identifies its parasite drag in flight (firmware/core/flight_estima
 Each case is judged against the true vehicle's achievable optimum (pitch dynamics and servo limits,
 from the same start), with the default sensor noise. A floor is the measured fraction less about
 1 %. Measured 2026-12-16 in brackets, then what the firmware before identification (fc4128e)
-flew, where it was measured. Issue 10 asks >= 0.95 and no stall everywhere; the cases that do not
-reach it yet are strict xfails with the reason (SHORT), so they turn into failures the day they pass.
+flew, where it was measured. Issue 10 asks >= 0.95 and no stall everywhere: every case reaches it
+(the last, combo_updraft, since its held glide fits the polar's shape, firmware/core/polar_fit.hpp).
 """
 import dataclasses
 import math
@@ -18,6 +18,7 @@ from glider_sil.estimator_report import estimator_errors
 from glider_sil.runner import run
 from glider_sil.scenario import load_scenario, plant_vehicle
 from glider_tools.mission_spec import spec
+from glider_tools.vehicle import DEFAULT_VEHICLE, load_vehicle
 
 FAST = {  # make test
     # [0.997 with the residual's pitch low-passed (2026-12-22); 0.998; 0.991 before the drag gate
@@ -56,22 +57,6 @@ SLOW = {  # make test-all
     # stays until this flight has measured the drag [0.988, alpha 0.138, 2026-12-23]; floored at the
     # prior's sigma it stalled in the dive entry (alpha 0.194), unfloored too (0.178)
     "mismatch_combo_tail_prior": 0.98,
-}
-SHORT = {  # not solved: below issue 10's 0.95 of the achievable optimum, or a stall
-    "mismatch_combo_updraft": "0.9465 on 2026-12-23 (seeds 2/3 0.947/0.947; 0.9645 before the pitch floor, 0.937 before the "
-                              "alpha hold): C_D0 +25 %, K -15 %, C_L_alpha -10 %, C_m_alpha +20 % in a 0.05 m/s updraft. Its "
-                              "first 55 s fly the floor (alpha 0.075) and learn +9 % C_D0 there, the file's within the "
-                              "sigma, so the floor is let go; the held glide then reads its K and C_L_alpha errors as "
-                              "drag (-14 % at the end) and flies alpha 0.106-0.108, where the file's polar flew 0.112. "
-                              "The true optimum is alpha 0.140 (C_L 0.40). A fitted K (a fifth state) does not reach it: "
-                              "the exact two-point fit of C_D0 and K to the floor's and the held glide's readings "
-                              "(+23 %, -23 %, K absorbing the C_L_alpha error) flies alpha 0.184, beyond the stall "
-                              "margin (0.172; stall 0.191) for 0.953 (benchmarks/identifiability.py); learning the held glide's drag short of the peak instead (0.966) stalled "
-                              "combo_tail and combo_tail20, and flying the file's polar below 10 % (0.956) is the unsafe "
-                              "side for a truly draggier vehicle (it reads less alpha). 2026-12-24: K and C_L_alpha as "
-                              "estimator states (15 %/10 % priors) with the held pitch read beyond the pitch limit flew it "
-                              "0.954 but stalled combo_tail, combo_tail20 and lift_plus10 (alpha 0.21-0.32); the two "
-                              "readings leave the fit to the priors' ratio (benchmarks/identifiability_map.py)",
 }
 C_D0_ONLY = {"mismatch_drag_plus25", "mismatch_drag_minus25"}
 BALLAST_FLY_VOLUME = spec().params["ballast_fly_volume"].value  # m^3: beyond it the firmware flies its ballast
@@ -136,13 +121,30 @@ def test_mismatch_with_other_noise(firmware, tmp_path, name, seed):
     assert est["V_r_rms_mps"] <= (0.01 if name in FAST else 0.03)  # [0.41-0.55 cm/s; induced+15 1.32-1.39]
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("name", sorted(SHORT))
-def test_mismatch_still_short(firmware, tmp_path, name):
-    main, v, est, frac = _fly(tmp_path, name)
-    if main.stalled or frac < 0.95:
-        pytest.xfail(SHORT[name])
-    raise AssertionError(f"{name} now flies {frac:.3f} without a stall: move it to SLOW with a floor")
+def test_a_glide_held_beyond_the_pitch_limit_fits_its_polar(firmware, tmp_path):
+    """combo_updraft: C_D0 +25 %, K -15 %, C_L_alpha -10 %, C_m_alpha +20 % in a 0.05 m/s updraft.
+    Its held dive sits beyond the pitch limit, where the one drag number learns nothing: it flew the
+    floor's +9 % with the file's K and held true alpha 0.11 where its optimum is 0.140 (0.9465 of the
+    achievable optimum, the last case short of issue 10's 0.95). The polar fit of the floor's glide
+    and the held one, then of the fitted optimum's glide too, flies it [0.9760, 2026-12-24: max alpha
+    0.164 against its stall margin 0.172; C_D0 -1.0 % of the truth, K -12.9 % and C_L_alpha -11 %
+    against -15 % and -10 %; alpha RMS 0.47 deg, V_r 0.65 cm/s, w_c 0.2 mm/s]."""
+    sc = load_scenario("mismatch_combo_updraft.toml")
+    v = plant_vehicle(sc)
+    main = run(sc, tmp_path / "main")
+    frac = main.range_m / report.achievable_optimum(sc, v).range_m
+    file = load_vehicle(DEFAULT_VEHICLE)
+    est = estimator_errors(tmp_path / "main" / "run.lcmlog", v.C_D0, true_K=v.K,
+                           true_lift_scale=v.C_L_alpha / file.C_L_alpha)
+    print(f"fraction {frac:.4f} max alpha {main.max_alpha:.3f}", est)
+    assert not main.stalled and main.max_alpha < v.stall_margin * v.alpha_stall
+    assert frac >= 0.965
+    assert abs(est["C_D0"]["error_fraction"]) <= 0.10            # issue 10: within 10 % [-1.0 %]
+    assert est["K"]["flown"] / file.K - 1.0 < -0.05              # the fit's shape is flown, the truth's way
+    assert est["lift_scale"]["flown"] < 0.97
+    assert est["alpha_rms_rad"] <= math.radians(0.5)
+    assert est["V_r_rms_mps"] <= 0.01
+    assert est["w_c_rms_mps"] <= 0.005
 
 
 def test_estimator_accuracy_on_the_file_vehicle(firmware, tmp_path):

@@ -2,6 +2,9 @@
 
 #include "glider.h"
 
+#include <new>
+#include <type_traits>
+
 namespace gg {
 
 namespace {
@@ -20,13 +23,18 @@ int Lockstep::answer(const bus::CanFrame& tick, const bus::CanFrame* out, int n)
     return n;
 }
 
+static_assert(std::is_trivially_destructible<GuidanceLoop>::value, "the loop is rebuilt in place (on_frame)");
+
 int Lockstep::on_frame(const bus::CanFrame& f, bus::CanFrame* out) {
     if (bus::is_mission_frame(f.id)) {  // taken at once, not at the tick: a block is longer than a step's frames
         bus::MissionAck ack;
         if (!rx_.check(f) || !mission_.feed(f, cfg_, steps_ > 0, ack)) return 0;
         if (ack.reason == Refusal::ACCEPTED) {
             cfg_ = mission_.mission();
-            loop_ = GuidanceLoop(cfg_);  // before the first step: nothing of the old mission has run
+            // Before the first step: nothing of the old mission has run. Built in place, not assigned:
+            // the loop's member-wise assignment (its Eigen members copied one by one) cost 0.5 KiB of
+            // the M4F's flash, and it is trivially destructible.
+            new (&loop_) GuidanceLoop(cfg_);
         }
         out[0] = tx_.mission_ack(ack);
         return 1;

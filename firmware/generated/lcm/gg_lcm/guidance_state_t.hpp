@@ -232,6 +232,17 @@ class guidance_state_t
          */
         float      x_mass_trim_flown;
 
+        /**
+         * m, the mass commands are moved by this (0: not flown)
+         * The polar's shape flown (issue 10): the file's until a polar fit of steady dives is flown.
+         */
+        float      x_K;
+
+        /**
+         * induced-drag factor
+         */
+        float      x_lift_scale;
+
     public:
         /**
          * Encode a message into binary form.
@@ -490,6 +501,12 @@ int guidance_state_t::_encodeNoHash(void *buf, int offset, int maxlen) const
     tlen = __float_encode_array(buf, offset + pos, maxlen - pos, &this->x_mass_trim_flown, 1);
     if(tlen < 0) return tlen; else pos += tlen;
 
+    tlen = __float_encode_array(buf, offset + pos, maxlen - pos, &this->x_K, 1);
+    if(tlen < 0) return tlen; else pos += tlen;
+
+    tlen = __float_encode_array(buf, offset + pos, maxlen - pos, &this->x_lift_scale, 1);
+    if(tlen < 0) return tlen; else pos += tlen;
+
     return pos;
 }
 
@@ -659,6 +676,12 @@ int guidance_state_t::_decodeNoHash(const void *buf, int offset, int maxlen)
     tlen = __float_decode_array(buf, offset + pos, maxlen - pos, &this->x_mass_trim_flown, 1);
     if(tlen < 0) return tlen; else pos += tlen;
 
+    tlen = __float_decode_array(buf, offset + pos, maxlen - pos, &this->x_K, 1);
+    if(tlen < 0) return tlen; else pos += tlen;
+
+    tlen = __float_decode_array(buf, offset + pos, maxlen - pos, &this->x_lift_scale, 1);
+    if(tlen < 0) return tlen; else pos += tlen;
+
     return pos;
 }
 
@@ -719,12 +742,14 @@ int guidance_state_t::_getEncodedSizeNoHash() const
     enc_size += __float_encoded_array_size(NULL, 1);
     enc_size += __float_encoded_array_size(NULL, 1);
     enc_size += __float_encoded_array_size(NULL, 1);
+    enc_size += __float_encoded_array_size(NULL, 1);
+    enc_size += __float_encoded_array_size(NULL, 1);
     return enc_size;
 }
 
 uint64_t guidance_state_t::_computeHash(const __lcm_hash_ptr *)
 {
-    uint64_t hash = 0x23f520fb62bdccbaLL;
+    uint64_t hash = 0x7cfb43428af038bfLL;
     return (hash<<1) + ((hash>>63)&1);
 }
 

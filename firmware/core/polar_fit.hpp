@@ -1,0 +1,106 @@
+// The polar's shape from steady glides (issue 10): C_D0, K and C_L_alpha fitted jointly to a glide
+// where pitch pins alpha (a drag-learning glide: the pitch floor's, in a glide whose optimum is held)
+// and held glides (alpha read from the sink rate, beyond the pitch limit), as a maximum a posteriori
+// estimate with Gaussian priors on the three.
+//
+// Why: a held glide flies the C_L its sink rate says on the polar flown, and the drag learnt where
+// pitch pins alpha, with the file's K, is the polar's value at that glide's C_L only. C_D0 +25 %,
+// K -15 %, C_L_alpha -10 % learnt +9 % there (the file's within its sigma) and held C_L 0.34 where its
+// optimum is 0.40 (0.9465 of the achievable optimum; SIL, measured); beyond the pitch limit nothing
+// else learns. Each steady glide is two equations, its sink rate (3.1)-(3.3) and its pitch (3.3,
+// 3.6), in the three coefficients and its own C_L: two glides at two C_L leave one direction to the
+// priors (with the spec's, offline, combo_updraft's two fly alpha 0.156 for a true optimum of 0.140,
+// 0.992 of its steady optimum: benchmarks/identifiability_map.py), a third decides it.
+// Once flown, the held glide moves to the fitted optimum, and a reading there is fitted with the
+// first two: combo_updraft's three fits went K -18 %, -15 %, -13 % and C_L_alpha -6 %, -9 %, -11 %
+// (truth -15 %, -10 %) and flew 0.976 (SIL, measured).
+//
+// Unknowns x = (dC_D0, dK, dlift, C_L_1..3), fractions of the file's and each glide's C_L; residuals:
+// per glide the sink and the pitch against the model's, over their sigmas, and the three priors.
+// Gauss-Newton (forward-difference Jacobian, 6x6 normal equations), one iteration per advance(), so
+// that no M4F step pays for more than one.
+#pragma once
+
+#include <Eigen/Core>
+#include <cmath>
+
+#include "flight_model.hpp"
+
+namespace gg {
+
+// A steady glide's reading, the mean over a steady window: its low-passed pitch (dive convention,
+// rad, < 0), its sink rate through the water (m/s, > 0) and its net weight |W_m| (m/s^2).
+struct GlideReading {
+    float theta = 0.0f, sink = 0.0f, W_m = 0.0f;  // the window's means
+    float since = 0.0f, last = 0.0f;  // s, the window's first and last sample
+    int n = 0;                        // samples
+    float t_mean = 0.0f, t_m2 = 0.0f, ts_c = 0.0f;  // running moments of time, for the sink's trend
+    void add(float th, float s, float W, float t) {
+        if (n == 0) since = t;
+        last = t;
+        const float k = 1.0f / static_cast<float>(n + 1);
+        const float dt = (t - since) - t_mean;  // time from the window's start: float keeps its resolution
+        theta += (th - theta) * k;
+        W_m += (W - W_m) * k;
+        t_mean += dt * k;
+        const float ds = s - sink;
+        sink += ds * k;
+        t_m2 += dt * ((t - since) - t_mean);  // Welford
+        ts_c += dt * (s - sink);
+        ++n;
+    }
+    // The sink rate's trend over the window, m/s^2 (least squares; 0 until it spans a few samples):
+    // a glide that slows flies flatter than the steady one of its C_L (PolarFit's model).
+    float sink_trend() const { return n >= 3 && t_m2 > 0.0f ? ts_c / t_m2 : 0.0f; }
+    void clear() { *this = GlideReading{}; }
+    // A sample still of this window's glide: within pitch_tol and sink_tol of its mean (an empty
+    // window takes any).
+    bool holds(float th, float s, float pitch_tol, float sink_tol) const {
+        return n == 0 || (std::fabs(th - theta) <= pitch_tol && std::fabs(s - sink) <= sink_tol);
+    }
+};
+
+struct FitPriors {
+    float drag = 0.0f, drag_sigma = 0.25f;  // C_D0, fractions of the file's less 1
+    float K_sigma = 0.15f, lift_sigma = 0.10f;
+};
+
+class PolarFit {
+public:
+    enum class State : std::uint8_t { IDLE, RUNNING, ACCEPTED, REJECTED };
+    static constexpr int max_readings = 3;
+    // Starts the fit of n readings (2 or 3: the first where pitch pins alpha, then held glides), each
+    // glide's C_L started from p's. The readings are the caller's, read in place: they must not change
+    // while the fit runs.
+    void start(const GlideReading* readings, int n, const Polar& p, const FitPriors& priors);
+    void reset() { state_ = State::IDLE; }
+    // One Gauss-Newton iteration; true once decided (accepted or rejected).
+    bool advance();
+    State state() const { return state_; }
+    float C_D0() const;  // of the fit
+    float K() const;
+    float lift_scale() const { return 1.0f + x_(2); }
+    float sigma_C_D0() const { return sigma_C_D0_; }  // posterior, absolute
+    float worst_residual() const { return worst_; }   // largest |reading residual| / sigma at the fit
+    float C_L(int i) const { return x_(3 + i); }
+
+    static constexpr int n_x = 3 + max_readings, n_r = 2 * max_readings + 3;
+    using X = Eigen::Matrix<float, n_x, 1>;
+    using R = Eigen::Matrix<float, n_r, 1>;
+    R residuals(const X& x) const;
+
+private:
+    void decide();
+    const GlideReading* read_ = nullptr;
+    int n_read_ = 0;
+    float C_L_start_[max_readings] = {};
+    float trend_[max_readings] = {};  // m/s^2, each reading's sink trend the model takes
+    FitPriors pr_{};
+    X x_ = X::Zero();
+    State state_ = State::IDLE;
+    int iterations_ = 0;
+    bool converged_ = false;
+    float sigma_C_D0_ = 0.0f, worst_ = 0.0f;
+};
+
+}  // namespace gg

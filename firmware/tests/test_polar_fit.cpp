@@ -1,0 +1,92 @@
+// The polar fit (polar_fit.hpp) on exact and on disturbed steady glides of a vehicle that is not
+// the file's: C_D0 +25 %, K -15 %, C_L_alpha -10 % (the mismatch sweep's combo_updraft).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "params.hpp"
+#include "polar_fit.hpp"
+
+namespace vp = gg::generated::vehicle;
+
+namespace {
+constexpr float kDrag = 0.25f, kK = -0.15f, kLift = -0.10f;
+constexpr float kW = vp::W_m_nominal;
+
+gg::Polar truth() { return gg::Polar{vp::C_D0 * (1.0f + kDrag), vp::K * (1.0f + kK), 0.0f, 0.0f, 1.0f + kLift}; }
+
+// The steady dive of the true vehicle at C_L: its pitch (3.3, 3.6) and its sink rate (3.1)-(3.3).
+gg::GlideReading reading_at(float C_L, float pitch_error = 0.0f) {
+    const gg::Polar p = truth();
+    const float C_D = p.C_D(C_L);
+    const float n = std::sqrt(C_L * C_L + C_D * C_D);
+    gg::GlideReading r;
+    r.theta = p.alpha_of(C_L) - std::atan2(C_D, C_L) + pitch_error;
+    r.sink = gg::steady_speed(n, kW) * C_D / n;
+    r.W_m = kW;
+    r.n = 30;
+    return r;
+}
+
+constexpr gg::FitPriors kSpecPriors{0.0f, 0.25f, 0.15f, 0.10f};
+
+gg::PolarFit fitted(const gg::GlideReading* r, int n, const gg::FitPriors& priors = kSpecPriors) {
+    gg::PolarFit fit;
+    fit.start(r, n, gg::Polar::compiled(), priors);
+    for (int i = 0; i < gg::params::polar_fit_iterations + 1 && fit.state() == gg::PolarFit::State::RUNNING; ++i)
+        fit.advance();
+    return fit;
+}
+}  // namespace
+
+// Three glides (the floor's C_L 0.22, the first held glide's 0.325, the fitted optimum's 0.45) are six
+// equations in the six unknowns: with priors too weak to pull (sigmas of 100-150 %), the Gauss-Newton
+// fit is the truth's to 1 % of each coefficient and each glide's C_L to 0.005.
+TEST(PolarFit, ThreeSteadyGlidesRecoverDragInducedDragAndLift) {
+    const gg::GlideReading r[3] = {reading_at(0.22f), reading_at(0.325f), reading_at(0.45f)};
+    const gg::PolarFit fit = fitted(r, 3, gg::FitPriors{0.0f, 1.0f, 1.5f, 1.0f});
+    ASSERT_EQ(fit.state(), gg::PolarFit::State::ACCEPTED);
+    EXPECT_NEAR(fit.C_D0() / vp::C_D0 - 1.0f, kDrag, 0.01f);
+    EXPECT_NEAR(fit.K() / vp::K - 1.0f, kK, 0.01f);
+    EXPECT_NEAR(fit.lift_scale() - 1.0f, kLift, 0.01f);
+    EXPECT_NEAR(fit.C_L(0), 0.22f, 0.005f);
+    EXPECT_NEAR(fit.C_L(2), 0.45f, 0.005f);
+    EXPECT_LT(fit.worst_residual(), 0.5f);
+    EXPECT_GT(fit.sigma_C_D0(), 0.0f);
+}
+
+// With the spec's priors (25 %, 15 %, 10 %) and the readings' sigmas (1.5 mrad, 0.5 mm/s) the data
+// leave one direction mostly to the priors, two glides or three: the fit moves K and the lift the
+// truth's way and C_D0 to within 5 % of the truth's (offline, two glides: +24 %, -18 %, -6 %,
+// identifiability_map.py), where the file's K read the floor's glide as +9 %.
+TEST(PolarFit, WithTheSpecsPriorsEveryCoefficientMovesTheTruthsWay) {
+    const gg::GlideReading r[3] = {reading_at(0.22f), reading_at(0.325f), reading_at(0.45f)};
+    for (int n = 2; n <= 3; ++n) {
+        const gg::PolarFit fit = fitted(r, n);
+        ASSERT_EQ(fit.state(), gg::PolarFit::State::ACCEPTED) << n;
+        EXPECT_NEAR(fit.C_D0() / vp::C_D0 - 1.0f, kDrag, 0.05f) << n;
+        EXPECT_LT(fit.K() / vp::K - 1.0f, 0.5f * kK) << n;
+        EXPECT_LT(fit.lift_scale() - 1.0f, 0.3f * kLift) << n;
+        EXPECT_LT(fit.worst_residual(), 1.0f) << n;
+    }
+}
+
+// A reading no steady glide of the family explains (a pitch 15 mrad off: a transient, a fault) is
+// not fitted: the fit is rejected, and the flown polar stays what it was.
+TEST(PolarFit, AReadingNoSteadyGlideExplainsIsRejected) {
+    const gg::GlideReading r[3] = {reading_at(0.22f), reading_at(0.325f), reading_at(0.45f, 0.015f)};
+    EXPECT_EQ(fitted(r, 3).state(), gg::PolarFit::State::REJECTED);
+}
+
+// Two readings of one glide say nothing of the polar's shape: rejected, not fitted to the priors.
+TEST(PolarFit, GlidesAtOneLiftCoefficientAreRejected) {
+    const gg::GlideReading r[2] = {reading_at(0.30f), reading_at(0.32f)};
+    EXPECT_EQ(fitted(r, 2).state(), gg::PolarFit::State::REJECTED);
+}
+
+TEST(PolarFit, ANonFiniteReadingIsRejectedNeverNaN) {
+    gg::GlideReading r[2] = {reading_at(0.22f), reading_at(0.325f)};
+    r[1].sink = std::nanf("");
+    const gg::PolarFit fit = fitted(r, 2);
+    EXPECT_EQ(fit.state(), gg::PolarFit::State::REJECTED);
+}
