@@ -56,6 +56,7 @@ void PolarFit::start(const GlideReading* readings, int n, const Polar& p, const 
     }
     bound(x_);
     iterations_ = 0;
+    phase_ = 0;
     converged_ = false;
     state_ = State::RUNNING;
 }
@@ -81,10 +82,13 @@ PolarFit::R PolarFit::residuals(const X& x) const {
 }
 
 namespace {
-// Solves N x = b for a symmetric positive definite N by Cholesky, in place (N becomes its factor);
-// false if N is not positive definite. By hand, not Eigen's LLT: its fixed-size product and solver
-// templates cost 10 KiB of the M4F's flash.
-bool cholesky_solve(float (&N)[PolarFit::n_x][PolarFit::n_x], const float (&b)[PolarFit::n_x], float (&x)[PolarFit::n_x]) {
+using Square = float[PolarFit::n_x][PolarFit::n_x];
+using Vector = float[PolarFit::n_x];
+
+// The Cholesky factor L of a symmetric positive definite N, in place (its lower triangle); false if N
+// is not positive definite. By hand, not Eigen's LLT: its fixed-size product and solver templates
+// cost 10 KiB of the M4F's flash.
+bool cholesky(Square& N) {
     constexpr int n = PolarFit::n_x;
     for (int j = 0; j < n; ++j) {
         float d = N[j][j];
@@ -97,57 +101,50 @@ bool cholesky_solve(float (&N)[PolarFit::n_x][PolarFit::n_x], const float (&b)[P
             N[i][j] = v / N[j][j];
         }
     }
-    for (int i = 0; i < n; ++i) {  // L y = b
-        float v = b[i];
-        for (int k = 0; k < i; ++k) v -= N[i][k] * x[k];
-        x[i] = v / N[i][i];
-    }
-    for (int i = n - 1; i >= 0; --i) {  // L^T x = y
-        float v = x[i];
-        for (int k = i + 1; k < n; ++k) v -= N[k][i] * x[k];
-        x[i] = v / N[i][i];
-    }
     return true;
 }
 
-// The i-th diagonal element of N^-1 (the posterior variance of unknown i), from N's Cholesky factor
-// L: x_i of L L^T x = e_i.
-float inverse_diagonal(float (&L)[PolarFit::n_x][PolarFit::n_x], int i) {
+// x of L L^T x = b.
+void solve(const Square& L, const Vector& b, Vector& x) {
     constexpr int n = PolarFit::n_x;
-    float e[n] = {}, x[n] = {};
-    e[i] = 1.0f;
-    for (int r = 0; r < n; ++r) {
-        float v = e[r];
-        for (int k = 0; k < r; ++k) v -= L[r][k] * x[k];
-        x[r] = v / L[r][r];
+    for (int i = 0; i < n; ++i) {  // L y = b
+        float v = b[i];
+        for (int k = 0; k < i; ++k) v -= L[i][k] * x[k];
+        x[i] = v / L[i][i];
     }
-    for (int r = n - 1; r >= 0; --r) {
-        float v = x[r];
-        for (int k = r + 1; k < n; ++k) v -= L[k][r] * x[k];
-        x[r] = v / L[r][r];
+    for (int i = n - 1; i >= 0; --i) {  // L^T x = y
+        float v = x[i];
+        for (int k = i + 1; k < n; ++k) v -= L[k][i] * x[k];
+        x[i] = v / L[i][i];
     }
-    return x[i];
 }
 }  // namespace
 
 // Gauss-Newton: J dx = -r in the least-squares sense, through the normal equations (J^T J is
-// positive definite: the priors alone make it so).
+// positive definite: the priors alone make it so). One residual evaluation a step (the residual at
+// x, then each Jacobian column by a forward difference), the solve with the last column: an
+// iteration is n_x + 1 steps, and no M4F step pays for more than three glides' sink and pitch.
 bool PolarFit::advance() {
     if (state_ != State::RUNNING) return state_ != State::IDLE;
-    const R r = residuals(x_);
-    R J[n_x];  // columns
     constexpr float h = 1e-3f;
-    for (int j = 0; j < n_x; ++j) {
-        X xh = x_;
-        xh(j) += h;
-        J[j] = (residuals(xh) - r) / h;
+    if (phase_ == 0) {
+        r_ = residuals(x_);
+        phase_ = 1;
+        return false;
     }
-    float N[n_x][n_x], g[n_x], dx[n_x];
+    X xh = x_;
+    xh(phase_ - 1) += h;
+    J_[phase_ - 1] = (residuals(xh) - r_) / h;
+    if (++phase_ <= n_x) return false;
+    phase_ = 0;
+    Square N;
+    Vector g, dx;
     for (int a = 0; a < n_x; ++a) {
-        g[a] = -J[a].dot(r);
-        for (int b = 0; b < n_x; ++b) N[a][b] = J[a].dot(J[b]);
+        g[a] = -J_[a].dot(r_);
+        for (int b = 0; b < n_x; ++b) N[a][b] = J_[a].dot(J_[b]);
     }
-    bool finite = cholesky_solve(N, g, dx);
+    bool finite = cholesky(N);
+    if (finite) solve(N, g, dx);
     float step = 0.0f;
     for (int a = 0; a < n_x && finite; ++a) {
         finite = std::isfinite(dx[a]);
@@ -161,10 +158,11 @@ bool PolarFit::advance() {
     bound(x_);
     ++iterations_;
     converged_ = step < params::polar_fit_tolerance;
-    if (converged_ || iterations_ >= params::polar_fit_iterations) {
-        sigma_C_D0_ = vp::C_D0 * std::sqrt(inverse_diagonal(N, 0));
-        decide();
-    }
+    if (!converged_ && iterations_ < params::polar_fit_iterations) return false;
+    Vector e0 = {1.0f}, column;  // the posterior variance of C_D0: (N^-1)_00
+    solve(N, e0, column);
+    sigma_C_D0_ = vp::C_D0 * std::sqrt(column[0]);
+    decide();
     return true;
 }
 

@@ -17,8 +17,8 @@
 //
 // Unknowns x = (dC_D0, dK, dlift, C_L_1..3), fractions of the file's and each glide's C_L; residuals:
 // per glide the sink and the pitch against the model's, over their sigmas, and the three priors.
-// Gauss-Newton (forward-difference Jacobian, 6x6 normal equations), one iteration per advance(), so
-// that no M4F step pays for more than one.
+// Gauss-Newton (forward-difference Jacobian, 6x6 normal equations), one residual evaluation per
+// advance(), so that no M4F step pays for more than one.
 #pragma once
 
 #include <Eigen/Core>
@@ -74,7 +74,8 @@ public:
     // while the fit runs.
     void start(const GlideReading* readings, int n, const Polar& p, const FitPriors& priors);
     void reset() { state_ = State::IDLE; }
-    // One Gauss-Newton iteration; true once decided (accepted or rejected).
+    // One step of the fit (a residual evaluation; every n_x + 1 steps a Gauss-Newton iteration); true
+    // once decided (accepted or rejected).
     bool advance();
     State state() const { return state_; }
     float C_D0() const;  // of the fit
@@ -98,7 +99,8 @@ private:
     FitPriors pr_{};
     X x_ = X::Zero();
     State state_ = State::IDLE;
-    int iterations_ = 0;
+    int iterations_ = 0, phase_ = 0;  // phase: 0 the residual at x, j > 0 the Jacobian's column j - 1
+    R r_, J_[n_x];  // written before they are read (phase 0, then each column)
     bool converged_ = false;
     float sigma_C_D0_ = 0.0f, worst_ = 0.0f;
 };

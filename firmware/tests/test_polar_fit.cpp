@@ -33,8 +33,8 @@ constexpr gg::FitPriors kSpecPriors{0.0f, 0.25f, 0.15f, 0.10f};
 gg::PolarFit fitted(const gg::GlideReading* r, int n, const gg::FitPriors& priors = kSpecPriors) {
     gg::PolarFit fit;
     fit.start(r, n, gg::Polar::compiled(), priors);
-    for (int i = 0; i < gg::params::polar_fit_iterations + 1 && fit.state() == gg::PolarFit::State::RUNNING; ++i)
-        fit.advance();
+    const int steps = (gg::PolarFit::n_x + 1) * gg::params::polar_fit_iterations + 1;  // an iteration a n_x + 1 steps
+    for (int i = 0; i < steps && fit.state() == gg::PolarFit::State::RUNNING; ++i) fit.advance();
     return fit;
 }
 }  // namespace
