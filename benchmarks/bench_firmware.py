@@ -35,6 +35,9 @@ def main() -> None:
            extra="over it and 5000 steps of the floored dive (a tail current from the start: the pitch floor, then the held glide)")
     report("guidance step on Cortex-M4 (QEMU icount), worst after the first", after_init, "inst", goal="<= 20000",
            extra="includes the identified polar's rebuilds and the floor's steady-glide solves")
+    fit_step = int(re.search(r"polar_fit_step_instructions_max (\d+)", out).group(1))
+    report("polar fit, its dearest step on Cortex-M4 (QEMU icount)", fit_step, "inst",
+           extra="added to the step that runs it: one residual evaluation of three glides, or the 6x6 solve")
 
 
 if __name__ == "__main__":

@@ -12,8 +12,8 @@
 // priors (with the spec's, offline, combo_updraft's two fly alpha 0.156 for a true optimum of 0.140,
 // 0.992 of its steady optimum: benchmarks/identifiability_map.py), a third decides it.
 // Once flown, the held glide moves to the fitted optimum, and a reading there is fitted with the
-// first two: combo_updraft's three fits went K -18 %, -15 %, -13 % and C_L_alpha -6 %, -9 %, -11 %
-// (truth -15 %, -10 %) and flew 0.976 (SIL, measured).
+// first two: combo_updraft's fits went K -18 % to -12 % and C_L_alpha -6 % to -12 % (truth -15 %,
+// -10 %) and it flew 0.975 (SIL, measured).
 //
 // Unknowns x = (dC_D0, dK, dlift, C_L_1..3), fractions of the file's and each glide's C_L; residuals:
 // per glide the sink and the pitch against the model's, over their sigmas, and the three priors.

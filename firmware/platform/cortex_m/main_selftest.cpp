@@ -1,6 +1,9 @@
 // Self-test image: runs the core over the recorded and the flown input sequences, prints the reports over
 // semihosting with the per-step cost from SysTick, and exits with the failure count.
+#include <cmath>
+
 #include "board.hpp"
+#include "polar_fit.hpp"
 #include "selftest.hpp"
 
 namespace {
@@ -26,6 +29,31 @@ void print_u(const char* label, std::uint32_t v) {
     board::semihost_write(buf);
 }
 void no_timer(bool) {}
+
+// The polar fit's dearest step (polar_fit.hpp: one residual evaluation, and every seventh the 6x6
+// solve), run to its decision on three steady glides of C_D0 +25 %, K -15 %, C_L_alpha -10 %.
+std::uint32_t polar_fit_step_max() {
+    const gg::Polar truth{1.25f * gg::generated::vehicle::C_D0, 0.85f * gg::generated::vehicle::K, 0.0f, 0.0f, 0.9f};
+    gg::GlideReading r[3];
+    const float C_L[3] = {0.22f, 0.325f, 0.45f};
+    for (int i = 0; i < 3; ++i) {
+        const float C_D = truth.C_D(C_L[i]), n = std::sqrt(C_L[i] * C_L[i] + C_D * C_D);
+        r[i].theta = truth.alpha_of(C_L[i]) - std::atan2(C_D, C_L[i]);
+        r[i].sink = gg::steady_speed(n, gg::generated::vehicle::W_m_nominal) * C_D / n;
+        r[i].W_m = gg::generated::vehicle::W_m_nominal;
+        r[i].n = 30;
+    }
+    gg::PolarFit fit;
+    fit.start(r, 3, gg::Polar::compiled(), gg::FitPriors{});
+    std::uint32_t worst = 0;
+    for (int k = 0; k < 200 && fit.state() == gg::PolarFit::State::RUNNING; ++k) {
+        const std::uint32_t start = board::systick_now();
+        fit.advance();
+        const std::uint32_t dt = (start - board::systick_now()) & 0x00FFFFFFu;
+        if (dt > worst) worst = dt;
+    }
+    return worst * board::instructions_per_tick;
+}
 }  // namespace
 
 // The recorded sequence first (its report is the one the host's is compared with), then the
@@ -43,5 +71,6 @@ int main() {
     print_u("instructions_per_step_mean ", per_step);
     print_u("instructions_per_step_max ", max_ticks * board::instructions_per_tick);
     print_u("instructions_per_step_max_after_init ", max_after_init * board::instructions_per_tick);
+    print_u("polar_fit_step_instructions_max ", polar_fit_step_max());
     return recorded.failures + r.failures + f.failures;
 }
