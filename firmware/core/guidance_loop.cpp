@@ -377,7 +377,7 @@ void GuidanceLoop::watch_depth_rate_steadiness(float t) {
     const float sink = est_.depth_rate() - est_.w_c();
     // Pitch pins alpha here: the sink rate moves with pitch steeply, and the floor is let go within a
     // minute (combo_updraft: 6 steady updates), so the window is the drag's steadiness, not the hold's.
-    if (!w.holds(theta_lp_, sink, 2.0f * params::steady_pitch_tolerance, params::drag_steady_tolerance)) w.clear();
+    if (!w.holds(theta_lp_, sink, params::polar_fit_pinned_window_pitch, params::drag_steady_tolerance)) w.clear();
     w.add(theta_lp_, sink, std::fabs(s.W_m), s.t);
     if (w.n >= params::polar_fit_pinned_samples) readings_[0] = w;
 }
