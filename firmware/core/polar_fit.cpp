@@ -75,7 +75,16 @@ PolarFit::R PolarFit::residuals(const X& x) const {
         r(2 * i) = (sink - read_[i].sink) / params::polar_fit_sink_sigma;
         r(2 * i + 1) = (theta - read_[i].theta) / params::polar_fit_pitch_sigma;
     }
-    r(2 * max_readings) = (x(0) - pr_.drag) / pr_.drag_sigma;
+    // The drag prior is a one-number drag, learnt (or assumed) with the file's K: at a glide of C_L it
+    // is C_D0 + K C_L^2's error, so K's own uncertainty is in it by K C_L^2 / C_D0 (about 1 at the
+    // L/D optimum, 2.5 at a tail's held C_L 0.41), at the readings' largest C_L. Taken as C_D0's,
+    // combo_tail's learnt +47 % at 5 % fitted a lift slope 9 % below the vehicle's, flew it 3.3 mrad
+    // short of its top and read alpha 0.83 deg RMS; with K's part its fits say the file's lift slope
+    // (-0.4 %) and are not flown (2 mrad short of the top): 0.30 deg (SIL, measured).
+    float C_L_top = 0.0f;
+    for (int i = 0; i < n_read_; ++i) C_L_top = std::fmax(C_L_top, x(3 + i));
+    const float K_part = pr_.K_sigma * vp::K * C_L_top * C_L_top / vp::C_D0;
+    r(2 * max_readings) = (x(0) - pr_.drag) / std::sqrt(pr_.drag_sigma * pr_.drag_sigma + K_part * K_part);
     r(2 * max_readings + 1) = x(1) / pr_.K_sigma;
     r(2 * max_readings + 2) = x(2) / pr_.lift_sigma;
     return r;

@@ -1,5 +1,6 @@
-// The polar fit (polar_fit.hpp) on exact and on disturbed steady glides of a vehicle that is not
-// the file's: C_D0 +25 %, K -15 %, C_L_alpha -10 % (the mismatch sweep's combo_updraft).
+// The polar fit (polar_fit.hpp) on exact and on disturbed steady glides of vehicles that are not
+// the file's: C_D0 +25 %, K -15 %, C_L_alpha -10 % (the mismatch sweep's combo_updraft), and C_D0
+// +25 %, K +9 % (combo_tail's).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -13,11 +14,13 @@ namespace {
 constexpr float kDrag = 0.25f, kK = -0.15f, kLift = -0.10f;
 constexpr float kW = vp::W_m_nominal;
 
-gg::Polar truth() { return gg::Polar{vp::C_D0 * (1.0f + kDrag), vp::K * (1.0f + kK), 0.0f, 0.0f, 1.0f + kLift}; }
+gg::Polar vehicle(float drag, float K, float lift) {
+    return gg::Polar{vp::C_D0 * (1.0f + drag), vp::K * (1.0f + K), 0.0f, 0.0f, 1.0f + lift};
+}
+gg::Polar truth() { return vehicle(kDrag, kK, kLift); }
 
-// The steady dive of the true vehicle at C_L: its pitch (3.3, 3.6) and its sink rate (3.1)-(3.3).
-gg::GlideReading reading_at(float C_L, float pitch_error = 0.0f) {
-    const gg::Polar p = truth();
+// The steady dive of the true vehicle p at C_L: its pitch (3.3, 3.6) and its sink rate (3.1)-(3.3).
+gg::GlideReading reading_at(float C_L, float pitch_error = 0.0f, const gg::Polar& p = truth()) {
     const float C_D = p.C_D(C_L);
     const float n = std::sqrt(C_L * C_L + C_D * C_D);
     gg::GlideReading r;
@@ -89,4 +92,23 @@ TEST(PolarFit, ANonFiniteReadingIsRejectedNeverNaN) {
     r[1].sink = std::nanf("");
     const gg::PolarFit fit = fitted(r, 2);
     EXPECT_EQ(fit.state(), gg::PolarFit::State::REJECTED);
+}
+
+// A drag prior is a one-number drag, learnt with the file's K: combo_tail's last deployment learnt
+// +47 % at its held C_L 0.41, where C_D0 +25 % and K +9 % make C_D +47 % with the file's K. Uploaded
+// at 5 % and taken as C_D0's, it left the fit of two exact glides (the floor's C_L 0.26, the held
+// 0.41) one way to explain them: C_D0 +41 %, K +16 %, a lift slope 22 % below the vehicle's (SIL:
+// alpha RMS 0.83 deg). With K's prior in the drag's sigma at the glides' C_L (K C_L^2 / C_D0 = 2.5 at
+// 0.41), it is the truth's to 0.5 % of each coefficient: 3 % is the test's bound.
+TEST(PolarFit, AOneNumberDragPriorDoesNotMakeALiftSlopeTheVehicleDoesNotHave) {
+    const gg::Polar tail = vehicle(0.25f, 0.09f, 0.0f);
+    const float C_L_held = 0.41f;
+    const float one_number = (tail.C_D(C_L_held) - vp::K * C_L_held * C_L_held) / vp::C_D0 - 1.0f;
+    ASSERT_NEAR(one_number, 0.47f, 0.01f);
+    const gg::GlideReading r[2] = {reading_at(0.26f, 0.0f, tail), reading_at(C_L_held, 0.0f, tail)};
+    const gg::PolarFit fit = fitted(r, 2, gg::FitPriors{one_number, 0.05f, 0.15f, 0.10f});
+    ASSERT_EQ(fit.state(), gg::PolarFit::State::ACCEPTED);
+    EXPECT_NEAR(fit.lift_scale(), 1.0f, 0.03f);
+    EXPECT_NEAR(fit.K() / vp::K - 1.0f, 0.09f, 0.03f);
+    EXPECT_NEAR(fit.C_D0() / vp::C_D0 - 1.0f, 0.25f, 0.03f);
 }
