@@ -54,8 +54,10 @@ SLOW = {  # make test-all
     # [0.992, alpha 0.143 at most, 2026-12-23] before 0.986 and a stall (alpha 0.260)
     "mismatch_combo_tail20": 0.985,
     # combo_tail's next deployment, its learnt C_D0 (+45 %) uploaded at a 5 % sigma: the pitch floor
-    # stays until this flight has measured the drag [0.988, alpha 0.138, 2026-12-23]; floored at the
-    # prior's sigma it stalled in the dive entry (alpha 0.194), unfloored too (0.178)
+    # stays until this flight has measured the drag [0.988, alpha 0.138, 2026-12-23; 0.9882, alpha RMS
+    # 0.30 deg, 2026-12-24: 0.9928 and 0.83 deg while a polar fit took the prior as C_D0's and flew a
+    # lift slope 9 % below the vehicle's]; floored at the prior's sigma it stalled in the dive entry
+    # (alpha 0.194), unfloored too (0.178)
     "mismatch_combo_tail_prior": 0.98,
 }
 C_D0_ONLY = {"mismatch_drag_plus25", "mismatch_drag_minus25"}
@@ -90,7 +92,8 @@ def test_mismatch(firmware, tmp_path, name):
     # Issue 10's estimator accuracy on the mismatched vehicle: alpha <= 0.5 deg [0.07, 0.08 deg],
     # V_r <= 1 cm/s [0.45, 0.46 cm/s; 1.8, 1.9 before the identified drag was flown at 1 sigma;
     # induced -15 %, held: 0.09 deg, 0.39 cm/s], w_c <= 5 mm/s [1.7, 1.9 mm/s; held: 0.0, the hints'].
-    assert est["alpha_rms_rad"] <= math.radians(0.6)
+    # [2026-12-24, seed 1: alpha 0.11, 0.13, 0.11 deg]
+    assert est["alpha_rms_rad"] <= math.radians(0.5)
     assert est["V_r_rms_mps"] <= 0.01
     assert est["w_c_rms_mps"] <= 0.005
 
@@ -98,7 +101,23 @@ def test_mismatch(firmware, tmp_path, name):
 @pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(SLOW))
 def test_mismatch_sweep(firmware, tmp_path, name):
-    _check(tmp_path, name, SLOW[name])
+    est = _check(tmp_path, name, SLOW[name])
+    assert est["alpha_rms_rad"] <= math.radians(ALPHA_OVER.get(name, 0.5))
+
+
+# Issue 10's alpha RMS of 0.5 deg, not met (2026-12-24, seed 1), bounded here a little above what
+# is measured, with why. Every other case of the sweep is under 0.5 [0.04-0.35 deg].
+ALPHA_OVER = {
+    # [0.55 deg] a bias all mission long (+0.53 deg in the dive, -0.59 in the climb): alpha is C_L over
+    # the file's lift slope, 10 % off. Each leg flies one C_L, and one steady glide is two readings in
+    # its own C_L and the polar's shape: the lift slope is left to the prior (the polar fit needs two
+    # glides of one leg at two C_L: it runs only in dives held beyond the pitch limit).
+    "mismatch_lift_plus10": 0.6,
+    # [0.56 deg] 88 % of it in the glide's second minute, before its first steady window has learnt
+    # the drag (+49 %): on the file's polar, pitch -0.386 reads alpha 0.053 where the draggier vehicle
+    # flies 0.139, near its top of theta(alpha). From the third minute on, within 0.1 deg.
+    "mismatch_combo_tail20": 0.6,
+}
 
 
 OTHER_SEEDS = {"mismatch_drag_plus25": FAST["mismatch_drag_plus25"], "mismatch_combo": FAST["mismatch_combo"],
@@ -126,12 +145,13 @@ def test_a_glide_held_beyond_the_pitch_limit_fits_its_polar(firmware, tmp_path):
     Its held dive sits beyond the pitch limit, where the one drag number learns nothing: it flew the
     floor's +9 % with the file's K and held true alpha 0.11 where its optimum is 0.140 (0.9465 of the
     achievable optimum, the last case short of issue 10's 0.95). The polar fit of the floor's glide
-    and the held one, then of the fitted optimum's glide too, flies it [0.9750, seed 2 0.9775,
-    2026-12-24: max alpha 0.164 against its stall margin 0.172; C_D0 -0.8 % of the truth, K -12.0 % and
-    C_L_alpha -12.1 % against -15 % and -10 %; V_r RMS 0.72 cm/s, w_c 0.2 mm/s]. Its alpha RMS is
-    0.53 deg [0.45 before the fit], over issue 10's 0.5: before the fit its held glide reads alpha
-    0.012 rad low through the file's polar (as before), the first fit 0.016 low, and the refitted
-    polar 0.008 high (its lift slope 2 % below the truth's); bounded here at 0.6 deg."""
+    and the held one, then of the fitted optimum's glide too, flies it [0.9745, 2026-12-24: max alpha
+    0.161 against its stall margin 0.172; C_D0 -0.5 % of the truth, K -11.6 % and C_L_alpha -12.8 %
+    against -15 % and -10 %; V_r RMS 0.76 cm/s, w_c 0.2 mm/s; 0.9750 and 0.53 deg before the drag
+    prior took K's part]. Its alpha RMS is 0.56 deg [0.45 before the fit], over issue 10's 0.5: before
+    the fit its held glide reads alpha 0.012 rad low through the file's polar (as before), the second
+    fit 0.39 deg RMS, the third (from 486 s) 0.010 rad high to the end of the dive (its lift slope 3 %
+    below the truth's, its K 3 % above); bounded here at 0.6 deg."""
     sc = load_scenario("mismatch_combo_updraft.toml")
     v = plant_vehicle(sc)
     main = run(sc, tmp_path / "main")
@@ -156,7 +176,7 @@ def test_estimator_accuracy_on_the_file_vehicle(firmware, tmp_path):
     2.1 mm/s, 0.6 mm/s], and C_D0 within 2 % of the file's [+0.3 %]: no drag is invented."""
     main, v, est, frac = _fly(tmp_path, "default")
     assert est["samples"] > 5000
-    assert est["alpha_rms_rad"] <= math.radians(0.6)
+    assert est["alpha_rms_rad"] <= math.radians(0.5)
     assert est["V_r_rms_mps"] <= 0.01
     assert est["w_c_rms_mps"] <= 0.005
     assert abs(est["C_D0"]["error_fraction"]) <= 0.02
@@ -265,7 +285,7 @@ def test_a_trim_error_is_learnt_and_flown(firmware, tmp_path):
     assert trim["flown_max"] >= 0.009
     assert not main.stalled and main.surfaced and not main.aborted
     assert main.max_alpha <= 0.10                  # [0.077; 0.142 unflown]
-    assert est["alpha_rms_rad"] <= math.radians(0.6)
+    assert est["alpha_rms_rad"] <= math.radians(0.5)  # [0.05 deg]
     assert est["V_r_rms_mps"] <= 0.01
     assert est["w_c_rms_mps"] <= 0.005
     assert frac >= 0.975                           # [0.985]
