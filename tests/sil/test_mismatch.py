@@ -172,21 +172,19 @@ def test_a_glide_held_beyond_the_pitch_limit_fits_its_polar(firmware, tmp_path):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", [
-    2, 4,
+    2, 4, 5,
     pytest.param(3, marks=pytest.mark.xfail(strict=True, reason=(
         "max alpha 0.185 against the stall margin 0.172 (stall 0.191), 0.178 before the drag prior took "
         "K's part: its fits read the lift slope -5 %, -0.4 %, -1.9 % (truth -10 %), and the hold, reading "
         "alpha from the sink rate through them, flew true alpha 0.185 for an estimated 0.139"))),
-    pytest.param(5, marks=pytest.mark.xfail(strict=True, reason=(
-        "0.9425 of the achievable optimum, no fit: the glide where pitch pins alpha had 4 steady updates "
-        "(polar_fit_pinned_samples is 5) before the hold took it beyond the pitch limit"))),
 ])
 def test_a_glide_held_beyond_the_pitch_limit_with_other_noise(firmware, tmp_path, seed):
     """combo_updraft with other sensor-noise seeds, against issue 10's must-show (>= 0.95, alpha below
-    the stall margin). Measured 2026-12-24: seeds 2/4 0.9778/0.9717, max alpha 0.158/0.162, alpha RMS
-    0.50/0.45 deg; seeds 3 and 5 fail it, on main before this day's change too (0.9721, max alpha
-    0.178; 0.9425): the fit of three held glides leaves the lift slope to noise, and it needs a
-    glide where pitch pins alpha that a seed may not give."""
+    the stall margin). Measured 2026-12-24: seeds 2/4/5 0.9778/0.9717/0.9731, max alpha
+    0.158/0.162/0.161, alpha RMS 0.50/0.45/0.41 deg (seed 5 flew 0.9425 with no fit while the
+    polar fit's first reading needed 5 steady updates: it had 4). Seed 3 fails it, on main before
+    this day's changes too (0.9721, max alpha 0.178): the fit of three held glides leaves the lift
+    slope to noise there."""
     main, v, est, frac = _fly(tmp_path, "mismatch_combo_updraft", seed=seed)
     assert not main.stalled and main.max_alpha < v.stall_margin * v.alpha_stall, f"max alpha {main.max_alpha:.3f}"
     assert frac >= 0.95
