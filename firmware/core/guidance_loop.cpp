@@ -418,7 +418,7 @@ void GuidanceLoop::watch_depth_rate_steadiness(float t) {
 // (follow_identified_polar). A rejected fit is flagged; the next held window tries again,
 // polar_fit_attempts fits in a mission.
 void GuidanceLoop::follow_polar_fit(Step& s) {
-    // Never in a step that rebuilds the flown polar: a fit step (6,160 M4F instructions at most, make
+    // Never in a step that rebuilds the flown polar: a fit step (6,200 M4F instructions at most, make
     // bench) and a rebuild's share together would pass the worst step's budget.
     if (cfg_.guidance != Guidance::OPTIMAL || builder_.busy()) return;
     if (fit_builder_.busy()) {
