@@ -397,12 +397,9 @@ void GuidanceLoop::watch_depth_rate_steadiness(float t) {
     if (fit_.state() == PolarFit::State::RUNNING) return;
     GlideReading& w = held_window_;
     const float sink = est_.depth_rate() - est_.w_c();
-    const bool read = holding_alpha_ && (hold_beyond_ || fit_flown_);
-    if (mode_ != Mode::GLIDE_DOWN || !read ||
-        !w.holds(theta_lp_, sink, params::polar_fit_window_pitch, params::polar_fit_window_sink)) {
-        w.clear();
-    }
-    const bool steady = mode_ == Mode::GLIDE_DOWN && read && depth_rate_steady_ && held_accel_ok_ &&
+    const bool read = mode_ == Mode::GLIDE_DOWN && holding_alpha_ && (hold_beyond_ || fit_flown_);
+    if (!read || !w.holds(theta_lp_, sink, params::polar_fit_window_pitch, params::polar_fit_window_sink)) w.clear();
+    const bool steady = read && depth_rate_steady_ && held_accel_ok_ &&
                         std::fabs(held_accel_) <= params::held_pitch_accel_max * alpha_sink_W_;
     if (!steady) return;
     w.add(theta_lp_, sink, alpha_sink_W_, s.t);

@@ -60,6 +60,19 @@ struct GlideReading {
     }
 };
 
+// The reading of the exact steady dive at C_L on p at net weight |W_m| (its pitch (3.3, 3.6), its sink
+// rate (3.1)-(3.3)), as a window of `samples`: the fit's test and bench data.
+inline GlideReading steady_reading(const Polar& p, float C_L, float W_m, int samples = 30) {
+    const float C_D = p.C_D(C_L);
+    const float n = std::sqrt(C_L * C_L + C_D * C_D);
+    GlideReading r;
+    r.theta = p.alpha_of(C_L) - std::atan2(C_D, C_L);
+    r.sink = steady_speed(n, W_m) * C_D / n;
+    r.W_m = W_m;
+    r.n = samples;
+    return r;
+}
+
 struct FitPriors {
     float drag = 0.0f, drag_sigma = 0.25f;  // C_D0, fractions of the file's less 1
     float K_sigma = 0.15f, lift_sigma = 0.10f;

@@ -21,13 +21,8 @@ gg::Polar truth() { return vehicle(kDrag, kK, kLift); }
 
 // The steady dive of the true vehicle p at C_L: its pitch (3.3, 3.6) and its sink rate (3.1)-(3.3).
 gg::GlideReading reading_at(float C_L, float pitch_error = 0.0f, const gg::Polar& p = truth()) {
-    const float C_D = p.C_D(C_L);
-    const float n = std::sqrt(C_L * C_L + C_D * C_D);
-    gg::GlideReading r;
-    r.theta = p.alpha_of(C_L) - std::atan2(C_D, C_L) + pitch_error;
-    r.sink = gg::steady_speed(n, kW) * C_D / n;
-    r.W_m = kW;
-    r.n = 30;
+    gg::GlideReading r = gg::steady_reading(p, C_L, kW);
+    r.theta += pitch_error;
     return r;
 }
 

@@ -34,15 +34,9 @@ void no_timer(bool) {}
 // solve), run to its decision on three steady glides of C_D0 +25 %, K -15 %, C_L_alpha -10 %.
 std::uint32_t polar_fit_step_max() {
     const gg::Polar truth{1.25f * gg::generated::vehicle::C_D0, 0.85f * gg::generated::vehicle::K, 0.0f, 0.0f, 0.9f};
-    gg::GlideReading r[3];
-    const float C_L[3] = {0.22f, 0.325f, 0.45f};
-    for (int i = 0; i < 3; ++i) {
-        const float C_D = truth.C_D(C_L[i]), n = std::sqrt(C_L[i] * C_L[i] + C_D * C_D);
-        r[i].theta = truth.alpha_of(C_L[i]) - std::atan2(C_D, C_L[i]);
-        r[i].sink = gg::steady_speed(n, gg::generated::vehicle::W_m_nominal) * C_D / n;
-        r[i].W_m = gg::generated::vehicle::W_m_nominal;
-        r[i].n = 30;
-    }
+    constexpr float W = gg::generated::vehicle::W_m_nominal;
+    const gg::GlideReading r[3] = {gg::steady_reading(truth, 0.22f, W), gg::steady_reading(truth, 0.325f, W),
+                                   gg::steady_reading(truth, 0.45f, W)};
     gg::PolarFit fit;
     fit.start(r, 3, gg::Polar::compiled(), gg::FitPriors{});
     std::uint32_t worst = 0;
