@@ -37,7 +37,10 @@ def main() -> None:
            extra="includes the identified polar's rebuilds and the floor's steady-glide solves")
     fit_step = int(re.search(r"polar_fit_step_instructions_max (\d+)", out).group(1))
     report("polar fit, its dearest step on Cortex-M4 (QEMU icount)", fit_step, "inst",
-           extra="added to the step that runs it: one residual evaluation of three glides, or the 6x6 solve")
+           extra="added to the step that runs it: one residual evaluation of three glides, or the 6x6 solve and its posterior")
+    held_sigma = int(re.search(r"held_sigma_instructions (\d+)", out).group(1))
+    report("held glide's posterior alpha sigma on Cortex-M4 (QEMU icount)", held_sigma, "inst",
+           extra="added to each step held on a flown polar fit: five steady sink rates")
 
 
 if __name__ == "__main__":

@@ -42,6 +42,21 @@ HeldPitch held_pitch(float alpha_abs, float W_m_abs, const Polar& p) {
     return {th0, dth_da, ds_da != 0.0f ? dth_dC - dth_da * ds_dC / ds_da : dth_dC};
 }
 
+float held_alpha_sigma(float alpha_abs, float W_m_abs, const Polar& p, const Eigen::Matrix3f& cov) {
+    const float da = params::held_pitch_alpha_step, dc = params::drag_sensitivity_step;  // dc: fractions
+    const float s0 = steady_sink(alpha_abs, W_m_abs, p);
+    const float ds_da = (steady_sink(alpha_abs + da, W_m_abs, p) - s0) / da;
+    if (!(std::fabs(ds_da) > 0.0f)) return params::alpha_hold_read_max;  // the sink says nothing of alpha
+    Polar q[3] = {p, p, p};
+    q[0].C_D0 += dc * vp::C_D0;
+    q[1].K += dc * vp::K;
+    q[2].lift_scale += dc;
+    Eigen::Vector3f g;
+    for (int j = 0; j < 3; ++j) g(j) = -(steady_sink(alpha_abs, W_m_abs, q[j]) - s0) / dc / ds_da;
+    const float var = g.dot(cov * g);
+    return var > 0.0f ? std::sqrt(var) : 0.0f;
+}
+
 // The target is taken at once, not ramped: the glide must cross the fold (the saddle-node at
 // alpha_peak, where the low glide's own return is slowest) quickly. A target ramped from the reading
 // at 0.0005 rad/s sat at the fold and oscillated by +-0.02 rad (0.1 m/s updraft, SIL, measured).

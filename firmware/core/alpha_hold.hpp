@@ -12,6 +12,8 @@
 // family's |d theta / d alpha|, the steady-state way back.
 #pragma once
 
+#include <Eigen/Core>
+
 #include "flight_model.hpp"
 
 namespace gg {
@@ -33,6 +35,13 @@ struct HeldPitch {
     float drag_sensitivity;   // d theta / d C_D0 at a fixed sink rate
 };
 HeldPitch held_pitch(float alpha_abs, float W_m_abs, const Polar& p);
+
+// The posterior sigma (rad) of the true |alpha| of a glide read at alpha_abs from its sink rate on p,
+// given the covariance `cov` of p's (C_D0, K, C_L_alpha) as fractions of the file's (a polar fit's):
+// at a fixed sink rate d alpha / d c = -(d s / d c) / (d s / d alpha) for each coefficient c, and
+// sigma^2 = g^T cov g. Near the minimum sink (C_L = sqrt(3 C_D0 / K) at small glide angles) d s /
+// d alpha vanishes and the sink rate stops saying alpha: there this sigma grows without bound.
+float held_alpha_sigma(float alpha_abs, float W_m_abs, const Polar& p, const Eigen::Matrix3f& cov);
 
 class AlphaHold {
 public:

@@ -415,7 +415,7 @@ void GuidanceLoop::watch_depth_rate_steadiness(float t) {
 // (follow_identified_polar). A rejected fit is flagged; the next held window tries again,
 // polar_fit_attempts fits in a mission.
 void GuidanceLoop::follow_polar_fit(Step& s) {
-    // Never in a step that rebuilds the flown polar: a fit step (6,200 M4F instructions at most, make
+    // Never in a step that rebuilds the flown polar: a fit step (7,160 M4F instructions at most, make
     // bench) and a rebuild's share together would pass the worst step's budget.
     if (cfg_.guidance != Guidance::OPTIMAL || builder_.busy()) return;
     if (fit_builder_.busy()) {
@@ -453,6 +453,7 @@ void GuidanceLoop::follow_polar_fit(Step& s) {
     est_.set_drag(fitted.C_D0 - vp::C_D0, fit_.sigma_C_D0());
     fit_K_ = fitted.K;
     fit_lift_ = fitted.lift_scale;
+    fit_cov_ = fit_.covariance();
     fit_flown_ = true;
 }
 
@@ -847,13 +848,30 @@ float GuidanceLoop::hold_alpha(bool hold_ok, const GlideTarget& g, float W_m, bo
     hold_beyond_ = holding_alpha_ && std::fabs(g.alpha) > polar_.alpha_pitch_limit;
     if (!holding_alpha_) {
         hold_.reset();
+        held_sigma_ = 0.0f;
         return 0.0f;
     }
     const float sink = climb ? est_.w_c() - est_.depth_rate() : est_.depth_rate() - est_.w_c();
     alpha_sink_ = alpha_from_sink(sink, std::fabs(W_m), polar_);
     alpha_sink_W_ = std::fabs(W_m);
     alpha_sink_C_D0_ = polar_.C_D0;
-    return hold_.step(alpha_sink_, std::fabs(g.alpha), climb, cfg_.dt);
+    const float offset = hold_.step(alpha_sink_, std::fabs(g.alpha), climb, cfg_.dt);
+    held_sigma_ = fit_flown_ ? held_alpha_sigma(hold_.filtered(), alpha_sink_W_, polar_, fit_cov_) : 0.0f;
+    return offset;
+}
+
+// The highest |alpha| a held glide targets: alpha_hold_max, and once a fit is flown, its posterior
+// sigmas of the held reading's true alpha (held_sigma_, the last step's) short of the stall, C_L_max
+// on the flown polar. A fit explains its readings to within their sigmas whatever the direction its
+// priors decide (two or three glides near the top of theta(alpha)): combo_updraft's second fit on
+// noise seed 3 read lift -0.4 % (truth -10 %) and held a sink rate it took for alpha 0.139, truly
+// 0.185, C_L 0.533 of C_L_max 0.55; its posterior sigma there is 0.028 rad (SIL, the fit's readings
+// refitted offline). Not below where a glide is held (alpha_hold_from_fraction of the pitch limit):
+// short of it pitch pins alpha, and a glide let go of its hold would lose the reading this cap reads.
+float GuidanceLoop::held_alpha_cap() const {
+    if (!(fit_flown_ && held_sigma_ > 0.0f)) return params::alpha_hold_max;
+    const float cap = polar_.alpha_of(vp::C_L_max) - params::alpha_hold_posterior_sigmas * held_sigma_;
+    return std::fmin(params::alpha_hold_max, std::fmax(cap, params::alpha_hold_from_fraction * polar_.alpha_pitch_limit));
 }
 
 // The speed through the water of a held glide, the estimate's: the steady glide (3.1)-(3.2) of the
@@ -973,7 +991,7 @@ float GuidanceLoop::glide_mass_command(Step& s, float W_m, bool climb, Outputs& 
     // Beyond the pitch limit only with the vertical current known: the held alpha is read from it.
     const bool hold_ok = alpha_hold_allowed(s);
     const float alpha_cap =
-        hold_ok && est_.sigma_w() <= params::alpha_hold_w_sigma ? params::alpha_hold_max : polar_.alpha_pitch_limit;
+        hold_ok && est_.sigma_w() <= params::alpha_hold_w_sigma ? held_alpha_cap() : polar_.alpha_pitch_limit;
     float alpha_optimal = 0.0f;
     GlideTarget g = glide_target(u_c, est_, cfg_.guidance, polar_, W_m, climb, alpha_cap, alpha_optimal, s.flags);
     const float floor_alpha = drag_floor_alpha(alpha_optimal);

@@ -98,6 +98,7 @@ private:
     PitchState measured_pitch_state(Step& s, const GlideTarget& g, float W_m);
     bool alpha_hold_allowed(const Step& s) const;
     float hold_alpha(bool hold_ok, const GlideTarget& g, float W_m, bool climb);
+    float held_alpha_cap() const;
     float held_speed(float alpha_held, float W_m, bool climb) const;
     float guarded_alpha(float alpha_pitch, float alpha_held) const;
     float drag_floor_alpha(float alpha_optimal);
@@ -122,6 +123,8 @@ private:
     int fit_attempts_ = 0;
     bool fit_flown_ = false;
     float fit_K_ = 0.0f, fit_lift_ = 1.0f;  // the K and lift scale of the last accepted fit
+    Eigen::Matrix3f fit_cov_ = Eigen::Matrix3f::Zero();  // and its posterior covariance (PolarFit::covariance)
+    float held_sigma_ = 0.0f;  // rad: the flown fit's posterior sigma of the held glide's true alpha
     bool diverged_ = false;
     bool flying_identified_ = false;  // the identified drag is significant enough to fly
     bool flying_ballast_ = false;     // and the identified ballast offset

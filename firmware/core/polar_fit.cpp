@@ -168,9 +168,13 @@ bool PolarFit::advance() {
     ++iterations_;
     converged_ = step < params::polar_fit_tolerance;
     if (!converged_ && iterations_ < params::polar_fit_iterations) return false;
-    Vector e0 = {1.0f}, column;  // the posterior variance of C_D0: (N^-1)_00
-    solve(N, e0, column);
-    sigma_C_D0_ = vp::C_D0 * std::sqrt(column[0]);
+    for (int j = 0; j < 3; ++j) {  // the posterior covariance of (dC_D0, dK, dlift): N^-1's first block
+        Vector e = {}, column;
+        e[j] = 1.0f;
+        solve(N, e, column);
+        for (int i = 0; i < 3; ++i) cov_(i, j) = column[i];
+    }
+    sigma_C_D0_ = vp::C_D0 * std::sqrt(cov_(0, 0));
     decide();
     return true;
 }

@@ -95,6 +95,9 @@ public:
     float K() const;
     float lift_scale() const { return 1.0f + x_(2); }
     float sigma_C_D0() const { return sigma_C_D0_; }  // posterior, absolute
+    // The posterior covariance of (C_D0, K, C_L_alpha) as fractions of the file's (the inverse of the
+    // last iteration's normal equations): what the readings leave unknown of the polar.
+    const Eigen::Matrix3f& covariance() const { return cov_; }
     float worst_residual() const { return worst_; }   // largest |reading residual| / sigma at the fit
     float C_L(int i) const { return x_(3 + i); }
 
@@ -116,6 +119,7 @@ private:
     R r_, J_[n_x];  // written before they are read (phase 0, then each column)
     bool converged_ = false;
     float sigma_C_D0_ = 0.0f, worst_ = 0.0f;
+    Eigen::Matrix3f cov_ = Eigen::Matrix3f::Zero();
 };
 
 }  // namespace gg

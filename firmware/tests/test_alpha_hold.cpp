@@ -77,3 +77,39 @@ TEST(AlphaHold, TheHeldPitchsDragSensitivityIsThePitchAtTheSameSinkOnADraggierPo
     const float gamma = gg::steady_pitch(a_top, p) - a_top;
     EXPECT_NEAR(gg::held_pitch(a_top, vp::W_m_nominal, p).drag_sensitivity, -std::cos(gamma) * std::cos(gamma) / C_L, 0.05f);
 }
+
+// The held reading's posterior sigma is the spread of the true alpha at the held sink rate across the
+// polars the covariance allows: for one uncertain coefficient at a time it is half the difference of
+// alpha_from_sink on the polars one sigma either side (to 10 %: the sigma is linearised), the
+// variances of independent coefficients add, and it grows toward the minimum sink rate, where the
+// sink rate stops saying alpha.
+TEST(AlphaHold, TheHeldAlphasPosteriorSigmaIsItsSpreadOverThePolarsTheFitAllows) {
+    const gg::Polar& p = gg::Polar::compiled();
+    const float W = vp::W_m_nominal;
+    const float sd[3] = {0.03f, 0.04f, 0.06f};  // C_D0, K, lift: a three-glide fit's (SIL, combo_updraft)
+    float last = 0.0f;
+    for (float a = 0.10f; a <= 0.16f; a += 0.02f) {
+        const float s = gg::steady_sink(a, W, p);
+        float sum = 0.0f;
+        for (int j = 0; j < 3; ++j) {
+            gg::Polar hi = p, lo = p;
+            const float c = j == 0 ? vp::C_D0 : (j == 1 ? vp::K : 1.0f);
+            float* hv = j == 0 ? &hi.C_D0 : (j == 1 ? &hi.K : &hi.lift_scale);
+            float* lv = j == 0 ? &lo.C_D0 : (j == 1 ? &lo.K : &lo.lift_scale);
+            *hv += sd[j] * c;
+            *lv -= sd[j] * c;
+            const float spread = 0.5f * std::fabs(gg::alpha_from_sink(s, W, hi) - gg::alpha_from_sink(s, W, lo));
+            Eigen::Matrix3f cov = Eigen::Matrix3f::Zero();
+            cov(j, j) = sd[j] * sd[j];
+            const float sigma = gg::held_alpha_sigma(a, W, p, cov);
+            EXPECT_NEAR(sigma, spread, 0.1f * spread) << "alpha " << a << ", coefficient " << j;
+            sum += sigma * sigma;
+        }
+        const Eigen::Matrix3f all = Eigen::Vector3f(sd[0] * sd[0], sd[1] * sd[1], sd[2] * sd[2]).asDiagonal();
+        const float sigma = gg::held_alpha_sigma(a, W, p, all);
+        EXPECT_NEAR(sigma * sigma, sum, 1e-3f * sum);
+        EXPECT_GT(sigma, last) << "alpha " << a;
+        last = sigma;
+    }
+    EXPECT_EQ(gg::held_alpha_sigma(0.12f, W, p, Eigen::Matrix3f::Zero()), 0.0f);
+}

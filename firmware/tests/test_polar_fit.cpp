@@ -3,6 +3,8 @@
 // +25 %, K +9 % (combo_tail's).
 #include <gtest/gtest.h>
 
+#include <Eigen/LU>
+
 #include <cmath>
 
 #include "params.hpp"
@@ -106,4 +108,24 @@ TEST(PolarFit, AOneNumberDragPriorDoesNotMakeALiftSlopeTheVehicleDoesNotHave) {
     EXPECT_NEAR(fit.lift_scale(), 1.0f, 0.03f);
     EXPECT_NEAR(fit.K() / vp::K - 1.0f, 0.09f, 0.03f);
     EXPECT_NEAR(fit.C_D0() / vp::C_D0 - 1.0f, 0.25f, 0.03f);
+}
+
+// The posterior covariance is the fit's information: symmetric, positive definite, its C_D0 variance
+// the posterior sigma_C_D0 reports, and each glide only shrinks it (three glides know the lift slope
+// better than two, two better than the prior alone).
+TEST(PolarFit, ThePosteriorCovarianceShrinksWithEachGlide) {
+    const gg::GlideReading r[3] = {reading_at(0.22f), reading_at(0.325f), reading_at(0.45f)};
+    const gg::PolarFit two = fitted(r, 2), three = fitted(r, 3);
+    ASSERT_EQ(two.state(), gg::PolarFit::State::ACCEPTED);
+    ASSERT_EQ(three.state(), gg::PolarFit::State::ACCEPTED);
+    for (const gg::PolarFit* f : {&two, &three}) {
+        const Eigen::Matrix3f& c = f->covariance();
+        EXPECT_LT((c - c.transpose()).cwiseAbs().maxCoeff(), 1e-4f * c.cwiseAbs().maxCoeff());
+        EXPECT_GT(c.determinant(), 0.0f);
+        EXPECT_NEAR(vp::C_D0 * std::sqrt(c(0, 0)), f->sigma_C_D0(), 1e-6f);
+    }
+    const float prior_lift = kSpecPriors.lift_sigma;
+    EXPECT_LT(std::sqrt(two.covariance()(2, 2)), prior_lift);
+    EXPECT_LT(three.covariance()(2, 2), two.covariance()(2, 2));
+    EXPECT_LT(three.covariance()(1, 1), two.covariance()(1, 1));
 }

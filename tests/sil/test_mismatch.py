@@ -145,13 +145,11 @@ def test_a_glide_held_beyond_the_pitch_limit_fits_its_polar(firmware, tmp_path):
     Its held dive sits beyond the pitch limit, where the one drag number learns nothing: it flew the
     floor's +9 % with the file's K and held true alpha 0.11 where its optimum is 0.140 (0.9465 of the
     achievable optimum, the last case short of issue 10's 0.95). The polar fit of the floor's glide
-    and the held one, then of the fitted optimum's glide too, flies it [0.9745, 2026-12-24: max alpha
-    0.161 against its stall margin 0.172; C_D0 -0.5 % of the truth, K -11.6 % and C_L_alpha -12.8 %
-    against -15 % and -10 %; V_r RMS 0.76 cm/s, w_c 0.2 mm/s; 0.9750 and 0.53 deg before the drag
-    prior took K's part]. Its alpha RMS is 0.56 deg [0.45 before the fit], over issue 10's 0.5: before
-    the fit its held glide reads alpha 0.012 rad low through the file's polar (as before), the second
-    fit 0.39 deg RMS, the third (from 486 s) 0.010 rad high to the end of the dive (its lift slope 3 %
-    below the truth's, its K 3 % above); bounded here at 0.6 deg."""
+    and the held one, then of the fitted optimum's glide too, flies it, each fit's held target at most
+    alpha_hold_posterior_sigmas of its posterior sigma short of the stall [0.9780, 2026-12-24: max
+    alpha 0.154 against its stall margin 0.172; C_D0 -0.8 % of the truth, K and C_L_alpha -14.4 % and
+    -10.1 % against -15 % and -10 %; alpha RMS 0.45 deg, V_r 0.69 cm/s, w_c 0.3 mm/s. Before the cap:
+    0.9745, max alpha 0.161, K -11.6 %, C_L_alpha -12.8 %, alpha RMS 0.56 deg]."""
     sc = load_scenario("mismatch_combo_updraft.toml")
     v = plant_vehicle(sc)
     main = run(sc, tmp_path / "main")
@@ -165,26 +163,23 @@ def test_a_glide_held_beyond_the_pitch_limit_fits_its_polar(firmware, tmp_path):
     assert abs(est["C_D0"]["error_fraction"]) <= 0.10            # issue 10: within 10 % [-0.8 %]
     assert est["K"]["flown"] / file.K - 1.0 < -0.05              # the fit's shape is flown, the truth's way
     assert est["lift_scale"]["flown"] < 0.97
-    assert est["alpha_rms_rad"] <= math.radians(0.6)
+    assert est["alpha_rms_rad"] <= math.radians(0.5)
     assert est["V_r_rms_mps"] <= 0.01
     assert est["w_c_rms_mps"] <= 0.005
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("seed", [
-    2, 4, 5,
-    pytest.param(3, marks=pytest.mark.xfail(strict=True, reason=(
-        "max alpha 0.185 against the stall margin 0.172 (stall 0.191), 0.178 before the drag prior took "
-        "K's part: its fits read the lift slope -5 %, -0.4 %, -1.9 % (truth -10 %), and the hold, reading "
-        "alpha from the sink rate through them, flew true alpha 0.185 for an estimated 0.139"))),
-])
+@pytest.mark.parametrize("seed", [2, 3, 4, 5])
 def test_a_glide_held_beyond_the_pitch_limit_with_other_noise(firmware, tmp_path, seed):
     """combo_updraft with other sensor-noise seeds, against issue 10's must-show (>= 0.95, alpha below
-    the stall margin). Measured 2026-12-24: seeds 2/4/5 0.9778/0.9717/0.9731, max alpha
-    0.158/0.162/0.161, alpha RMS 0.50/0.45/0.41 deg (seed 5 flew 0.9425 with no fit while the
-    polar fit's first reading needed 5 steady updates: it had 4). Seed 3 fails it, on main before
-    this day's changes too (0.9721, max alpha 0.178): the fit of three held glides leaves the lift
-    slope to noise there."""
+    the stall margin). Measured 2026-12-24 with the held target capped by the fit's posterior: seeds
+    2/3/4/5 0.9786/0.9743/0.9735/0.9738, max alpha 0.146/0.165/0.155/0.154, alpha RMS
+    0.39/1.28/0.50/0.48 deg. Before the cap seed 3 flew true alpha 0.185 (0.178 on earlier mains):
+    its second fit read the lift slope -0.4 % (truth -10 %), and held a sink rate it took for alpha
+    0.139; its posterior sigma of that reading was 0.028 rad, and the cap, 2 of them short of the
+    stall, held 0.12-0.13 instead (seeds 2/4/5 0.9778/0.9717/0.9731 and 0.158/0.162/0.161 before).
+    Seed 3's alpha RMS stays over issue 10's 0.5 deg: its fits' lift slopes (-5 %, -1.5 %, -1.9 %)
+    read alpha 0.025 rad low in the held glide."""
     main, v, est, frac = _fly(tmp_path, "mismatch_combo_updraft", seed=seed)
     assert not main.stalled and main.max_alpha < v.stall_margin * v.alpha_stall, f"max alpha {main.max_alpha:.3f}"
     assert frac >= 0.95

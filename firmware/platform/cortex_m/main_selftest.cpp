@@ -2,6 +2,7 @@
 // semihosting with the per-step cost from SysTick, and exits with the failure count.
 #include <cmath>
 
+#include "alpha_hold.hpp"
 #include "board.hpp"
 #include "polar_fit.hpp"
 #include "selftest.hpp"
@@ -48,6 +49,17 @@ std::uint32_t polar_fit_step_max() {
     }
     return worst * board::instructions_per_tick;
 }
+
+// The held glide's posterior sigma (alpha_hold.hpp: five steady sink rates), paid each step a glide
+// is held on a flown fit, in the fit's steps too.
+std::uint32_t held_sigma_instructions() {
+    Eigen::Matrix3f cov = Eigen::Matrix3f::Identity() * 0.0025f;
+    const std::uint32_t start = board::systick_now();
+    const volatile float sigma = gg::held_alpha_sigma(0.13f, gg::generated::vehicle::W_m_nominal, gg::Polar::compiled(), cov);
+    const std::uint32_t dt = (start - board::systick_now()) & 0x00FFFFFFu;
+    (void)sigma;
+    return dt * board::instructions_per_tick;
+}
 }  // namespace
 
 // The recorded sequence first (its report is the one the host's is compared with), then the
@@ -66,5 +78,6 @@ int main() {
     print_u("instructions_per_step_max ", max_ticks * board::instructions_per_tick);
     print_u("instructions_per_step_max_after_init ", max_after_init * board::instructions_per_tick);
     print_u("polar_fit_step_instructions_max ", polar_fit_step_max());
+    print_u("held_sigma_instructions ", held_sigma_instructions());
     return recorded.failures + r.failures + f.failures;
 }
