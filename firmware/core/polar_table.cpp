@@ -48,8 +48,9 @@ float table_C_L(float un, float wn, bool& clamped) {
     const int iw = segment(pt::wn, pt::n_w, cw);
     const float tu = (cu - pt::un[iu]) / (pt::un[iu + 1] - pt::un[iu]);
     const float tw = (cw - pt::wn[iw]) / (pt::wn[iw + 1] - pt::wn[iw]);
-    const float a = (1.0f - tu) * pt::C_L[iw][iu] + tu * pt::C_L[iw][iu + 1];
-    const float b = (1.0f - tu) * pt::C_L[iw + 1][iu] + tu * pt::C_L[iw + 1][iu + 1];
+    const auto C_L = [](int w, int u) { return static_cast<float>(pt::C_L_counts[w][u]) * pt::C_L_step; };  // exact
+    const float a = (1.0f - tu) * C_L(iw, iu) + tu * C_L(iw, iu + 1);
+    const float b = (1.0f - tu) * C_L(iw + 1, iu) + tu * C_L(iw + 1, iu + 1);
     return (1.0f - tw) * a + tw * b;
 }
 

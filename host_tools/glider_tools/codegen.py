@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
-from .polar_table import RANGE_BUDGET, build_table
+from .polar_table import C_L_STEP, RANGE_BUDGET, C_L_counts, build_table
 from .vehicle import REPO_ROOT, Vehicle
 
 GENERATED_DIR = REPO_ROOT / "firmware" / "generated"
@@ -33,13 +33,17 @@ def _stamp(v: Vehicle) -> str:
             f"// vehicle sha256: {v.sha256}\n// Do not edit: run `make generate`.\n")
 
 
-def _array(values, indent: str = "    ") -> str:
+def _array(values, indent: str = "    ", literal=f32, per_line: int = 6) -> str:
     values = np.asarray(values)
     if values.ndim == 2:
-        return "{\n" + "\n".join(indent + _array(row, indent + "    ") + "," for row in values) + "\n}"
-    vals = [f32(x) for x in values]
-    lines = [indent + ", ".join(vals[i:i + 6]) + "," for i in range(0, len(vals), 6)]
+        return "{\n" + "\n".join(indent + _array(row, indent + "    ", literal, per_line) + "," for row in values) + "\n}"
+    vals = [literal(x) for x in values]
+    lines = [indent + ", ".join(vals[i:i + per_line]) + "," for i in range(0, len(vals), per_line)]
     return "{\n" + "\n".join(lines) + "\n" + indent[4:] + "}"
+
+
+def _array_u16(values) -> str:
+    return _array(values, literal=lambda x: f"{int(x)}u", per_line=12)
 
 
 def vehicle_params_hpp(v: Vehicle) -> str:
@@ -88,17 +92,19 @@ def vehicle_params_hpp(v: Vehicle) -> str:
 def polar_table_hpp(v: Vehicle) -> str:
     t = build_table(v)
     nu, nw = len(t.un), len(t.wn)
-    return (f"{_stamp(v)}#pragma once\n\n"
+    return (f"{_stamp(v)}#pragma once\n\n#include <cstdint>\n\n"
             "// Optimal lift coefficient of the polar-tangent glide over normalised currents\n"
             "// un = u_c / sqrt(W_m / R_m) (tail > 0), wn = w_c / sqrt(W_m / R_m) (downdraft > 0).\n"
-            "// Bilinear lookup; C_L[iw][iu]. w axis log-spaced toward the floating limit.\n"
+            "// Bilinear lookup; C_L[iw][iu] = C_L_counts[iw][iu] * C_L_step (exact in float: uint16 counts\n"
+            "// of 2^-16, half the flash of float). w axis log-spaced toward the floating limit.\n"
             f"// Worst range-per-depth loss on the check set: {t.max_loss:.3e} (budget {RANGE_BUDGET:g}).\n\n"
             "namespace gg::generated::polar_table {\n\n"
             f"inline constexpr unsigned int hash32 = 0x{v.sha256[:8]}u;  // vehicle the table is for\n"
             f"inline constexpr int n_u = {nu};\ninline constexpr int n_w = {nw};\n"
             f"inline constexpr float un[n_u] = {_array(t.un)};\n"
             f"inline constexpr float wn[n_w] = {_array(t.wn)};\n"
-            f"inline constexpr float C_L[n_w][n_u] = {_array(t.C_L)};\n\n"
+            f"inline constexpr float C_L_step = {f32(C_L_STEP)};\n"
+            f"inline constexpr std::uint16_t C_L_counts[n_w][n_u] = {_array_u16(C_L_counts(t))};\n\n"
             "}  // namespace gg::generated::polar_table\n")
 
 

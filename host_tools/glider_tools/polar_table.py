@@ -23,6 +23,11 @@ from .vehicle import Vehicle
 RANGE_BUDGET = 2e-3      # relative range-per-depth loss allowed anywhere in the domain
 DESIGN_FRACTION = 0.5    # the generator aims at half the budget
 DOMAIN_MARGIN = 1.10     # normalised domain = m/s domain / c, widened 10 % (net mass drifts)
+# The firmware stores C_L as uint16 counts of 2^-16 (C_L < 1: 0 <= counts <= 65535): half the flash of
+# float32 (6.3 KiB for the Slocum's 49 x 33), and a count times 2^-16 is exact in float32, so the
+# firmware's C_L is this module's to the bit. The table here is the quantised one, so its check (and
+# every lookup the tests compare with the firmware's) is of what is flown.
+C_L_STEP = 2.0 ** -16
 _CANDIDATES = [(n_u, n_w) for n_u, n_w in
                ((9, 7), (13, 9), (17, 11), (21, 13), (25, 17), (33, 21), (41, 27), (49, 33), (65, 41))]
 
@@ -109,6 +114,20 @@ def relative_losses(table: PolarTable, shape: PolarShape, un: np.ndarray, wn: np
     return (best - got) / np.abs(best)
 
 
+def quantised(C_L: np.ndarray, shape: PolarShape) -> np.ndarray:
+    """C_L rounded to whole counts of C_L_STEP, the firmware's storage, and kept inside the vehicle's
+    [C_L_min, C_L_max] (a rounded-up C_L_max would sit 7.6e-6 beyond it)."""
+    lo, hi = np.ceil(shape.C_L_min / C_L_STEP), np.floor(shape.C_L_max / C_L_STEP)
+    if not (0 <= lo <= hi <= 0xFFFF):
+        raise ValueError(f"C_L bounds [{shape.C_L_min}, {shape.C_L_max}] do not fit uint16 counts of 2^-16")
+    return np.clip(np.round(np.asarray(C_L, dtype=float) / C_L_STEP), lo, hi) * C_L_STEP
+
+
+def C_L_counts(table: PolarTable) -> np.ndarray:
+    """The table's C_L as the firmware's uint16 counts."""
+    return np.round(table.C_L / C_L_STEP).astype(np.uint16)
+
+
 def build_table(v: Vehicle) -> PolarTable:
     shape = PolarShape.of(v)
     (nu0, nu1), (nw0, nw1) = normalised_domain(v)
@@ -120,7 +139,7 @@ def build_table(v: Vehicle) -> PolarTable:
     exact = _solve_grid(shape, cu, cw)
     for n_u, n_w in _CANDIDATES:
         un, wn = u_axis(nu0, nu1, n_u), w_axis(shape, nw0, nw1, n_w)
-        table = PolarTable(un, wn, _solve_grid(shape, un, wn), 0.0)
+        table = PolarTable(un, wn, quantised(_solve_grid(shape, un, wn), shape), 0.0)
         table.max_loss = float(relative_losses(table, shape, cu, cw, exact).max())
         if table.max_loss <= DESIGN_FRACTION * RANGE_BUDGET:
             return table

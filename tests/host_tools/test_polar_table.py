@@ -11,12 +11,26 @@ from glider_tools.polar_table import RANGE_BUDGET, PolarTable, build_table
 from glider_tools.vehicle import load_vehicle
 
 
+def _body(text: str, name: str) -> str:
+    return re.search(rf"{name}\[[^=]*=\s*\{{(.*?)\n\}};", text, re.S).group(1)
+
+
+def header_counts(text: str) -> np.ndarray:
+    """The header's C_L as its uint16 counts, (n_w, n_u)."""
+    n_u = int(re.search(r"n_u = (\d+);", text).group(1))
+    return np.array([int(x) for x in re.findall(r"(\d+)u\b", _body(text, "C_L_counts"))]).reshape(-1, n_u)
+
+
 def parse_header(text: str) -> PolarTable:
+    """The table as the firmware reads it: float32 axes, C_L = counts * C_L_step in float32."""
     def arr(name):
-        body = re.search(rf"{name}\[[^=]*=\s*\{{(.*?)\n\}};", text, re.S).group(1)
-        return np.array([float(x.rstrip("f")) for x in re.findall(r"-?[\d.]+(?:e-?\d+)?f", body)], dtype=np.float32)
+        return np.array([float(x.rstrip("f")) for x in re.findall(r"-?[\d.]+(?:e-?\d+)?f", _body(text, name))],
+                        dtype=np.float32)
     un, wn = arr("un"), arr("wn")
-    return PolarTable(un, wn, arr("C_L").reshape(len(wn), len(un)), 0.0)
+    step = np.float32(float(re.search(r"C_L_step = ([\d.e-]+)f;", text).group(1)))
+    counts = header_counts(text)
+    assert counts.shape == (len(wn), len(un)) and counts.max() <= 0xFFFF
+    return PolarTable(un, wn, counts.astype(np.float32) * step, 0.0)
 
 
 @pytest.fixture(scope="module")
@@ -48,6 +62,20 @@ def test_committed_table_within_budget_on_random_off_grid_currents(slocum, heade
     worst = worst_loss(slocum, header_table, 3000)
     assert worst < RANGE_BUDGET  # 0.2 %; the generator aims at 0.1 %
     print(f"worst relative range loss {worst:.2e}")
+
+
+def test_the_firmwares_uint16_table_is_the_generators_to_the_bit(slocum, header_table):
+    """The header stores C_L as uint16 counts of 2^-16 (half a float table's flash): the C_L the
+    firmware dequantises is, bit for bit in float32, the quantised table the generator checked
+    against its range budget, and quantising moved C_L by at most one count (1.5e-5: half a count by
+    rounding, one at C_L_max, which is rounded down so that no count lies beyond it)."""
+    from glider_tools.polar_table import C_L_STEP, _solve_grid
+    built = build_table(slocum)
+    assert np.array_equal(header_table.C_L, built.C_L.astype(np.float32))
+    assert np.float32(C_L_STEP) * np.float32(0xFFFF) > 0.55  # C_L_max fits the counts
+    exact = _solve_grid(PolarShape.of(slocum), built.un, built.wn)
+    assert np.max(np.abs(built.C_L - exact)) <= C_L_STEP
+    assert built.C_L.max() <= slocum.C_L_max and built.C_L.min() >= slocum.C_L_min
 
 
 def test_outside_the_table_clamps_and_flags(header_table):
