@@ -601,6 +601,7 @@ void GuidanceLoop::command(const Step& s, Outputs& out) {
     out.C_D0_sigma = est_.sigma_drag();
     out.K_est = polar_.K;              // the polar flown: the file's, or a polar fit's (polar_fit.hpp)
     out.lift_scale_est = polar_.lift_scale;
+    out.alpha_sigma = held_sigma_;
     out.ballast_est = est_.ballast();
     out.ballast_sigma = est_.sigma_ballast();
     out.mass_trim_est = pitch_mon_.trim();

@@ -64,6 +64,7 @@ struct Outputs {
     float C_D0_sigma = 0.0f;
     float K_est = 0.0f;             // induced-drag factor of the polar flown (the file's until a polar fit is flown)
     float lift_scale_est = 1.0f;    // its C_L_alpha as a fraction of the file's
+    float alpha_sigma = 0.0f;       // rad: a held glide's posterior sigma of its true alpha on a flown fit (0: none)
     float ballast_est = 0.0f;       // m^3, ballast offset identified in flight (the hull displaces this beyond the file's)
     float ballast_sigma = 0.0f;
     float mass_trim_est = 0.0f;     // m, the pitch trim learned in flight (moving-mass metres, + the centre of gravity forward)

@@ -13,11 +13,11 @@ class guidance_state_t(object):
     firmware), c_ commanded, x_ computed.
     """
 
-    __slots__ = ["utime", "sim_time", "step", "mode", "last_reason", "transitions", "dive_index", "flags", "m_depth", "m_pitch", "m_pitch_rate", "m_mass_position", "m_pump_volume", "c_mass_position", "c_pump_volume", "x_C_L_target", "x_alpha_target", "x_theta_target", "x_gamma_target", "x_V_target", "x_U_q", "x_alpha", "x_alpha_held", "x_V_r", "x_C_D0", "x_C_D0_sigma", "x_ballast", "x_ballast_sigma", "x_u_c", "x_w_c", "x_u_c_sigma", "x_w_c_sigma", "x_step_cost_ns", "rx_ok", "rx_bad_crc", "rx_repeat", "rx_gap", "rx_unknown", "rx_bad_length", "rx_out_of_sequence", "navigating", "x_waypoint", "x_waypoints_reached", "m_heading", "c_rudder", "x_heading_target", "x_cross_track", "x_wp_distance", "x_east", "x_north", "x_dac_east", "x_dac_north", "x_mass_trim", "x_mass_trim_flown", "x_K", "x_lift_scale"]
+    __slots__ = ["utime", "sim_time", "step", "mode", "last_reason", "transitions", "dive_index", "flags", "m_depth", "m_pitch", "m_pitch_rate", "m_mass_position", "m_pump_volume", "c_mass_position", "c_pump_volume", "x_C_L_target", "x_alpha_target", "x_theta_target", "x_gamma_target", "x_V_target", "x_U_q", "x_alpha", "x_alpha_held", "x_V_r", "x_C_D0", "x_C_D0_sigma", "x_ballast", "x_ballast_sigma", "x_u_c", "x_w_c", "x_u_c_sigma", "x_w_c_sigma", "x_step_cost_ns", "rx_ok", "rx_bad_crc", "rx_repeat", "rx_gap", "rx_unknown", "rx_bad_length", "rx_out_of_sequence", "navigating", "x_waypoint", "x_waypoints_reached", "m_heading", "c_rudder", "x_heading_target", "x_cross_track", "x_wp_distance", "x_east", "x_north", "x_dac_east", "x_dac_north", "x_mass_trim", "x_mass_trim_flown", "x_K", "x_lift_scale", "x_alpha_sigma"]
 
-    __typenames__ = ["int64_t", "double", "int32_t", "int8_t", "int8_t", "int16_t", "int8_t", "int32_t", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "boolean", "float", "float", "float", "float", "float", "float", "float", "float", "float", "int32_t", "int32_t", "int32_t", "int32_t", "int32_t", "int32_t", "int32_t", "int32_t", "boolean", "int8_t", "int8_t", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float"]
+    __typenames__ = ["int64_t", "double", "int32_t", "int8_t", "int8_t", "int16_t", "int8_t", "int32_t", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "boolean", "float", "float", "float", "float", "float", "float", "float", "float", "float", "int32_t", "int32_t", "int32_t", "int32_t", "int32_t", "int32_t", "int32_t", "int32_t", "boolean", "int8_t", "int8_t", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float", "float"]
 
-    __dimensions__ = [None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None]
+    __dimensions__ = [None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None, None]
 
     def __init__(self):
         self.utime = 0
@@ -279,6 +279,14 @@ class guidance_state_t(object):
         LCM Type: float
         """
 
+        self.x_alpha_sigma = 0.0
+        """
+        C_L_alpha as a fraction of the vehicle file's
+        rad, 1-sigma of the true alpha of a glide held on a flown polar fit, from the fit's posterior
+        (0: no fit flown, or not held); the held target stays 2 of them short of the stall.
+        LCM Type: float
+        """
+
 
     def encode(self):
         buf = BytesIO()
@@ -287,7 +295,7 @@ class guidance_state_t(object):
         return buf.getvalue()
 
     def _encode_one(self, buf):
-        buf.write(struct.pack(">qdibbhbiffffffffffffffbfffffffffiiiiiiiibbbfffffffffffff", self.utime, self.sim_time, self.step, self.mode, self.last_reason, self.transitions, self.dive_index, self.flags, self.m_depth, self.m_pitch, self.m_pitch_rate, self.m_mass_position, self.m_pump_volume, self.c_mass_position, self.c_pump_volume, self.x_C_L_target, self.x_alpha_target, self.x_theta_target, self.x_gamma_target, self.x_V_target, self.x_U_q, self.x_alpha, self.x_alpha_held, self.x_V_r, self.x_C_D0, self.x_C_D0_sigma, self.x_ballast, self.x_ballast_sigma, self.x_u_c, self.x_w_c, self.x_u_c_sigma, self.x_w_c_sigma, self.x_step_cost_ns, self.rx_ok, self.rx_bad_crc, self.rx_repeat, self.rx_gap, self.rx_unknown, self.rx_bad_length, self.rx_out_of_sequence, self.navigating, self.x_waypoint, self.x_waypoints_reached, self.m_heading, self.c_rudder, self.x_heading_target, self.x_cross_track, self.x_wp_distance, self.x_east, self.x_north, self.x_dac_east, self.x_dac_north, self.x_mass_trim, self.x_mass_trim_flown, self.x_K, self.x_lift_scale))
+        buf.write(struct.pack(">qdibbhbiffffffffffffffbfffffffffiiiiiiiibbbffffffffffffff", self.utime, self.sim_time, self.step, self.mode, self.last_reason, self.transitions, self.dive_index, self.flags, self.m_depth, self.m_pitch, self.m_pitch_rate, self.m_mass_position, self.m_pump_volume, self.c_mass_position, self.c_pump_volume, self.x_C_L_target, self.x_alpha_target, self.x_theta_target, self.x_gamma_target, self.x_V_target, self.x_U_q, self.x_alpha, self.x_alpha_held, self.x_V_r, self.x_C_D0, self.x_C_D0_sigma, self.x_ballast, self.x_ballast_sigma, self.x_u_c, self.x_w_c, self.x_u_c_sigma, self.x_w_c_sigma, self.x_step_cost_ns, self.rx_ok, self.rx_bad_crc, self.rx_repeat, self.rx_gap, self.rx_unknown, self.rx_bad_length, self.rx_out_of_sequence, self.navigating, self.x_waypoint, self.x_waypoints_reached, self.m_heading, self.c_rudder, self.x_heading_target, self.x_cross_track, self.x_wp_distance, self.x_east, self.x_north, self.x_dac_east, self.x_dac_north, self.x_mass_trim, self.x_mass_trim_flown, self.x_K, self.x_lift_scale, self.x_alpha_sigma))
 
     @staticmethod
     def decode(data: bytes):
@@ -306,13 +314,13 @@ class guidance_state_t(object):
         self.x_alpha_held = bool(struct.unpack('b', buf.read(1))[0])
         self.x_V_r, self.x_C_D0, self.x_C_D0_sigma, self.x_ballast, self.x_ballast_sigma, self.x_u_c, self.x_w_c, self.x_u_c_sigma, self.x_w_c_sigma, self.x_step_cost_ns, self.rx_ok, self.rx_bad_crc, self.rx_repeat, self.rx_gap, self.rx_unknown, self.rx_bad_length, self.rx_out_of_sequence = struct.unpack(">fffffffffiiiiiiii", buf.read(68))
         self.navigating = bool(struct.unpack('b', buf.read(1))[0])
-        self.x_waypoint, self.x_waypoints_reached, self.m_heading, self.c_rudder, self.x_heading_target, self.x_cross_track, self.x_wp_distance, self.x_east, self.x_north, self.x_dac_east, self.x_dac_north, self.x_mass_trim, self.x_mass_trim_flown, self.x_K, self.x_lift_scale = struct.unpack(">bbfffffffffffff", buf.read(54))
+        self.x_waypoint, self.x_waypoints_reached, self.m_heading, self.c_rudder, self.x_heading_target, self.x_cross_track, self.x_wp_distance, self.x_east, self.x_north, self.x_dac_east, self.x_dac_north, self.x_mass_trim, self.x_mass_trim_flown, self.x_K, self.x_lift_scale, self.x_alpha_sigma = struct.unpack(">bbffffffffffffff", buf.read(58))
         return self
 
     @staticmethod
     def _get_hash_recursive(parents):
         if guidance_state_t in parents: return 0
-        tmphash = (0x7cfb43428af038bf) & 0xffffffffffffffff
+        tmphash = (0x420f281341f23ee2) & 0xffffffffffffffff
         tmphash  = (((tmphash<<1)&0xffffffffffffffff) + (tmphash>>63)) & 0xffffffffffffffff
         return tmphash
     _packed_fingerprint = None

@@ -29,7 +29,8 @@ def estimator_errors(log_path: str | Path, true_C_D0: float, true_ballast: float
     dive) with the truth (the scenario's ballast_offset), and the learned pitch trim (m of moving
     mass) with the truth (the scenario's trim_offset) and the largest trim flown, and the polar's shape
     flown at the end (K, and C_L_alpha as a fraction of the file's: a polar fit's, or the file's) with
-    the truth where it is given. None when the log
+    the truth where it is given, and how the posterior sigma of a glide held on a flown polar fit
+    covered its alpha error (the share of those samples within 2 sigmas). None when the log
     has no guidance state (the Cortex-M image sends none over the bus)."""
     t = read_log(log_path, {"TRUTH", "GUIDANCE"})
     G, T = t.rows.get("GUIDANCE", []), t.rows.get("TRUTH", [])
@@ -37,6 +38,7 @@ def estimator_errors(log_path: str | Path, true_C_D0: float, true_ballast: float
         return None
     truth = {r["step"]: r for r in T}
     ea, ev, ew, per_dive, ballast_per_dive = [], [], [], [], []
+    held = []  # (alpha error, its posterior sigma) of glides held on a flown fit
     mode, since = None, 0.0
     for g in G:
         if g["mode"] != mode:
@@ -48,6 +50,8 @@ def estimator_errors(log_path: str | Path, true_C_D0: float, true_ballast: float
         if tr is None or mode not in _GLIDES or g["sim_time"] - since < SETTLE_S:
             continue
         ea.append(g["x_alpha"] - tr["s_alpha"])
+        if g["x_alpha_sigma"] > 0.0:
+            held.append((ea[-1], g["x_alpha_sigma"]))
         ev.append(g["x_V_r"] - tr["s_V_r"])
         ew.append(g["x_w_c"] - tr["s_w_c"])
     last = G[-1]
@@ -60,4 +64,7 @@ def estimator_errors(log_path: str | Path, true_C_D0: float, true_ballast: float
                             "error": last["x_mass_trim"] - true_trim,
                             "flown_max": max((abs(g["x_mass_trim_flown"]) for g in G), default=0.0)},
             "K": {"flown": last["x_K"], "true": true_K},
-            "lift_scale": {"flown": last["x_lift_scale"], "true": true_lift_scale}}
+            "lift_scale": {"flown": last["x_lift_scale"], "true": true_lift_scale},
+            "held_alpha_sigma": {"samples": len(held), "rms_rad": _rms([s for _, s in held]),
+                                 "within_2_sigma": (sum(abs(e) <= 2.0 * s for e, s in held) / len(held)
+                                                    if held else None)}}

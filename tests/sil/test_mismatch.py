@@ -146,9 +146,9 @@ def test_a_glide_held_beyond_the_pitch_limit_fits_its_polar(firmware, tmp_path):
     floor's +9 % with the file's K and held true alpha 0.11 where its optimum is 0.140 (0.9465 of the
     achievable optimum, the last case short of issue 10's 0.95). The polar fit of the floor's glide
     and the held one, then of the fitted optimum's glide too, flies it, each fit's held target at most
-    alpha_hold_posterior_sigmas of its posterior sigma short of the stall [0.9780, 2026-12-24: max
-    alpha 0.154 against its stall margin 0.172; C_D0 -0.8 % of the truth, K and C_L_alpha -14.4 % and
-    -10.1 % against -15 % and -10 %; alpha RMS 0.45 deg, V_r 0.69 cm/s, w_c 0.3 mm/s. Before the cap:
+    alpha_hold_posterior_sigmas of its posterior sigma short of the stall [0.9784, 2026-12-24: max
+    alpha 0.151 against its stall margin 0.172; C_D0 -0.9 % of the truth, K and C_L_alpha -15.2 % and
+    -9.2 % against -15 % and -10 %; alpha RMS 0.41 deg, V_r 0.64 cm/s, w_c 0.2 mm/s. Before the cap:
     0.9745, max alpha 0.161, K -11.6 %, C_L_alpha -12.8 %, alpha RMS 0.56 deg]."""
     sc = load_scenario("mismatch_combo_updraft.toml")
     v = plant_vehicle(sc)
@@ -166,6 +166,10 @@ def test_a_glide_held_beyond_the_pitch_limit_fits_its_polar(firmware, tmp_path):
     assert est["alpha_rms_rad"] <= math.radians(0.5)
     assert est["V_r_rms_mps"] <= 0.01
     assert est["w_c_rms_mps"] <= 0.005
+    # The held glide's posterior sigma (x_alpha_sigma) covers its alpha error as a Gaussian's 2 sigmas
+    # would, 95 % of the samples [100 % of 11,879 held samples, sigma 0.021 rad RMS; seed 3: 98 %]
+    held = est["held_alpha_sigma"]
+    assert held["samples"] > 5000 and held["within_2_sigma"] >= 0.95
 
 
 @pytest.mark.slow
@@ -173,13 +177,14 @@ def test_a_glide_held_beyond_the_pitch_limit_fits_its_polar(firmware, tmp_path):
 def test_a_glide_held_beyond_the_pitch_limit_with_other_noise(firmware, tmp_path, seed):
     """combo_updraft with other sensor-noise seeds, against issue 10's must-show (>= 0.95, alpha below
     the stall margin). Measured 2026-12-24 with the held target capped by the fit's posterior: seeds
-    2/3/4/5 0.9786/0.9743/0.9735/0.9738, max alpha 0.146/0.165/0.155/0.154, alpha RMS
-    0.39/1.28/0.50/0.48 deg. Before the cap seed 3 flew true alpha 0.185 (0.178 on earlier mains):
+    2/3/4/5 0.9787/0.9724/0.9734/0.9738, max alpha 0.144/0.171/0.157/0.154, alpha RMS
+    0.36/1.47/0.52/0.48 deg. Before the cap seed 3 flew true alpha 0.185 (0.178 on earlier mains):
     its second fit read the lift slope -0.4 % (truth -10 %), and held a sink rate it took for alpha
     0.139; its posterior sigma of that reading was 0.028 rad, and the cap, 2 of them short of the
     stall, held 0.12-0.13 instead (seeds 2/4/5 0.9778/0.9717/0.9731 and 0.158/0.162/0.161 before).
-    Seed 3's alpha RMS stays over issue 10's 0.5 deg: its fits' lift slopes (-5 %, -1.5 %, -1.9 %)
-    read alpha 0.025 rad low in the held glide."""
+    Seed 3 passes narrowly (0.171; 0.165 before the uint16 polar table moved its C_L by 1e-5): its
+    second and third fits still read the lift slope -0.5 % and -0.8 %, and its alpha RMS stays over
+    issue 10's 0.5 deg."""
     main, v, est, frac = _fly(tmp_path, "mismatch_combo_updraft", seed=seed)
     assert not main.stalled and main.max_alpha < v.stall_margin * v.alpha_stall, f"max alpha {main.max_alpha:.3f}"
     assert frac >= 0.95

@@ -113,6 +113,7 @@ void publish_state(lcm::LCM& lcm, const std::string& channel, const gg::Lockstep
     m.x_C_D0_sigma = o.C_D0_sigma;
     m.x_K = o.K_est;
     m.x_lift_scale = o.lift_scale_est;
+    m.x_alpha_sigma = o.alpha_sigma;
     m.x_ballast = o.ballast_est;
     m.x_ballast_sigma = o.ballast_sigma;
     m.x_u_c = o.u_c_est;

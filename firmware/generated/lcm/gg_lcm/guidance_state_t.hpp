@@ -243,6 +243,13 @@ class guidance_state_t
          */
         float      x_lift_scale;
 
+        /**
+         * C_L_alpha as a fraction of the vehicle file's
+         * rad, 1-sigma of the true alpha of a glide held on a flown polar fit, from the fit's posterior
+         * (0: no fit flown, or not held); the held target stays 2 of them short of the stall.
+         */
+        float      x_alpha_sigma;
+
     public:
         /**
          * Encode a message into binary form.
@@ -507,6 +514,9 @@ int guidance_state_t::_encodeNoHash(void *buf, int offset, int maxlen) const
     tlen = __float_encode_array(buf, offset + pos, maxlen - pos, &this->x_lift_scale, 1);
     if(tlen < 0) return tlen; else pos += tlen;
 
+    tlen = __float_encode_array(buf, offset + pos, maxlen - pos, &this->x_alpha_sigma, 1);
+    if(tlen < 0) return tlen; else pos += tlen;
+
     return pos;
 }
 
@@ -682,6 +692,9 @@ int guidance_state_t::_decodeNoHash(const void *buf, int offset, int maxlen)
     tlen = __float_decode_array(buf, offset + pos, maxlen - pos, &this->x_lift_scale, 1);
     if(tlen < 0) return tlen; else pos += tlen;
 
+    tlen = __float_decode_array(buf, offset + pos, maxlen - pos, &this->x_alpha_sigma, 1);
+    if(tlen < 0) return tlen; else pos += tlen;
+
     return pos;
 }
 
@@ -744,12 +757,13 @@ int guidance_state_t::_getEncodedSizeNoHash() const
     enc_size += __float_encoded_array_size(NULL, 1);
     enc_size += __float_encoded_array_size(NULL, 1);
     enc_size += __float_encoded_array_size(NULL, 1);
+    enc_size += __float_encoded_array_size(NULL, 1);
     return enc_size;
 }
 
 uint64_t guidance_state_t::_computeHash(const __lcm_hash_ptr *)
 {
-    uint64_t hash = 0x7cfb43428af038bfLL;
+    uint64_t hash = 0x420f281341f23ee2LL;
     return (hash<<1) + ((hash>>63)&1);
 }
 
