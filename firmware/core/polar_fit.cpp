@@ -174,7 +174,6 @@ bool PolarFit::advance() {
         solve(N, e, column);
         for (int i = 0; i < 3; ++i) cov_(i, j) = column[i];
     }
-    sigma_C_D0_ = vp::C_D0 * std::sqrt(cov_(0, 0));
     decide();
     return true;
 }
@@ -192,7 +191,7 @@ void PolarFit::decide() {
         hi = std::fmax(hi, x_(3 + i));
     }
     const bool distinct = hi - lo >= params::polar_fit_C_L_separation;
-    const bool ok = r.allFinite() && std::isfinite(sigma_C_D0_) && worst_ <= params::polar_fit_residual_max &&
+    const bool ok = r.allFinite() && std::isfinite(sigma_C_D0()) && worst_ <= params::polar_fit_residual_max &&
                     converged_ && inside && distinct;
     state_ = ok ? State::ACCEPTED : State::REJECTED;
 }

@@ -94,7 +94,7 @@ public:
     float C_D0() const;  // of the fit
     float K() const;
     float lift_scale() const { return 1.0f + x_(2); }
-    float sigma_C_D0() const { return sigma_C_D0_; }  // posterior, absolute
+    float sigma_C_D0() const { return generated::vehicle::C_D0 * std::sqrt(cov_(0, 0)); }  // posterior, absolute
     // The posterior covariance of (C_D0, K, C_L_alpha) as fractions of the file's (the inverse of the
     // last iteration's normal equations): what the readings leave unknown of the polar.
     const Eigen::Matrix3f& covariance() const { return cov_; }
@@ -118,7 +118,7 @@ private:
     int iterations_ = 0, phase_ = 0;  // phase: 0 the residual at x, j > 0 the Jacobian's column j - 1
     R r_, J_[n_x];  // written before they are read (phase 0, then each column)
     bool converged_ = false;
-    float sigma_C_D0_ = 0.0f, worst_ = 0.0f;
+    float worst_ = 0.0f;
     Eigen::Matrix3f cov_ = Eigen::Matrix3f::Zero();
 };
 
