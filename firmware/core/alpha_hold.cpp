@@ -27,14 +27,27 @@ float alpha_from_sink(float sink_abs, float W_m_abs, const Polar& p) {
     return 0.5f * (lo + hi);
 }
 
+namespace {
+// The steady sink rate at alpha and its slope in alpha (a forward difference of held_pitch_alpha_step):
+// what a held glide reads alpha from, and how sharply.
+struct SinkSlope {
+    float sink, per_alpha;
+};
+SinkSlope sink_slope(float alpha_abs, float W_m_abs, const Polar& p) {
+    const float da = params::held_pitch_alpha_step;
+    const float s0 = steady_sink(alpha_abs, W_m_abs, p);
+    return {s0, (steady_sink(alpha_abs + da, W_m_abs, p) - s0) / da};
+}
+}  // namespace
+
 // Implicit in the sink rate: at a fixed sink, alpha moves with C_D0 by -(ds/dC_D0) / (ds/dalpha),
 // and the pitch with it along the family (forward differences: each side is one closed-form glide).
 HeldPitch held_pitch(float alpha_abs, float W_m_abs, const Polar& p) {
     const float da = params::held_pitch_alpha_step, dC = params::drag_sensitivity_step * vp::C_D0;
     Polar draggier = p;
     draggier.C_D0 += dC;
-    const float s0 = steady_sink(alpha_abs, W_m_abs, p);
-    const float ds_da = (steady_sink(alpha_abs + da, W_m_abs, p) - s0) / da;
+    const SinkSlope s = sink_slope(alpha_abs, W_m_abs, p);
+    const float s0 = s.sink, ds_da = s.per_alpha;
     const float ds_dC = (steady_sink(alpha_abs, W_m_abs, draggier) - s0) / dC;
     const float th0 = steady_pitch(alpha_abs, p);
     const float dth_da = (steady_pitch(alpha_abs + da, p) - th0) / da;
@@ -43,9 +56,9 @@ HeldPitch held_pitch(float alpha_abs, float W_m_abs, const Polar& p) {
 }
 
 float held_alpha_sigma(float alpha_abs, float W_m_abs, const Polar& p, const Eigen::Matrix3f& cov) {
-    const float da = params::held_pitch_alpha_step, dc = params::drag_sensitivity_step;  // dc: fractions
-    const float s0 = steady_sink(alpha_abs, W_m_abs, p);
-    const float ds_da = (steady_sink(alpha_abs + da, W_m_abs, p) - s0) / da;
+    const float dc = params::drag_sensitivity_step;  // fractions
+    const SinkSlope s = sink_slope(alpha_abs, W_m_abs, p);
+    const float s0 = s.sink, ds_da = s.per_alpha;
     if (!(std::fabs(ds_da) > 0.0f)) return params::alpha_hold_read_max;  // the sink says nothing of alpha
     Polar q[3] = {p, p, p};
     q[0].C_D0 += dc * vp::C_D0;
