@@ -72,6 +72,7 @@ bool MissionLoader::complete(const Config& base, MissionAck& ack) {
     c.nav.capture_radius = glider_mission_band_capture_radius_decode(b.capture_radius);
     c.dives = h.dives;
     c.yos_per_surfacing = h.yos;
+    c.identify_polar = h.identify_polar != 0;
     c.guidance = static_cast<Guidance>(h.guidance);
     c.nav.straight = h.steering == GLIDER_MISSION_HEADER_STEERING_STRAIGHT_CHOICE;
     c.nav.count = n;

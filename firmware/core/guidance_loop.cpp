@@ -203,6 +203,7 @@ void GuidanceLoop::estimate(Step& s) {
     if (glide && s.att_ok && s.act_ok && !s.holding && ss.ok && t - mode_since_ > params::settle_time &&
         std::fabs(last_q_) < params::level_pitch_rate)
         watch_pitch(s, ss);
+    follow_identification_leg(s);
     follow_polar_fit(s);
     follow_identified_polar(s);
     follow_identified_ballast();
@@ -301,7 +302,10 @@ void GuidanceLoop::update_from_depth_rate(Step& s) {
     if (est_.update_depth_rate(est_.depth_rate() - zdot_model, h, polar_.C_D0 - vp::C_D0, h_b, ballast_flown_,
                                params::w_meas_sigma)) {
         diverged_ = false;  // explained again
-        if (h != 0.0f) read_pinned_glide(s);
+        if (h != 0.0f) {
+            read_pinned_glide(s);
+            read_identification_glide(s);
+        }
     } else
         s.flags = set(s.flags, FLAG_ESTIMATE_REJECTED);
 }
@@ -372,7 +376,7 @@ void GuidanceLoop::watch_depth_rate_steadiness(float t) {
 // (update_from_depth_rate; the pitch floor's, in a glide whose optimum is held). A window whose pitch
 // moves (the floor rises as the drag sigma falls) starts again; the last complete one is kept.
 [[gnu::cold]] void GuidanceLoop::read_pinned_glide(const Step& s) {
-    if (mode_ != Mode::GLIDE_DOWN || fit_.state() != PolarFit::State::IDLE) return;
+    if (mode_ != Mode::GLIDE_DOWN || fit_.state() != PolarFit::State::IDLE || id_leg_ != IdLeg::WAITING) return;
     GlideReading& w = pinned_window_;
     const float sink = est_.depth_rate() - est_.w_c();
     // Pitch pins alpha here: the sink rate moves with pitch steeply, and the floor is let go within a
@@ -409,6 +413,55 @@ void GuidanceLoop::watch_depth_rate_steadiness(float t) {
     w.clear();
 }
 
+// The identification leg (Config::identify_polar). A glide where pitch pins alpha learns one drag
+// number, C_D0 + K C_L^2's error at its C_L: at one C_L, C_D0 and K are one unknown (15 % more
+// induced drag read +12 % C_D0; SIL, measured) and the lift slope is the priors'. A second steady
+// glide polar_id_C_L_step away in C_L is the polar fit's second reading: shallower, where that
+// glide's alpha is still pinned, else steeper (away from the stall either way). The leg starts in a
+// dive once the glide's own pinned reading spans polar_id_pinned_span, while that glide is neither
+// held nor floored and pitch pins its alpha, and only if it can end polar_id_depth_margin above the
+// target depth; a dive that ends first tries again in the next. Its sink rate is read against the
+// vertical current of its start: the current learnt during the leg takes up the model's error at
+// the leg's C_L (K's), and read against it, 15 % more induced drag fitted K +0.5 % and C_D0 +8.7 %;
+// against its start's, K +13 % and C_D0 -2.9 % (SIL, measured).
+[[gnu::cold]] void GuidanceLoop::follow_identification_leg(const Step& s) {
+    if (id_leg_ == IdLeg::FLYING && mode_ != Mode::GLIDE_DOWN) id_leg_ = IdLeg::WAITING;
+    if (id_leg_ != IdLeg::WAITING || !cfg_.identify_polar || cfg_.guidance != Guidance::OPTIMAL ||
+        mode_ != Mode::GLIDE_DOWN || fit_.state() != PolarFit::State::IDLE || fit_flown_ || !s.depth_ok)
+        return;
+    const float pinned_alpha = params::drag_id_alpha_fraction * polar_.alpha_pitch_limit;
+    const GlideReading& r = readings_[0];
+    if (r.n == 0 || r.last - r.since < params::polar_id_pinned_span || holding_alpha_ || floor_ == Floor::FLOORED ||
+        !(std::fabs(alpha_target_) <= pinned_alpha))
+        return;
+    const float C_L = polar_.C_L_of(std::fabs(alpha_target_));
+    const float C_L_leg = C_L - params::polar_id_C_L_step;
+    if (!(C_L_leg > 0.0f)) return;
+    // At the leg's sink rate (the glide's over the C_L ratio: a bound, the sink rises more slowly).
+    const float rate = est_.depth_rate() * C_L / C_L_leg;
+    const float needed = rate * (params::polar_id_settle + params::polar_fit_held_window) + params::polar_id_depth_margin;
+    if (!(last_depth_ + needed <= cfg_.target_depth)) return;
+    id_leg_ = IdLeg::FLYING;
+    id_since_ = s.t;
+    id_C_L_ = C_L_leg;
+    id_w_c_ = est_.w_c();
+    id_window_.clear();
+}
+
+// The leg's glide, read as a held window is (steady, the window started again when it moves), once
+// polar_id_settle into the leg: polar_fit_held_window of it is the fit's second reading.
+[[gnu::cold]] void GuidanceLoop::read_identification_glide(const Step& s) {
+    if (id_leg_ != IdLeg::FLYING || s.t - id_since_ < params::polar_id_settle) return;
+    GlideReading& w = id_window_;
+    const float sink = est_.depth_rate() - id_w_c_;
+    if (!w.holds(theta_lp_, sink, params::polar_fit_window_pitch, params::polar_fit_window_sink)) w.clear();
+    w.add(theta_lp_, sink, std::fabs(s.W_m), s.t);
+    if (w.last - w.since < params::polar_fit_held_window) return;
+    readings_[1] = w;
+    held_ready_ = true;
+    id_leg_ = IdLeg::DONE;
+}
+
 // Once a held window completes after a window where pitch pins alpha, the fit runs, an iteration a
 // step, on the two (the first fit) or three (the latest held window too, once a fit is flown);
 // accepted, its drag replaces the estimator's and its K and lift are flown from then on
@@ -424,7 +477,10 @@ void GuidanceLoop::follow_polar_fit(Step& s) {
     }
     if (fit_.state() != PolarFit::State::RUNNING) {
         if (fit_attempts_ >= params::polar_fit_attempts || !held_ready_ || readings_[0].n == 0) return;
-        const FitPriors priors{cfg_.priors.drag, cfg_.priors.drag_sigma, params::prior_K_sigma, params::prior_lift_sigma};
+        // The identification leg's pair spans its step (polar_id_C_L_separation); held glides, polar_fit_C_L_separation.
+        const float span = id_leg_ == IdLeg::DONE && readings_[2].n == 0 ? params::polar_id_C_L_separation
+                                                                         : params::polar_fit_C_L_separation;
+        const FitPriors priors{cfg_.priors.drag, cfg_.priors.drag_sigma, params::prior_K_sigma, params::prior_lift_sigma, span};
         fit_.start(readings_, readings_[2].n > 0 ? 3 : 2, polar_, priors);
         held_ready_ = false;
         ++fit_attempts_;
@@ -1000,6 +1056,7 @@ float GuidanceLoop::glide_mass_command(Step& s, float W_m, bool climb, Outputs& 
         g = steady_glide(polar_.C_L_of(floor_alpha), std::fabs(W_m), climb, polar_);
         s.flags = set(s.flags, FLAG_C_L_CAPPED);
     }
+    if (id_leg_ == IdLeg::FLYING && !climb) g = steady_glide(id_C_L_, std::fabs(W_m), climb, polar_);  // the leg's
     const float hold_offset = hold_alpha(hold_ok && floor_ != Floor::FLOORED, g, W_m, climb);
     g.theta = theta_ref_.follow(g.theta + pitch_offset + hold_offset, climb, steep_start_, cfg_.dt);
     out.C_L_target = g.C_L;

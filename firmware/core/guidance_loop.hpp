@@ -64,6 +64,8 @@ private:
     void update_from_held_pitch(Step& s);
     void read_pinned_glide(const Step& s);
     void read_held_glide(const Step& s);
+    void follow_identification_leg(const Step& s);
+    void read_identification_glide(const Step& s);
     void follow_polar_fit(Step& s);
     void judge_fitted_polar(Step& s, const Polar& fitted);
     void follow_identified_polar(Step& s);
@@ -118,6 +120,14 @@ private:
     GlideReading pinned_window_, held_window_;
     GlideReading readings_[PolarFit::max_readings];
     bool held_ready_ = false;  // a held window completed since the last fit started
+    // The identification leg (Config::identify_polar): a steeper steady glide in a dive where pitch
+    // pins alpha, read as the fit's second reading (follow_identification_leg).
+    enum class IdLeg : std::uint8_t { WAITING, FLYING, DONE };
+    IdLeg id_leg_ = IdLeg::WAITING;
+    float id_since_ = 0.0f;
+    float id_C_L_ = 0.0f;  // the leg's C_L
+    float id_w_c_ = 0.0f;  // m/s, the vertical current its sink rate is read against (its start's)
+    GlideReading id_window_;
     PolarFit fit_;
     PolarBuilder fit_builder_;  // an accepted fit's landmarks, before it is judged (judge_fitted_polar)
     int fit_attempts_ = 0;

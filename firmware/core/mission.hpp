@@ -16,6 +16,7 @@ struct Config {
     int dives = spec::dives;
     Guidance guidance = spec::guidance;
     bool surface_between_dives = spec::surface_between_dives;     // false: yo-yo with push-overs
+    bool identify_polar = spec::identify_polar;                   // fly an identification leg (GuidanceLoop)
     float gps_sigma = spec::gps_sigma;                            // m, 1-sigma of a surface fix
     float surface_wait_max = spec::surface_wait_max;              // s without a fix before diving anyway
     float climb_check_period = spec::climb_check_period;          // s: a climb rises climb_check_rise

@@ -180,7 +180,7 @@ bool PolarFit::advance() {
 
 // Accepted only if it explains both readings (each residual within polar_fit_residual_max sigmas:
 // a glide that was not steady, or a vehicle outside the model, is not fitted), converged, finite,
-// inside the bounds, and its glides span polar_fit_C_L_separation in C_L (else the fit is the priors').
+// inside the bounds, and its glides span the priors' C_L_span in C_L (else the fit is the priors').
 void PolarFit::decide() {
     const R r = residuals(x_);
     worst_ = r.head(2 * n_read_).cwiseAbs().maxCoeff();
@@ -190,7 +190,7 @@ void PolarFit::decide() {
         lo = std::fmin(lo, x_(3 + i));
         hi = std::fmax(hi, x_(3 + i));
     }
-    const bool distinct = hi - lo >= params::polar_fit_C_L_separation;
+    const bool distinct = hi - lo >= pr_.C_L_span;
     const bool ok = r.allFinite() && std::isfinite(sigma_C_D0()) && worst_ <= params::polar_fit_residual_max &&
                     converged_ && inside && distinct;
     state_ = ok ? State::ACCEPTED : State::REJECTED;

@@ -1,7 +1,8 @@
 // The polar's shape from steady glides (issue 10): C_D0, K and C_L_alpha fitted jointly to a glide
 // where pitch pins alpha (a drag-learning glide: the pitch floor's, in a glide whose optimum is held)
-// and held glides (alpha read from the sink rate, beyond the pitch limit), as a maximum a posteriori
-// estimate with Gaussian priors on the three.
+// and held glides (alpha read from the sink rate, beyond the pitch limit), or an identification leg's
+// steeper glide (GuidanceLoop::follow_identification_leg), as a maximum a posteriori estimate with
+// Gaussian priors on the three.
 //
 // Why: a held glide flies the C_L its sink rate says on the polar flown, and the drag learnt where
 // pitch pins alpha, with the file's K, is the polar's value at that glide's C_L only. C_D0 +25 %,
@@ -25,6 +26,7 @@
 #include <cmath>
 
 #include "flight_model.hpp"
+#include "params.hpp"
 
 namespace gg {
 
@@ -76,6 +78,7 @@ inline GlideReading steady_reading(const Polar& p, float C_L, float W_m, int sam
 struct FitPriors {
     float drag = 0.0f, drag_sigma = 0.25f;  // C_D0, fractions of the file's less 1
     float K_sigma = 0.15f, lift_sigma = 0.10f;
+    float C_L_span = params::polar_fit_C_L_separation;  // the glides' C_L must span this, or the fit is the priors' (rejected)
 };
 
 class PolarFit {

@@ -3462,6 +3462,7 @@ int glider_mission_header_pack(
     dst_p[2] |= pack_right_shift_u16(src_p->dives, 5u, 0x1fu);
     dst_p[2] |= pack_left_shift_u8(src_p->yos, 5u, 0xe0u);
     dst_p[3] |= pack_right_shift_u8(src_p->yos, 3u, 0x0fu);
+    dst_p[3] |= pack_left_shift_u8(src_p->identify_polar, 4u, 0x10u);
     dst_p[4] |= pack_left_shift_u16(src_p->block_crc, 0u, 0xffu);
     dst_p[5] |= pack_right_shift_u16(src_p->block_crc, 8u, 0xffu);
     dst_p[6] |= pack_left_shift_u8(src_p->counter, 0u, 0x0fu);
@@ -3488,6 +3489,7 @@ int glider_mission_header_unpack(
     dst_p->dives |= unpack_left_shift_u16(src_p[2], 5u, 0x1fu);
     dst_p->yos = unpack_right_shift_u8(src_p[2], 5u, 0xe0u);
     dst_p->yos |= unpack_left_shift_u8(src_p[3], 3u, 0x0fu);
+    dst_p->identify_polar = unpack_right_shift_u8(src_p[3], 4u, 0x10u);
     dst_p->block_crc = unpack_right_shift_u16(src_p[4], 0u, 0xffu);
     dst_p->block_crc |= unpack_left_shift_u16(src_p[5], 8u, 0xffu);
     dst_p->counter = unpack_right_shift_u8(src_p[6], 0u, 0x0fu);
@@ -3623,6 +3625,26 @@ bool glider_mission_header_yos_is_in_range(uint8_t value)
 bool glider_mission_header_yos_is_in_phys_range(float value)
 {
     return ((value >= 0.0f) && (value <= 127.0f));
+}
+
+uint8_t glider_mission_header_identify_polar_encode(float value)
+{
+    return (uint8_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_mission_header_identify_polar_decode(uint8_t value)
+{
+    return ((float)value);
+}
+
+bool glider_mission_header_identify_polar_is_in_range(uint8_t value)
+{
+    return (value <= 1u);
+}
+
+bool glider_mission_header_identify_polar_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 1.0f));
 }
 
 uint16_t glider_mission_header_block_crc_encode(float value)

@@ -389,6 +389,7 @@ extern "C" {
 #define GLIDER_MISSION_HEADER_STEERING_NAME "steering"
 #define GLIDER_MISSION_HEADER_DIVES_NAME "dives"
 #define GLIDER_MISSION_HEADER_YOS_NAME "yos"
+#define GLIDER_MISSION_HEADER_IDENTIFY_POLAR_NAME "identify_polar"
 #define GLIDER_MISSION_HEADER_BLOCK_CRC_NAME "block_crc"
 #define GLIDER_MISSION_HEADER_COUNTER_NAME "counter"
 #define GLIDER_MISSION_HEADER_CRC_NAME "crc"
@@ -1486,6 +1487,15 @@ struct glider_mission_header_t {
      * Offset: 0
      */
     uint8_t yos;
+
+    /**
+     * 1: fly an identification leg in the first dive where pitch pins alpha (the mission spec's identify_polar); 0 in a block from before it, which means off.
+     *
+     * Range: 0..1 (0..1 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t identify_polar;
 
     /**
      * CRC-16/CCITT-FALSE (poly 0x1021, init 0xFFFF, no reflection, no xor-out) over bytes 0..3 of this header, bytes 0..5 of MISSION_BAND, bytes 0..5 of MISSION_PRIORS, then bytes 0..5 of each MISSION_WAYPOINT in index order.
@@ -6940,6 +6950,46 @@ bool glider_mission_header_yos_is_in_range(uint8_t value);
  * @return true if in range, false otherwise.
  */
 bool glider_mission_header_yos_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_mission_header_identify_polar_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_mission_header_identify_polar_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_header_identify_polar_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_header_identify_polar_is_in_phys_range(float value);
 
 /**
  * Encode given signal by applying scaling and offset.

@@ -84,6 +84,24 @@ TEST(PolarFit, GlidesAtOneLiftCoefficientAreRejected) {
     EXPECT_EQ(fitted(r, 2).state(), gg::PolarFit::State::REJECTED);
 }
 
+// The identification leg's pair (GuidanceLoop::follow_identification_leg): a glide at C_L 0.25 and the
+// leg's, polar_id_C_L_step lower, of a vehicle with 15 % more induced drag. One glide reads one drag
+// number, C_D0 + 0.15 K C_L^2 = +14 % C_D0 at 0.25; the pair tells them apart: C_D0 the file's, K
+// +13.7 % (offline, the same residuals: the priors keep the rest). Closer than the held glides'
+// separation, the pair passes only with the leg's span.
+TEST(PolarFit, TheIdentificationLegsPairTellsDragFromInducedDrag) {
+    const gg::Polar more_induced = vehicle(0.0f, 0.15f, 0.0f);
+    const float C_L = 0.25f, C_L_leg = C_L - gg::params::polar_id_C_L_step;
+    const gg::GlideReading r[2] = {reading_at(C_L, 0.0f, more_induced), reading_at(C_L_leg, 0.0f, more_induced)};
+    EXPECT_EQ(fitted(r, 2).state(), gg::PolarFit::State::REJECTED);  // the held glides' span
+    gg::FitPriors leg = kSpecPriors;
+    leg.C_L_span = gg::params::polar_id_C_L_separation;
+    const gg::PolarFit fit = fitted(r, 2, leg);
+    ASSERT_EQ(fit.state(), gg::PolarFit::State::ACCEPTED);
+    EXPECT_NEAR(fit.C_D0() / vp::C_D0 - 1.0f, 0.0f, 0.02f);
+    EXPECT_NEAR(fit.K() / vp::K - 1.0f, 0.15f, 0.03f);
+}
+
 TEST(PolarFit, ANonFiniteReadingIsRejectedNeverNaN) {
     gg::GlideReading r[2] = {reading_at(0.22f), reading_at(0.325f)};
     r[1].sink = std::nanf("");

@@ -35,6 +35,7 @@ class MissionBlock:
     yos_per_surfacing: int = field(default_factory=lambda: spec().mission["yos_per_surfacing"].value)
     capture_radius: float = field(default_factory=lambda: spec().mission["capture_radius"].value)
     steering: str = field(default_factory=lambda: spec().mission["steering"].value)
+    identify_polar: bool = field(default_factory=lambda: spec().mission["identify_polar"].value)
     # What the vehicle is believed to be at the start: the identification's priors (mission spec prior_*)
     prior_drag: float = field(default_factory=lambda: spec().mission["prior_drag"].value)
     prior_drag_sigma: float = field(default_factory=lambda: spec().mission["prior_drag_sigma"].value)
@@ -53,7 +54,8 @@ def _choice(key: str, value: str) -> int:
 def block_values(m: MissionBlock) -> list[tuple[str, dict]]:
     """The block's messages as (name, signal values) in sending order, without the block CRC."""
     header = {"version": m.version, "waypoints": len(m.waypoints), "guidance": _choice("guidance", m.guidance),
-              "steering": _choice("steering", m.steering), "dives": m.dives, "yos": m.yos_per_surfacing}
+              "steering": _choice("steering", m.steering), "dives": m.dives, "yos": m.yos_per_surfacing,
+              "identify_polar": int(m.identify_polar)}
     out = [(HEADER, header), (BAND, {"depth_min": m.depth_min, "depth_max": m.target_depth,
                                      "capture_radius": m.capture_radius}),
            (PRIORS, {sig: getattr(m, key) for key, sig in PRIOR_SIGNALS.items()})]
@@ -107,6 +109,7 @@ def accepted_mission(frames) -> MissionBlock | None:
     h = frames[heads[-1]][1]
     s = spec().mission
     m = MissionBlock(dives=int(h["dives"]), yos_per_surfacing=int(h["yos"]), version=int(h["version"]),
+                     identify_polar=bool(int(_raw(h.get("identify_polar", 0)))),
                      guidance=s["guidance"].choices[int(_raw(h["guidance"]))],
                      steering=s["steering"].choices[int(_raw(h["steering"]))])
     wps: dict[int, tuple[float, float]] = {}

@@ -21,7 +21,7 @@ def mission_block(sc, guidance: str) -> MissionBlock:
     m, p = sc.mission, sc.priors
     return MissionBlock(target_depth=sc.target_depth, dives=sc.dives, guidance=guidance,
                         waypoints=list(m.waypoints), depth_min=m.depth_min, yos_per_surfacing=m.yos_per_surfacing,
-                        capture_radius=m.capture_radius_m, steering=m.steering,
+                        capture_radius=m.capture_radius_m, steering=m.steering, identify_polar=m.identify_polar,
                         **{f"prior_{k}": v for k, v in dataclasses.asdict(p).items()})
 
 

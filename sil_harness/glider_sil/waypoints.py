@@ -1,5 +1,6 @@
-"""The scenario's waypoint mission (issue 12): [mission] waypoints, the yo band, yos per surfacing,
-the capture radius and the steering, typed and ranged like every scenario key (scenario.py)."""
+"""The scenario's [mission]: the waypoint mission (issue 12: waypoints, the yo band, yos per
+surfacing, the capture radius and the steering) and whether the first dive flies an identification
+leg (identify_polar, issue 10), typed and ranged like every scenario key (scenario.py)."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -19,6 +20,7 @@ class Mission:
     yos_per_surfacing: int = _DEFAULT["yos_per_surfacing"]
     capture_radius_m: float = _DEFAULT["capture_radius"]
     steering: str = _DEFAULT["steering"]  # "straight": the baseline, heading straight at each waypoint (no leg, no crab)
+    identify_polar: bool = _DEFAULT["identify_polar"]  # a steeper leg in the first dive, for a polar fit (GuidanceLoop)
 
     @property
     def active(self) -> bool:
@@ -31,7 +33,7 @@ WAYPOINT_RANGE_M = 1e6  # m from the origin: a glider's mission area, not the pl
 
 def read_mission(r, m: dict, sc) -> Mission:
     """The scenario's [mission] table (r: its typed reader); depth_max sets sc.target_depth."""
-    known = {"waypoints", "depth_min", "depth_max", "yos_per_surfacing", "capture_radius_m", "steering"}
+    known = {"waypoints", "depth_min", "depth_max", "yos_per_surfacing", "capture_radius_m", "steering", "identify_polar"}
     for k in m:
         if k not in known:
             raise r.fail(f"mission.{k}", "unknown key")
@@ -56,6 +58,10 @@ def read_mission(r, m: dict, sc) -> Mission:
         if m["steering"] not in ("crab", "straight"):
             raise r.fail("mission.steering", f"must be 'crab' or 'straight', got {m['steering']!r}")
         out.steering = m["steering"]
+    if "identify_polar" in m:
+        if not isinstance(m["identify_polar"], bool):
+            raise r.fail("mission.identify_polar", f"must be true or false, got {m['identify_polar']!r}")
+        out.identify_polar = m["identify_polar"]
     if "capture_radius_m" in m:
         out.capture_radius_m = r.number("mission.capture_radius_m", m["capture_radius_m"], 5.0, 5000.0)
     return out

@@ -39,6 +39,7 @@ def test_the_frames_carry_every_mission_the_spec_allows():
     assert 2 ** sig("MISSION_HEADER", "version").length > S.params["mission_format_version"].max
     for key in ("guidance", "steering"):
         assert len(S.mission[key].choices) <= 2 ** sig("MISSION_HEADER", key).length
+    assert sig("MISSION_HEADER", "identify_polar").length >= 1
 
 
 def _decoded(frames):
@@ -58,7 +59,7 @@ missions = st.builds(
     waypoints=st.lists(st.tuples(st.floats(-1e6, 1e6), st.floats(-1e6, 1e6)), max_size=S.params["max_waypoints"].value),
     depth_min=st.floats(*_range("depth_min")), yos_per_surfacing=st.integers(*_range("yos_per_surfacing")),
     capture_radius=st.floats(*_range("capture_radius")), steering=st.sampled_from(S.mission["steering"].choices),
-    **{key: st.floats(*_range(key)) for key in PRIOR_SIGNALS})
+    identify_polar=st.booleans(), **{key: st.floats(*_range(key)) for key in PRIOR_SIGNALS})
 
 
 @settings(max_examples=60, deadline=None)
@@ -71,8 +72,8 @@ def test_a_mission_comes_back_from_its_frames(m):
     assert dec[0][1]["block_crc"] == block_crc(header_bytes, [d for _, d in frames[1:]])
     ack = (ACK, {"reason": 0, "block_crc": dec[0][1]["block_crc"]})
     back = accepted_mission(dec + [ack])
-    assert (back.dives, back.yos_per_surfacing, back.guidance, back.steering) == \
-        (m.dives, m.yos_per_surfacing, m.guidance, m.steering)
+    assert (back.dives, back.yos_per_surfacing, back.guidance, back.steering, back.identify_polar) == \
+        (m.dives, m.yos_per_surfacing, m.guidance, m.steering, m.identify_polar)
     assert back.target_depth == pytest.approx(m.target_depth, abs=0.005)   # 0.01 m LSB, rounded
     assert back.depth_min == pytest.approx(m.depth_min, abs=0.005)
     assert back.capture_radius == pytest.approx(m.capture_radius, abs=0.05)

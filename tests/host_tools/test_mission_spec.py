@@ -49,9 +49,9 @@ def test_python_reads_the_default_mission_from_the_spec():
     assert (sc.target_depth, sc.dives, sc.guidance, sc.dt) == (d["target_depth"], d["dives"], d["guidance"],
                                                                spec().dt.value)
     b = MissionBlock()  # what an upload carries for a key the scenario leaves out
-    assert (b.target_depth, b.dives, b.guidance, b.depth_min, b.yos_per_surfacing, b.capture_radius, b.steering) == (
-        d["target_depth"], d["dives"], d["guidance"], d["depth_min"], d["yos_per_surfacing"], d["capture_radius"],
-        d["steering"])
+    assert (b.target_depth, b.dives, b.guidance, b.depth_min, b.yos_per_surfacing, b.capture_radius, b.steering,
+            b.identify_polar) == (d["target_depth"], d["dives"], d["guidance"], d["depth_min"], d["yos_per_surfacing"],
+                                  d["capture_radius"], d["steering"], d["identify_polar"])
 
 
 def test_the_committed_header_is_the_spec(slocum):
@@ -63,9 +63,10 @@ DRIVER = r"""
 #include "mission.hpp"
 int main() {
     const gg::Config c;
-    std::printf("%.9g %.9g %.9g %d %d %d %.9g %.9g %.9g %.9g\n", double(c.dt), double(c.target_depth),
+    std::printf("%.9g %.9g %.9g %d %d %d %.9g %.9g %.9g %.9g %d\n", double(c.dt), double(c.target_depth),
                 double(c.surface_depth), c.dives, int(c.guidance), c.surface_between_dives ? 1 : 0,
-                double(c.gps_sigma), double(c.surface_wait_max), double(c.climb_check_period), double(c.climb_check_rise));
+                double(c.gps_sigma), double(c.surface_wait_max), double(c.climb_check_period), double(c.climb_check_rise),
+                c.identify_polar ? 1 : 0);
     for (int i = 0; i < gg::mode_count; ++i) std::printf("%s\n", gg::mode_name(static_cast<gg::Mode>(i)));
     for (int i = 0; i < gg::reason_count; ++i) std::printf("%s\n", gg::reason_name(static_cast<gg::Reason>(i)));
 }
@@ -85,7 +86,7 @@ def test_the_firmware_compiles_the_same_facts(tmp_path):
     values = [float(x) for x in out[0].split()]
     guidance = s.mission["guidance"].choices.index(d["guidance"])
     want = [s.dt.value, d["target_depth"], d["surface_depth"], d["dives"], guidance, int(d["surface_between_dives"]),
-            d["gps_sigma"], d["surface_wait_max"], d["climb_check_period"], d["climb_check_rise"]]
+            d["gps_sigma"], d["surface_wait_max"], d["climb_check_period"], d["climb_check_rise"], int(d["identify_polar"])]
     assert values == pytest.approx(want, rel=1e-7)   # float32 literals of the spec's values
     assert out[1:1 + len(s.modes)] == list(s.modes)
     assert out[1 + len(s.modes):] == list(s.reason_texts)

@@ -57,6 +57,7 @@ void usage() {
                  "                 [--target-depth M] [--dives N] [--guidance optimal|ldmax] [--yo]\n"
                  "                 [--idle-exit S] [--realtime] [--node-id N]\n"
                  "                 [--waypoint EAST,NORTH]... [--capture-radius M] [--depth-min M] [--yos N]\n"
+                 "                 [--identify-polar]\n"
                  "                 [--steering crab|straight]\n"
                  "                 [--prior-drag FRACTION] [--prior-drag-sigma FRACTION]\n");
 }
@@ -189,6 +190,7 @@ int main(int argc, char** argv) {
             else if (g == "ldmax") cfg.guidance = gg::Guidance::LDMAX;
             else { std::fprintf(stderr, "glider_fw: unknown guidance '%s'\n", g.c_str()); return 2; }
         } else if (a == "--yo") cfg.surface_between_dives = false;
+        else if (a == "--identify-polar") cfg.identify_polar = true;
         else if (a == "--waypoint" && has) {
             gg::Waypoint w;
             if (cfg.nav.count >= gg::NavConfig::max_waypoints || !waypoint(argv[++k], w)) {
