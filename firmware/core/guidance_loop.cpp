@@ -416,8 +416,8 @@ void GuidanceLoop::watch_depth_rate_steadiness(float t) {
 // The identification leg (Config::identify_polar). A glide where pitch pins alpha learns one drag
 // number, C_D0 + K C_L^2's error at its C_L: at one C_L, C_D0 and K are one unknown (15 % more
 // induced drag read +12 % C_D0; SIL, measured) and the lift slope is the priors'. A second steady
-// glide polar_id_C_L_step away in C_L is the polar fit's second reading: shallower, where that
-// glide's alpha is still pinned, else steeper (away from the stall either way). The leg starts in a
+// glide polar_id_C_L_step lower in C_L is the polar fit's second reading: steeper, away from the
+// stall, and quick to settle (a shallower one, next to the fold, took 100 s). The leg starts in a
 // dive once the glide's own pinned reading spans polar_id_pinned_span, while that glide is neither
 // held nor floored and pitch pins its alpha, and only if it can end polar_id_depth_margin above the
 // target depth; a dive that ends first tries again in the next. Its sink rate is read against the
