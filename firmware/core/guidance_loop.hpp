@@ -119,7 +119,7 @@ private:
     // fit, and whether its K and lift are flown.
     GlideReading pinned_window_, held_window_;
     GlideReading readings_[PolarFit::max_readings];
-    bool held_ready_ = false;  // a held window completed since the last fit started
+    bool held_ready_ = false;  // a held (or identification leg's) window completed since the last fit started
     // The identification leg (Config::identify_polar): a steeper steady glide in a dive where pitch
     // pins alpha, read as the fit's second reading (follow_identification_leg).
     enum class IdLeg : std::uint8_t { WAITING, FLYING, DONE };

@@ -109,7 +109,7 @@ def accepted_mission(frames) -> MissionBlock | None:
     h = frames[heads[-1]][1]
     s = spec().mission
     m = MissionBlock(dives=int(h["dives"]), yos_per_surfacing=int(h["yos"]), version=int(h["version"]),
-                     identify_polar=bool(int(_raw(h.get("identify_polar", 0)))),
+                     identify_polar=bool(_raw(h["identify_polar"])),
                      guidance=s["guidance"].choices[int(_raw(h["guidance"]))],
                      steering=s["steering"].choices[int(_raw(h["steering"]))])
     wps: dict[int, tuple[float, float]] = {}
