@@ -84,6 +84,7 @@ class _Reader:
         self.path = path
 
     def fail(self, key, what) -> ScenarioError:
+        key = "".join(c if c.isprintable() else ascii(c)[1:-1] for c in str(key))  # a TOML key may hold a newline
         return ScenarioError(f"{shown_path(self.path)}: {key}: {what}")
 
     def number(self, key, val, lo=-math.inf, hi=math.inf, lo_in=True) -> float:

@@ -26,13 +26,14 @@ def test_sweeps_cover_tables_3_3_and_3_5():
     ("[current]\nu_k = 1\n", "current.u_k"),
     ("[[faults]]\nkind = 'gremlin'\n", "faults[0].kind"),
     ("dives = 0\n", "dives"),
+    ('[vehicle_scale]\n"\\n" = 1.0\n', "vehicle_scale.\\n"),  # hypothesis found it: the message stays one line
 ])
 def test_bad_scenarios(tmp_path, text, key):
     p = tmp_path / "s.toml"
     p.write_text(text)
     with pytest.raises(ScenarioError) as e:
         load_scenario(p)
-    assert str(p) in str(e.value) and key in str(e.value)
+    assert str(p) in str(e.value) and key in str(e.value) and "\n" not in str(e.value)
 
 
 def test_missing_scenario():
@@ -102,7 +103,7 @@ def test_hostile_scenarios_are_refused_naming_the_key(tmp_path, text, key):
     p.write_text(text)
     with pytest.raises(ScenarioError) as e:
         load_scenario(p)
-    assert str(p) in str(e.value) and key in str(e.value)
+    assert str(p) in str(e.value) and key in str(e.value) and "\n" not in str(e.value)
 
 
 def test_non_utf8_and_directories_are_refused(tmp_path):
