@@ -1,10 +1,12 @@
 """Shared fixtures. The package is installed editable by `make setup`."""
+import os
 from pathlib import Path
 
 import pytest
 
 from glider_tools.vehicle import load_vehicle
 
+import optima  # tests/optima.py
 from build_lock import make  # tests/build_lock.py
 
 REPO = Path(__file__).resolve().parents[1]
@@ -21,6 +23,13 @@ def pytest_configure(config):
         if REPO not in where.parents:
             raise pytest.UsageError(f"{module.__name__} is imported from {where.parent}, not from this checkout "
                                     f"({REPO}): the editable install points at another tree; run `make setup` here")
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _optima_shared_by_the_workers(tmp_path_factory):
+    """tests/optima.py's cache: under xdist each worker's base temp is a folder of the session's."""
+    base = tmp_path_factory.getbasetemp()
+    optima.CACHE_DIR = (base.parent if "PYTEST_XDIST_WORKER" in os.environ else base) / "optima"
 
 
 @pytest.fixture(scope="session")

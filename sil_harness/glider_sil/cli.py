@@ -119,6 +119,8 @@ def main(argv=None) -> int:
     w.add_argument("scenarios", nargs="+")
     w.add_argument("--out", help="parent folder of the run folders")
     w.add_argument("--lcm-url")
+    w.add_argument("--optimum-cache", metavar="DIR",
+                   help="read and keep the optima in DIR (scenarios that share vehicle, current and start solve them once)")
     c = sub.add_parser("campaign", help="fly a campaign's members on Dask (a LocalCluster, or --scheduler)")
     c.add_argument("campaign", help="campaign file (sil_harness/campaigns/*.toml)")
     c.add_argument("--out", required=True, help="campaign folder: members/, results/, runs/, report.md (resumes)")
@@ -162,7 +164,7 @@ def main(argv=None) -> int:
         rows = []
         for path in tqdm(args.scenarios, desc="scenarios", unit="run"):
             out = Path(args.out) / Path(path).stem if args.out else None
-            rows.append((path, *_run_one(path, out, None, "full", args.lcm_url)))
+            rows.append((path, *_run_one(path, out, None, "full", args.lcm_url, optimum_cache=args.optimum_cache)))
         print(f"{'scenario':<28}{'range m':>9}{'baseline':>10}{'optimum':>9}{'achievable':>11}{'% opt':>7}"
               f"{'% gain':>8}{'% gain ach':>11}{'stall':>7}")
         def cell(x, width, digits, scale=1.0):  # "-" where there is no figure (no run, or no gain to share)

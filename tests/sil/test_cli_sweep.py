@@ -3,11 +3,15 @@ import json
 import subprocess
 import sys
 
+import optima  # tests/optima.py
+
 
 def test_sweep_prints_one_row_per_scenario_matching_its_summary(firmware, tmp_path):
-    names = ["table33_up000", "table35_down010"]
+    # test_closed_loop flies these two as well: their optima are solved once, in the session's cache
+    names = ["default", "table35_down020"]
     p = subprocess.run([sys.executable, "-m", "glider_sil.cli", "sweep", *(f"{n}.toml" for n in names),
-                        "--out", str(tmp_path)], capture_output=True, text=True, timeout=600)
+                        "--out", str(tmp_path), "--optimum-cache", str(optima.CACHE_DIR)],
+                       capture_output=True, text=True, timeout=600)
     assert p.returncode == 0, p.stderr
     rows = {line.split()[0]: line.split() for line in p.stdout.splitlines() if line.split()[:1] and line.split()[0] in names}
     assert sorted(rows) == sorted(names)

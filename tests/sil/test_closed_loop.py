@@ -14,6 +14,7 @@ import sys
 
 import pytest
 
+import optima  # tests/optima.py: the optima shared by the session
 from glider_sil import report
 from glider_sil.runner import SilError, run
 from glider_sil.scenario import load_scenario
@@ -25,8 +26,8 @@ def fly(name, tmp_path, **kw):
     v = load_vehicle(sc.vehicle)
     main = run(sc, tmp_path / "main")
     base = run(sc, tmp_path / "base", guidance="ldmax")
-    opt = report.offline_optimum(sc, v)
-    ach = report.achievable_optimum(sc, v)
+    opt = optima.offline(sc, v)
+    ach = optima.achievable(sc, v)
     return sc, v, main, base, report.summary(main, base, opt, ach)
 
 

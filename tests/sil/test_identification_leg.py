@@ -10,7 +10,7 @@ import dataclasses
 
 import pytest
 
-from glider_sil import report
+import optima  # tests/optima.py: the optima shared by the session
 from glider_sil.estimator_report import estimator_errors
 from glider_sil.runner import run
 from glider_sil.scenario import load_scenario, plant_vehicle
@@ -22,7 +22,7 @@ FILE = load_vehicle(DEFAULT_VEHICLE)
 def _fly(tmp_path, sc, true_K):
     v = plant_vehicle(sc)
     main = run(sc, tmp_path / "main")
-    ach = report.achievable_optimum(sc, v)
+    ach = optima.achievable(sc, v)
     est = estimator_errors(tmp_path / "main" / "run.lcmlog", v.C_D0, sc.ballast_offset, sc.trim_offset,
                            true_K=true_K, true_lift_scale=1.0)
     frac = main.range_m / ach.range_m

@@ -13,7 +13,7 @@ import math
 
 import pytest
 
-from glider_sil import report
+import optima  # tests/optima.py: the optima shared by the session
 from glider_sil.estimator_report import estimator_errors
 from glider_sil.runner import run
 from glider_sil.scenario import load_scenario, plant_vehicle
@@ -70,7 +70,7 @@ def _fly(tmp_path, name, seed=None):
         sc = dataclasses.replace(sc, seed=seed)
     v = plant_vehicle(sc)
     main = run(sc, tmp_path / "main")
-    ach = report.achievable_optimum(sc, v)
+    ach = optima.achievable(sc, v)
     est = estimator_errors(tmp_path / "main" / "run.lcmlog", v.C_D0, sc.ballast_offset, sc.trim_offset)
     frac = main.range_m / ach.range_m
     print(name, f"fraction {frac:.4f} stalled {main.stalled} max alpha {main.max_alpha:.3f}", est)
@@ -153,7 +153,7 @@ def test_a_glide_held_beyond_the_pitch_limit_fits_its_polar(firmware, tmp_path):
     sc = load_scenario("mismatch_combo_updraft.toml")
     v = plant_vehicle(sc)
     main = run(sc, tmp_path / "main")
-    frac = main.range_m / report.achievable_optimum(sc, v).range_m
+    frac = main.range_m / optima.achievable(sc, v).range_m
     file = load_vehicle(DEFAULT_VEHICLE)
     est = estimator_errors(tmp_path / "main" / "run.lcmlog", v.C_D0, true_K=v.K,
                            true_lift_scale=v.C_L_alpha / file.C_L_alpha)
@@ -227,7 +227,7 @@ def test_a_ballast_error_is_learnt_from_the_dive_climb_pair_and_trimmed_out(firm
     assert abs(b["identified"] - 30e-6) <= 8e-6 and b["sigma"] < 5e-6
     assert est["alpha_rms_rad"] <= math.radians(0.5)
     assert est["w_c_rms_mps"] <= 0.01
-    assert main.range_m / report.achievable_optimum(sc, v).range_m >= 0.985
+    assert main.range_m / optima.achievable(sc, v).range_m >= 0.985
 
 
 def test_a_ballast_known_before_the_dive_is_trimmed_out_from_the_first(firmware, tmp_path):
@@ -240,8 +240,8 @@ def test_a_ballast_known_before_the_dive_is_trimmed_out_from_the_first(firmware,
     v = plant_vehicle(sc)
     main = run(sc, tmp_path / "main")
     est = estimator_errors(tmp_path / "main" / "run.lcmlog", v.C_D0, sc.ballast_offset)
-    trimmed = report.achievable_optimum(dataclasses.replace(sc, ballast_offset=0.0), v)  # the pump's buoyancy
-    light = report.achievable_optimum(sc, v)
+    trimmed = optima.achievable(dataclasses.replace(sc, ballast_offset=0.0), v)  # the pump's buoyancy
+    light = optima.achievable(sc, v)
     print(est["ballast_m3"], main.range_m, trimmed.range_m, light.range_m)
     assert not main.stalled and main.surfaced and not main.aborted
     assert est["ballast_m3"]["at_each_pullup"][0] == pytest.approx(30e-6, abs=3e-6)  # flown from the start
@@ -249,7 +249,8 @@ def test_a_ballast_known_before_the_dive_is_trimmed_out_from_the_first(firmware,
     assert main.range_m >= 1.03 * light.range_m
 
 
-@pytest.mark.parametrize("name, seed", [("table33_up015", 3), ("table33_up010", 2)])
+@pytest.mark.parametrize("name, seed", [pytest.param("table33_up015", 3, marks=pytest.mark.slow),  # 45 s: test-all
+                                        ("table33_up010", 2)])
 def test_the_dive_entry_teaches_no_drag(firmware, tmp_path, name, seed):
     """The file's own vehicle in the 0.15 m/s tail row, noise seed 3: the dive entry's pitch
     overshoot turns at about 40 s, where the pitch rate is zero for a moment and alpha is 0.12 rad

@@ -10,7 +10,7 @@ import dataclasses
 
 import pytest
 
-from glider_sil import report
+import optima  # tests/optima.py: the optima shared by the session
 from glider_sil.priors import Priors
 from glider_sil.runner import run
 from glider_sil.scenario import DEFAULT_VEHICLE, load_scenario, plant_vehicle
@@ -46,6 +46,6 @@ def test_the_next_deployment_starts_from_what_the_last_one_learnt(tmp_path):
     g0 = _guidance(second)[0]
     assert g0["x_C_D0"] == pytest.approx(C_D0 * (1.0 + p["drag"]), rel=1e-5)
     assert g0["x_C_D0_sigma"] == pytest.approx(C_D0 * p["drag_sigma"], rel=1e-5)
-    achievable = report.achievable_optimum(sc, plant_vehicle(sc)).range_m
+    achievable = optima.achievable(sc, plant_vehicle(sc)).range_m
     assert not res.stalled and res.surfaced
     assert res.range_m / achievable >= 0.997  # measured 0.9986; the first flight 0.9972

@@ -15,6 +15,7 @@ import math
 
 import pytest
 
+import optima  # tests/optima.py: the optima shared by the session
 from glider_sil import report
 from glider_sil.estimator_report import estimator_errors
 from glider_sil.runner import run
@@ -58,8 +59,8 @@ def test_sweep_row(firmware, tmp_path, name):
     v = load_vehicle(sc.vehicle)
     main = run(sc, tmp_path / "main")
     base = run(sc, tmp_path / "base", guidance="ldmax")
-    ach = report.achievable_optimum(sc, v)
-    s = report.summary(main, base, report.offline_optimum(sc, v), ach)
+    ach = optima.achievable(sc, v)
+    s = report.summary(main, base, optima.offline(sc, v), ach)
     print(name, {k: s.get(k) for k in ("range_m", "fraction_of_optimum", "fraction_of_achievable",
                                        "gain_captured", "gain_captured_of_achievable")})
     assert not main.stalled and not base.stalled
@@ -94,7 +95,7 @@ def test_sweep_row_with_other_noise(firmware, tmp_path, name, seed):
     sc = dataclasses.replace(load_scenario(f"{name}.toml"), seed=seed)
     v = load_vehicle(sc.vehicle)
     main = run(sc, tmp_path / "main")
-    frac = main.range_m / report.achievable_optimum(sc, v).range_m
+    frac = main.range_m / optima.achievable(sc, v).range_m
     print(name, seed, main.range_m, frac)
     assert not main.stalled
     assert frac >= FLOORS[name]
