@@ -27,6 +27,7 @@ int rx_slot(std::uint32_t id) {
         case GLIDER_MISSION_BAND_FRAME_ID: return 10;
         case GLIDER_MISSION_WAYPOINT_FRAME_ID: return 11;
         case GLIDER_MISSION_PRIORS_FRAME_ID: return 12;
+        case GLIDER_MISSION_POLAR_FRAME_ID: return 13;
         default: return -1;
     }
 }
@@ -51,6 +52,7 @@ unsigned tx_slot(std::uint32_t id) {
         case GLIDER_NAV_GPS_NORTH_FRAME_ID: return 15;
         case GLIDER_MISSION_ACK_FRAME_ID: return 16;
         case GLIDER_GUIDANCE_ID_FRAME_ID: return 17;
+        case GLIDER_GUIDANCE_POLAR_FRAME_ID: return 18;
         default: return 19;
     }
 }
@@ -319,6 +321,25 @@ CanFrame Transmitter::guidance_id(const Outputs& out) {
     return sealed(GLIDER_GUIDANCE_ID_FRAME_ID, m, glider_guidance_id_pack);
 }
 
+// The polar's shape it flies (GUIDANCE_POLAR), in MISSION_POLAR's terms: K and the lift slope as
+// fractions of the file's less 1, their sigmas; saturated at the DBC's ends, not valid as GUIDANCE_ID.
+CanFrame Transmitter::guidance_polar(const Outputs& out) {
+    namespace dbc = gg::generated::dbc;
+    const bool finite = std::isfinite(out.K_est) && std::isfinite(out.K_sigma) && std::isfinite(out.lift_scale_est) &&
+                        std::isfinite(out.lift_sigma);
+    const bool diverged = (out.flags & FLAG_ESTIMATOR_DIVERGED) != 0u;
+    glider_guidance_polar_t m{};
+    if (finite) {
+        const float K = gg::generated::vehicle::K;
+        m.k = GG_ENC(m, guidance_polar, k, clampf(out.K_est / K - 1.0f, dbc::guidance_polar_k_min, dbc::guidance_polar_k_max));
+        m.k_sigma = GG_ENC(m, guidance_polar, k_sigma, clampf(out.K_sigma, 0.0f, dbc::guidance_polar_k_sigma_max));
+        m.lift = GG_ENC(m, guidance_polar, lift, clampf(out.lift_scale_est - 1.0f, dbc::guidance_polar_lift_min, dbc::guidance_polar_lift_max));
+        m.lift_sigma = GG_ENC(m, guidance_polar, lift_sigma, clampf(out.lift_sigma, 0.0f, dbc::guidance_polar_lift_sigma_max));
+    }
+    m.valid = finite && !diverged ? 1u : 0u;
+    return sealed(GLIDER_GUIDANCE_POLAR_FRAME_ID, m, glider_guidance_polar_pack);
+}
+
 int Transmitter::encode_outputs(const Outputs& out, std::uint16_t step, CanFrame* frames, int max) {
     if (max < 4) return 0;
     frames[0] = cmd_mass(out.mass_cmd, step);
@@ -361,7 +382,10 @@ int Transmitter::encode_outputs(const Outputs& out, std::uint16_t step, CanFrame
         d.surfacings = static_cast<std::uint8_t>(out.dac_count & 0xFF);
         frames[n++] = sealed(GLIDER_GUIDANCE_DAC_FRAME_ID, d, glider_guidance_dac_pack);
     }
+    // GUIDANCE_POLAR half a cycle after GUIDANCE_ID: a step sends one of the two at most (lockstep max_out)
+    static_assert(gg::generated::dbc::guidance_polar_cycle_steps == gg::generated::dbc::guidance_id_cycle_steps);
     if (id_due_ == 0 && max >= n + 1) frames[n++] = guidance_id(out);
+    if (id_due_ == gg::generated::dbc::guidance_id_cycle_steps / 2 && max >= n + 1) frames[n++] = guidance_polar(out);
     if (++id_due_ >= gg::generated::dbc::guidance_id_cycle_steps) id_due_ = 0;
     if (out.transitions == last_transitions_ || max < n + 1) return n;
     // The mode changed in this step: say from what, to what and why (GUIDANCE_EVENT, an event

@@ -48,14 +48,14 @@ public:
     const RxStats& stats() const { return stats_; }
 private:
     bool sequence_ok(int slot, std::uint8_t counter);
-    std::int8_t last_[13] = {-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1};
+    std::int8_t last_[14] = {-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1};
     RxStats stats_{};
 };
 
 // Encodes frames, each safety frame with the next rolling counter and its CRC. The firmware
 // sends CMD_MASS, CMD_PUMP, GUIDANCE_STATUS, GUIDANCE_EST and STEP_DONE (and in a waypoint
 // mission CMD_RUDDER, GUIDANCE_NAV and GUIDANCE_DAC; GUIDANCE_ID in the first step and every
-// guidance_id_cycle_steps after; GUIDANCE_EVENT in a step that changes the mode); the plant-side
+// guidance_id_cycle_steps after, GUIDANCE_POLAR half a cycle after it; GUIDANCE_EVENT in a step that changes the mode); the plant-side
 // encoders serve tests and the on-target self-test.
 class Transmitter {
 public:
@@ -74,6 +74,7 @@ public:
     CanFrame cmd_mass(float mass_position, std::uint16_t step);
     CanFrame cmd_pump(float pump_volume, bool drop_weight, std::uint16_t step);
     CanFrame guidance_id(const Outputs& out);  // sent by encode_outputs every guidance_id_cycle_steps
+    CanFrame guidance_polar(const Outputs& out);  // and this half a cycle later
     void set_counter(std::uint32_t id, std::uint8_t next);  // tests: force the next counter
     std::uint32_t out_of_range() const { return out_of_range_; }
 private:

@@ -8,7 +8,7 @@ namespace gg::bus {
 
 bool is_mission_frame(std::uint32_t id) {
     return id == GLIDER_MISSION_HEADER_FRAME_ID || id == GLIDER_MISSION_BAND_FRAME_ID || id == GLIDER_MISSION_PRIORS_FRAME_ID ||
-           id == GLIDER_MISSION_WAYPOINT_FRAME_ID;
+           id == GLIDER_MISSION_POLAR_FRAME_ID || id == GLIDER_MISSION_WAYPOINT_FRAME_ID;
 }
 
 bool MissionLoader::refuse(Refusal r, MissionAck& ack) {
@@ -25,7 +25,7 @@ bool MissionLoader::feed(const CanFrame& f, const Config& base, bool started, Mi
         ack_ = MissionAck{Refusal::ACCEPTED, h.version, h.waypoints, h.block_crc};
         for (int i = 0; i < 4; ++i) header_[i] = f.data[i];
         seen_ = 0;
-        have_band_ = have_priors_ = false;
+        have_band_ = have_priors_ = have_polar_ = false;
         state_ = State::RECEIVING;
         if (started) return refuse(Refusal::STARTED, ack);
         if (h.version != params::mission_format_version) return refuse(Refusal::VERSION, ack);
@@ -39,6 +39,9 @@ bool MissionLoader::feed(const CanFrame& f, const Config& base, bool started, Mi
     } else if (f.id == GLIDER_MISSION_PRIORS_FRAME_ID) {
         for (int i = 0; i < payload; ++i) priors_[i] = f.data[i];
         have_priors_ = true;
+    } else if (f.id == GLIDER_MISSION_POLAR_FRAME_ID) {
+        for (int i = 0; i < payload; ++i) polar_[i] = f.data[i];
+        have_polar_ = true;
     } else {
         glider_mission_waypoint_t w;
         glider_mission_waypoint_unpack(&w, f.data, 8);
@@ -49,14 +52,15 @@ bool MissionLoader::feed(const CanFrame& f, const Config& base, bool started, Mi
     return complete(base, ack);
 }
 
-// The block is complete once the band, the priors and every waypoint are in: then its CRC, then the
+// The block is complete once the band, the priors, the polar and every waypoint are in: then its CRC, then the
 // mission's rules.
 bool MissionLoader::complete(const Config& base, MissionAck& ack) {
     const int n = ack_.waypoints;
-    if (!have_band_ || !have_priors_ || seen_ != (n >= 32 ? 0xFFFFFFFFu : (1u << n) - 1u)) return false;
+    if (!have_band_ || !have_priors_ || !have_polar_ || seen_ != (n >= 32 ? 0xFFFFFFFFu : (1u << n) - 1u)) return false;
     std::uint16_t crc = crc16_ccitt(header_, 4);
     crc = crc16_ccitt(band_, payload, crc);
     crc = crc16_ccitt(priors_, payload, crc);
+    crc = crc16_ccitt(polar_, payload, crc);
     for (int i = 0; i < n; ++i) crc = crc16_ccitt(waypoints_[i], payload, crc);
     if (crc != ack_.block_crc) return refuse(Refusal::BLOCK_CRC, ack);
 
@@ -76,13 +80,7 @@ bool MissionLoader::complete(const Config& base, MissionAck& ack) {
     c.guidance = static_cast<Guidance>(h.guidance);
     c.nav.straight = h.steering == GLIDER_MISSION_HEADER_STEERING_STRAIGHT_CHOICE;
     c.nav.count = n;
-    glider_mission_priors_t p;
-    for (int i = 0; i < payload; ++i) frame[i] = priors_[i];
-    glider_mission_priors_unpack(&p, frame, 8);
-    c.priors.drag = glider_mission_priors_drag_decode(p.drag);
-    c.priors.drag_sigma = glider_mission_priors_drag_sigma_decode(p.drag_sigma);
-    c.priors.ballast = glider_mission_priors_ballast_decode(p.ballast);
-    c.priors.ballast_sigma = glider_mission_priors_ballast_sigma_decode(p.ballast_sigma);
+    decode_priors(c.priors);
     for (int i = 0; i < n; ++i) {
         glider_mission_waypoint_t w;
         for (int k = 0; k < payload; ++k) frame[k] = waypoints_[i][k];
@@ -97,6 +95,25 @@ bool MissionLoader::complete(const Config& base, MissionAck& ack) {
     ack_.reason = Refusal::ACCEPTED;
     ack = ack_;
     return true;
+}
+
+// The priors of the vehicle's identification: MISSION_PRIORS (drag, ballast) and MISSION_POLAR (K, lift).
+void MissionLoader::decode_priors(Priors& p) const {
+    std::uint8_t frame[8] = {};
+    glider_mission_priors_t m;
+    for (int i = 0; i < payload; ++i) frame[i] = priors_[i];
+    glider_mission_priors_unpack(&m, frame, 8);
+    p.drag = glider_mission_priors_drag_decode(m.drag);
+    p.drag_sigma = glider_mission_priors_drag_sigma_decode(m.drag_sigma);
+    p.ballast = glider_mission_priors_ballast_decode(m.ballast);
+    p.ballast_sigma = glider_mission_priors_ballast_sigma_decode(m.ballast_sigma);
+    glider_mission_polar_t q;
+    for (int i = 0; i < payload; ++i) frame[i] = polar_[i];
+    glider_mission_polar_unpack(&q, frame, 8);
+    p.K = glider_mission_polar_k_decode(q.k);
+    p.K_sigma = glider_mission_polar_k_sigma_decode(q.k_sigma);
+    p.lift = glider_mission_polar_lift_decode(q.lift);
+    p.lift_sigma = glider_mission_polar_lift_sigma_decode(q.lift_sigma);
 }
 
 bool MissionLoader::blocks_flight(MissionAck& ack) {

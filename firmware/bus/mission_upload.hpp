@@ -35,6 +35,7 @@ public:
 private:
     bool refuse(Refusal r, MissionAck& ack);
     bool complete(const Config& base, MissionAck& ack);
+    void decode_priors(Priors& p) const;
 
     static constexpr int payload = 6;  // data bytes 0..5 of a frame: its signals (6: counter, 7: CRC)
     State state_ = State::NONE;
@@ -44,7 +45,8 @@ private:
     std::uint8_t priors_[payload] = {};
     std::uint8_t waypoints_[NavConfig::max_waypoints][payload] = {};
     std::uint32_t seen_ = 0;           // bit i: waypoint i received
-    bool have_band_ = false, have_priors_ = false;
+    std::uint8_t polar_[payload] = {};
+    bool have_band_ = false, have_priors_ = false, have_polar_ = false;
     Config mission_{};
 };
 

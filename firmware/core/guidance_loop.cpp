@@ -58,6 +58,22 @@ GlideTarget glide_target(float u_c, const FlightEstimator& est, Guidance guidanc
 [[gnu::cold]] GuidanceLoop::GuidanceLoop(const Config& cfg)
     : cfg_(cfg), est_(cfg.priors), polar_(Polar::compiled()), mass_(0.0f), pump_cmd_(params::dive_volume), pump_target_(params::dive_volume) {
     nav_.configure(cfg.nav);
+    carry_polar_prior();
+}
+
+// A polar shape carried from the last deployment (MISSION_POLAR: its fit, GUIDANCE_POLAR) is flown
+// from the start, as that flight flew it once fitted: its K and lift scale with the prior drag, and
+// the priors' sigmas as the fit's covariance (uncorrelated: the frame carries no correlations, so a
+// held glide's alpha sigma is the wider for it). Later fits start from it (follow_polar_fit). Its
+// landmarks are searched here (about 23,000 M4F instructions, once, before the first step).
+[[gnu::cold]] void GuidanceLoop::carry_polar_prior() {
+    const Priors& p = cfg_.priors;
+    if (!p.polar_known()) return;
+    fit_K_ = vp::K * (1.0f + p.K);
+    fit_lift_ = 1.0f + p.lift;
+    fit_cov_ = Eigen::Vector3f(p.drag_sigma * p.drag_sigma, p.K_sigma * p.K_sigma, p.lift_sigma * p.lift_sigma).asDiagonal();
+    fit_flown_ = true;
+    polar_ = Polar::make(vp::C_D0 + est_.drag_offset(), fit_K_, fit_lift_);  // its landmarks now, at init
 }
 
 // --- the loop's outline ---------------------------------------------------------------------
@@ -480,7 +496,8 @@ void GuidanceLoop::follow_polar_fit(Step& s) {
         // The identification leg's pair spans its step (polar_id_C_L_separation); held glides, polar_fit_C_L_separation.
         const float span = id_leg_ == IdLeg::DONE && readings_[2].n == 0 ? params::polar_id_C_L_separation
                                                                          : params::polar_fit_C_L_separation;
-        const FitPriors priors{cfg_.priors.drag, cfg_.priors.drag_sigma, params::prior_K_sigma, params::prior_lift_sigma, span};
+        const Priors& p = cfg_.priors;  // the mission's: the file's shape, or a carried fit's (MISSION_POLAR)
+        const FitPriors priors{p.drag, p.drag_sigma, p.K_sigma, p.lift_sigma, p.K, p.lift, span};
         fit_.start(readings_, readings_[2].n > 0 ? 3 : 2, polar_, priors);
         held_ready_ = false;
         ++fit_attempts_;
@@ -657,6 +674,8 @@ void GuidanceLoop::command(const Step& s, Outputs& out) {
     out.C_D0_sigma = est_.sigma_drag();
     out.K_est = polar_.K;              // the polar flown: the file's, or a polar fit's (polar_fit.hpp)
     out.lift_scale_est = polar_.lift_scale;
+    out.K_sigma = fit_flown_ ? std::sqrt(fit_cov_(1, 1)) : cfg_.priors.K_sigma;
+    out.lift_sigma = fit_flown_ ? std::sqrt(fit_cov_(2, 2)) : cfg_.priors.lift_sigma;
     out.alpha_sigma = held_sigma_;
     out.ballast_est = est_.ballast();
     out.ballast_sigma = est_.sigma_ballast();

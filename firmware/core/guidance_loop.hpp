@@ -68,6 +68,7 @@ private:
     void read_identification_glide(const Step& s);
     void follow_polar_fit(Step& s);
     void judge_fitted_polar(Step& s, const Polar& fitted);
+    void carry_polar_prior();
     void follow_identified_polar(Step& s);
     void follow_identified_ballast();
     void follow_identified_trim();

@@ -37,7 +37,10 @@ Refusal check_mission(const Config& c) {
     if (!within(p.drag, spec::prior_drag_min, spec::prior_drag_max) ||
         !within(p.drag_sigma, spec::prior_drag_sigma_min, spec::prior_drag_sigma_max) ||
         !within(p.ballast, spec::prior_ballast_min, spec::prior_ballast_max) ||
-        !within(p.ballast_sigma, spec::prior_ballast_sigma_min, spec::prior_ballast_sigma_max))
+        !within(p.ballast_sigma, spec::prior_ballast_sigma_min, spec::prior_ballast_sigma_max) ||
+        !within(p.K, spec::prior_K_min, spec::prior_K_max) || !within(p.K_sigma, spec::prior_K_sigma_min, spec::prior_K_sigma_max) ||
+        !within(p.lift, spec::prior_lift_min, spec::prior_lift_max) ||
+        !within(p.lift_sigma, spec::prior_lift_sigma_min, spec::prior_lift_sigma_max))
         return Refusal::OUT_OF_RANGE;
     if (c.nav.count == 0) return Refusal::ACCEPTED;  // the rest is the waypoint mission's
     if (!within(c.depth_min, spec::depth_min_min, spec::depth_min_max) ||

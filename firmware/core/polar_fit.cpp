@@ -46,6 +46,8 @@ void PolarFit::start(const GlideReading* readings, int n, const Polar& p, const 
     pr_ = priors;
     x_ = X::Zero();
     x_(0) = priors.drag;
+    x_(1) = priors.K;
+    x_(2) = priors.lift;
     for (int i = 0; i < max_readings; ++i) {  // each glide's C_L on the flown polar, from its pitch's steady glide
         const GlideReading r = i < n_read_ ? read_[i] : GlideReading{};
         // A window too short to say its trend is read steady (its sigma covers the rest).
@@ -85,8 +87,8 @@ PolarFit::R PolarFit::residuals(const X& x) const {
     for (int i = 0; i < n_read_; ++i) C_L_top = std::fmax(C_L_top, x(3 + i));
     const float K_part = pr_.K_sigma * vp::K * C_L_top * C_L_top / vp::C_D0;
     r(2 * max_readings) = (x(0) - pr_.drag) / std::sqrt(pr_.drag_sigma * pr_.drag_sigma + K_part * K_part);
-    r(2 * max_readings + 1) = x(1) / pr_.K_sigma;
-    r(2 * max_readings + 2) = x(2) / pr_.lift_sigma;
+    r(2 * max_readings + 1) = (x(1) - pr_.K) / pr_.K_sigma;
+    r(2 * max_readings + 2) = (x(2) - pr_.lift) / pr_.lift_sigma;
     return r;
 }
 

@@ -78,6 +78,7 @@ inline GlideReading steady_reading(const Polar& p, float C_L, float W_m, int sam
 struct FitPriors {
     float drag = 0.0f, drag_sigma = 0.25f;  // C_D0, fractions of the file's less 1
     float K_sigma = 0.15f, lift_sigma = 0.10f;
+    float K = 0.0f, lift = 0.0f;            // K and C_L_alpha, fractions of the file's less 1 (a carried fit's)
     float C_L_span = params::polar_fit_C_L_separation;  // the glides' C_L must span this, or the fit is the priors' (rejected)
 };
 

@@ -23,6 +23,19 @@ struct Priors {
     float drag_sigma = spec::prior_drag_sigma;        // 1-sigma, a fraction of the file's C_D0
     float ballast = spec::prior_ballast;              // m^3 displaced beyond the file's (lighter)
     float ballast_sigma = spec::prior_ballast_sigma;  // m^3, 1-sigma
+    // The polar's shape (MISSION_POLAR): a polar fit's from the last deployment, or the file's
+    float K = spec::prior_K;                          // K / the vehicle file's - 1
+    float K_sigma = spec::prior_K_sigma;              // 1-sigma, a fraction of the file's K
+    float lift = spec::prior_lift;                    // C_L_alpha / the vehicle file's - 1
+    float lift_sigma = spec::prior_lift_sigma;        // 1-sigma, a fraction of the file's C_L_alpha
+    // A shape known better than the file's (a carried fit): flown from the start, as the fit was.
+    // Judged to half MISSION_POLAR's LSB (0.001): the spec's defaults come back from the wire in float.
+    bool polar_known() const {
+        constexpr float half_lsb = 0.0005f;
+        return K > spec::prior_K + half_lsb || K < spec::prior_K - half_lsb || lift > spec::prior_lift + half_lsb ||
+               lift < spec::prior_lift - half_lsb || K_sigma < spec::prior_K_sigma - half_lsb ||
+               lift_sigma < spec::prior_lift_sigma - half_lsb;
+    }
 };
 
 struct Inputs {
@@ -64,6 +77,7 @@ struct Outputs {
     float C_D0_sigma = 0.0f;
     float K_est = 0.0f;             // induced-drag factor of the polar flown (the file's until a polar fit is flown)
     float lift_scale_est = 1.0f;    // its C_L_alpha as a fraction of the file's
+    float K_sigma = 0.0f, lift_sigma = 0.0f;  // their 1-sigmas, fractions of the file's (the fit's posterior, or the priors')
     float alpha_sigma = 0.0f;       // rad: a held glide's posterior sigma of its true alpha on a flown fit (0: none)
     float ballast_est = 0.0f;       // m^3, ballast offset identified in flight (the hull displaces this beyond the file's)
     float ballast_sigma = 0.0f;

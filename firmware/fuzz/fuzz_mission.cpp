@@ -1,6 +1,6 @@
 // libFuzzer target: mission uploads (issue 12) into the lockstep. Input: records of 8 bytes
-// (kind, data bytes 0..5, option). kind % 5: 0 MISSION_HEADER, 1 MISSION_BAND, 2 MISSION_PRIORS,
-// 3 MISSION_WAYPOINT, 4 SIM_TICK. The harness gives each frame the next counter of its ID and a good CRC-8, so the
+// (kind, data bytes 0..5, option). kind % 6: 0 MISSION_HEADER, 1 MISSION_BAND, 2 MISSION_PRIORS,
+// 3 MISSION_WAYPOINT, 4 SIM_TICK, 5 MISSION_POLAR. The harness gives each frame the next counter of its ID and a good CRC-8, so the
 // fuzzer explores the block itself rather than the frame checks fuzz_lockstep covers; a header whose
 // option is odd gets the block CRC of the frames that follow it, so accepted blocks are reached too.
 // Properties: an accepted mission obeys check_mission; while an upload is refused or incomplete a
@@ -21,28 +21,31 @@ namespace {
 std::uint32_t no_cost(bool) { return 0; }
 namespace vp = gg::generated::vehicle;
 constexpr std::size_t rec = 8;
-constexpr int kinds = 5;
+constexpr int kinds = 6;
 constexpr std::uint32_t ids[kinds] = {GLIDER_MISSION_HEADER_FRAME_ID, GLIDER_MISSION_BAND_FRAME_ID,
                                       GLIDER_MISSION_PRIORS_FRAME_ID, GLIDER_MISSION_WAYPOINT_FRAME_ID,
-                                      GLIDER_SIM_TICK_FRAME_ID};
+                                      GLIDER_SIM_TICK_FRAME_ID,       GLIDER_MISSION_POLAR_FRAME_ID};
 constexpr int tick = 4;
 
-// The block CRC the firmware computes for the header at record h: the last band, the last priors and
-// the last of each waypoint index among the records after it (up to the next header), as the
+// The block CRC the firmware computes for the header at record h: the last band, the last priors, the
+// last polar and the last of each waypoint index among the records after it (up to the next header), as the
 // receiver keeps them.
 std::uint16_t block_crc_after(const std::uint8_t* data, std::size_t size, std::size_t h) {
     const int n = (data[h + 1] >> 4) | ((data[h + 2] & 0x01) << 4);
     const std::uint8_t* band = nullptr;
     const std::uint8_t* priors = nullptr;
+    const std::uint8_t* polar = nullptr;
     const std::uint8_t* wp[16] = {};
     for (std::size_t i = h + rec; i + rec <= size && data[i] % kinds != 0; i += rec) {
         if (data[i] % kinds == 1) band = data + i + 1;
         if (data[i] % kinds == 2) priors = data + i + 1;
+        if (data[i] % kinds == 5) polar = data + i + 1;
         if (data[i] % kinds == 3) wp[data[i + 1] & 0x0F] = data + i + 1;
     }
     std::uint16_t crc = gg::bus::crc16_ccitt(data + h + 1, 4);
     if (band != nullptr) crc = gg::bus::crc16_ccitt(band, 6, crc);
     if (priors != nullptr) crc = gg::bus::crc16_ccitt(priors, 6, crc);
+    if (polar != nullptr) crc = gg::bus::crc16_ccitt(polar, 6, crc);
     for (int k = 0; k < n && k < 16; ++k)
         if (wp[k] != nullptr) crc = gg::bus::crc16_ccitt(wp[k], 6, crc);
     return crc;

@@ -31,7 +31,7 @@ def main() -> None:
     (HERE / "fuzz_batch" / "one_step").write_bytes(encode_batch(msgs, 1))
     (HERE / "fuzz_batch" / "empty_batch").write_bytes(encode_batch([], 2))
     # Mission uploads (fuzz_mission's records: kind, bytes 0..5, option; fuzz_lockstep's frames)
-    kinds = {0x400: 0, 0x401: 1, 0x403: 2, 0x402: 3}  # fuzz_mission's kind of each frame ID; 4 is a tick
+    kinds = {0x400: 0, 0x401: 1, 0x403: 2, 0x402: 3, 0x404: 5}  # fuzz_mission's kind of each frame ID; 4 is a tick
     missions = {"three_waypoints": MissionBlock(waypoints=[(1500.0, 0.0), (1500.0, 1500.0), (0.0, 1500.0)],
                                                 yos_per_surfacing=3, dives=12),
                 "vertical_plane": MissionBlock(target_depth=60.0, dives=2, guidance="ldmax")}

@@ -3442,6 +3442,227 @@ bool glider_guidance_id_crc_is_in_phys_range(float value)
     return ((value >= 0.0f) && (value <= 255.0f));
 }
 
+int glider_guidance_polar_pack(
+    uint8_t *dst_p,
+    const struct glider_guidance_polar_t *src_p,
+    size_t size)
+{
+    uint16_t k;
+    uint16_t lift;
+
+    if (size < 8u) {
+        return (-EINVAL);
+    }
+
+    memset(&dst_p[0], 0, 8);
+
+    k = (uint16_t)src_p->k;
+    dst_p[0] |= pack_left_shift_u16(k, 0u, 0xffu);
+    dst_p[1] |= pack_right_shift_u16(k, 8u, 0x03u);
+    dst_p[1] |= pack_left_shift_u16(src_p->k_sigma, 2u, 0xfcu);
+    dst_p[2] |= pack_right_shift_u16(src_p->k_sigma, 6u, 0x0fu);
+    lift = (uint16_t)src_p->lift;
+    dst_p[2] |= pack_left_shift_u16(lift, 4u, 0xf0u);
+    dst_p[3] |= pack_right_shift_u16(lift, 4u, 0x3fu);
+    dst_p[3] |= pack_left_shift_u16(src_p->lift_sigma, 6u, 0xc0u);
+    dst_p[4] |= pack_right_shift_u16(src_p->lift_sigma, 2u, 0xffu);
+    dst_p[5] |= pack_left_shift_u8(src_p->valid, 0u, 0x01u);
+    dst_p[6] |= pack_left_shift_u8(src_p->counter, 0u, 0x0fu);
+    dst_p[7] |= pack_left_shift_u8(src_p->crc, 0u, 0xffu);
+
+    return (8);
+}
+
+int glider_guidance_polar_unpack(
+    struct glider_guidance_polar_t *dst_p,
+    const uint8_t *src_p,
+    size_t size)
+{
+    uint16_t k;
+    uint16_t lift;
+
+    if (size < 8u) {
+        return (-EINVAL);
+    }
+
+    k = unpack_right_shift_u16(src_p[0], 0u, 0xffu);
+    k |= unpack_left_shift_u16(src_p[1], 8u, 0x03u);
+
+    if ((k & (1u << 9)) != 0u) {
+        k |= 0xfc00u;
+    }
+
+    dst_p->k = (int16_t)k;
+    dst_p->k_sigma = unpack_right_shift_u16(src_p[1], 2u, 0xfcu);
+    dst_p->k_sigma |= unpack_left_shift_u16(src_p[2], 6u, 0x0fu);
+    lift = unpack_right_shift_u16(src_p[2], 4u, 0xf0u);
+    lift |= unpack_left_shift_u16(src_p[3], 4u, 0x3fu);
+
+    if ((lift & (1u << 9)) != 0u) {
+        lift |= 0xfc00u;
+    }
+
+    dst_p->lift = (int16_t)lift;
+    dst_p->lift_sigma = unpack_right_shift_u16(src_p[3], 6u, 0xc0u);
+    dst_p->lift_sigma |= unpack_left_shift_u16(src_p[4], 2u, 0xffu);
+    dst_p->valid = unpack_right_shift_u8(src_p[5], 0u, 0x01u);
+    dst_p->counter = unpack_right_shift_u8(src_p[6], 0u, 0x0fu);
+    dst_p->crc = unpack_right_shift_u8(src_p[7], 0u, 0xffu);
+
+    return (0);
+}
+
+int glider_guidance_polar_init(struct glider_guidance_polar_t *msg_p)
+{
+    if (msg_p == NULL) return -1;
+
+    memset(msg_p, 0, sizeof(struct glider_guidance_polar_t));
+
+    return 0;
+}
+
+int16_t glider_guidance_polar_k_encode(float value)
+{
+    return (int16_t)(value / 0.001f);
+}
+
+float glider_guidance_polar_k_decode(int16_t value)
+{
+    return ((float)value * 0.001f);
+}
+
+bool glider_guidance_polar_k_is_in_range(int16_t value)
+{
+    return ((value >= -512) && (value <= 511));
+}
+
+bool glider_guidance_polar_k_is_in_phys_range(float value)
+{
+    return ((value >= -0.512f) && (value <= 0.511f));
+}
+
+uint16_t glider_guidance_polar_k_sigma_encode(float value)
+{
+    return (uint16_t)(cantools_unsigned_from_double(value / 0.001f));
+}
+
+float glider_guidance_polar_k_sigma_decode(uint16_t value)
+{
+    return ((float)value * 0.001f);
+}
+
+bool glider_guidance_polar_k_sigma_is_in_range(uint16_t value)
+{
+    return (value <= 1023u);
+}
+
+bool glider_guidance_polar_k_sigma_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 1.023f));
+}
+
+int16_t glider_guidance_polar_lift_encode(float value)
+{
+    return (int16_t)(value / 0.001f);
+}
+
+float glider_guidance_polar_lift_decode(int16_t value)
+{
+    return ((float)value * 0.001f);
+}
+
+bool glider_guidance_polar_lift_is_in_range(int16_t value)
+{
+    return ((value >= -512) && (value <= 511));
+}
+
+bool glider_guidance_polar_lift_is_in_phys_range(float value)
+{
+    return ((value >= -0.512f) && (value <= 0.511f));
+}
+
+uint16_t glider_guidance_polar_lift_sigma_encode(float value)
+{
+    return (uint16_t)(cantools_unsigned_from_double(value / 0.001f));
+}
+
+float glider_guidance_polar_lift_sigma_decode(uint16_t value)
+{
+    return ((float)value * 0.001f);
+}
+
+bool glider_guidance_polar_lift_sigma_is_in_range(uint16_t value)
+{
+    return (value <= 1023u);
+}
+
+bool glider_guidance_polar_lift_sigma_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 1.023f));
+}
+
+uint8_t glider_guidance_polar_valid_encode(float value)
+{
+    return (uint8_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_guidance_polar_valid_decode(uint8_t value)
+{
+    return ((float)value);
+}
+
+bool glider_guidance_polar_valid_is_in_range(uint8_t value)
+{
+    return (value <= 1u);
+}
+
+bool glider_guidance_polar_valid_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 1.0f));
+}
+
+uint8_t glider_guidance_polar_counter_encode(float value)
+{
+    return (uint8_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_guidance_polar_counter_decode(uint8_t value)
+{
+    return ((float)value);
+}
+
+bool glider_guidance_polar_counter_is_in_range(uint8_t value)
+{
+    return (value <= 15u);
+}
+
+bool glider_guidance_polar_counter_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 15.0f));
+}
+
+uint8_t glider_guidance_polar_crc_encode(float value)
+{
+    return (uint8_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_guidance_polar_crc_decode(uint8_t value)
+{
+    return ((float)value);
+}
+
+bool glider_guidance_polar_crc_is_in_range(uint8_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool glider_guidance_polar_crc_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 255.0f));
+}
+
 int glider_mission_header_pack(
     uint8_t *dst_p,
     const struct glider_mission_header_t *src_p,
@@ -4248,6 +4469,205 @@ bool glider_mission_priors_crc_is_in_range(uint8_t value)
 }
 
 bool glider_mission_priors_crc_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 255.0f));
+}
+
+int glider_mission_polar_pack(
+    uint8_t *dst_p,
+    const struct glider_mission_polar_t *src_p,
+    size_t size)
+{
+    uint16_t k;
+    uint16_t lift;
+
+    if (size < 8u) {
+        return (-EINVAL);
+    }
+
+    memset(&dst_p[0], 0, 8);
+
+    k = (uint16_t)src_p->k;
+    dst_p[0] |= pack_left_shift_u16(k, 0u, 0xffu);
+    dst_p[1] |= pack_right_shift_u16(k, 8u, 0x03u);
+    dst_p[1] |= pack_left_shift_u16(src_p->k_sigma, 2u, 0xfcu);
+    dst_p[2] |= pack_right_shift_u16(src_p->k_sigma, 6u, 0x0fu);
+    lift = (uint16_t)src_p->lift;
+    dst_p[2] |= pack_left_shift_u16(lift, 4u, 0xf0u);
+    dst_p[3] |= pack_right_shift_u16(lift, 4u, 0x3fu);
+    dst_p[3] |= pack_left_shift_u16(src_p->lift_sigma, 6u, 0xc0u);
+    dst_p[4] |= pack_right_shift_u16(src_p->lift_sigma, 2u, 0xffu);
+    dst_p[6] |= pack_left_shift_u8(src_p->counter, 0u, 0x0fu);
+    dst_p[7] |= pack_left_shift_u8(src_p->crc, 0u, 0xffu);
+
+    return (8);
+}
+
+int glider_mission_polar_unpack(
+    struct glider_mission_polar_t *dst_p,
+    const uint8_t *src_p,
+    size_t size)
+{
+    uint16_t k;
+    uint16_t lift;
+
+    if (size < 8u) {
+        return (-EINVAL);
+    }
+
+    k = unpack_right_shift_u16(src_p[0], 0u, 0xffu);
+    k |= unpack_left_shift_u16(src_p[1], 8u, 0x03u);
+
+    if ((k & (1u << 9)) != 0u) {
+        k |= 0xfc00u;
+    }
+
+    dst_p->k = (int16_t)k;
+    dst_p->k_sigma = unpack_right_shift_u16(src_p[1], 2u, 0xfcu);
+    dst_p->k_sigma |= unpack_left_shift_u16(src_p[2], 6u, 0x0fu);
+    lift = unpack_right_shift_u16(src_p[2], 4u, 0xf0u);
+    lift |= unpack_left_shift_u16(src_p[3], 4u, 0x3fu);
+
+    if ((lift & (1u << 9)) != 0u) {
+        lift |= 0xfc00u;
+    }
+
+    dst_p->lift = (int16_t)lift;
+    dst_p->lift_sigma = unpack_right_shift_u16(src_p[3], 6u, 0xc0u);
+    dst_p->lift_sigma |= unpack_left_shift_u16(src_p[4], 2u, 0xffu);
+    dst_p->counter = unpack_right_shift_u8(src_p[6], 0u, 0x0fu);
+    dst_p->crc = unpack_right_shift_u8(src_p[7], 0u, 0xffu);
+
+    return (0);
+}
+
+int glider_mission_polar_init(struct glider_mission_polar_t *msg_p)
+{
+    if (msg_p == NULL) return -1;
+
+    memset(msg_p, 0, sizeof(struct glider_mission_polar_t));
+
+    return 0;
+}
+
+int16_t glider_mission_polar_k_encode(float value)
+{
+    return (int16_t)(value / 0.001f);
+}
+
+float glider_mission_polar_k_decode(int16_t value)
+{
+    return ((float)value * 0.001f);
+}
+
+bool glider_mission_polar_k_is_in_range(int16_t value)
+{
+    return ((value >= -512) && (value <= 511));
+}
+
+bool glider_mission_polar_k_is_in_phys_range(float value)
+{
+    return ((value >= -0.512f) && (value <= 0.511f));
+}
+
+uint16_t glider_mission_polar_k_sigma_encode(float value)
+{
+    return (uint16_t)(cantools_unsigned_from_double(value / 0.001f));
+}
+
+float glider_mission_polar_k_sigma_decode(uint16_t value)
+{
+    return ((float)value * 0.001f);
+}
+
+bool glider_mission_polar_k_sigma_is_in_range(uint16_t value)
+{
+    return (value <= 1023u);
+}
+
+bool glider_mission_polar_k_sigma_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 1.023f));
+}
+
+int16_t glider_mission_polar_lift_encode(float value)
+{
+    return (int16_t)(value / 0.001f);
+}
+
+float glider_mission_polar_lift_decode(int16_t value)
+{
+    return ((float)value * 0.001f);
+}
+
+bool glider_mission_polar_lift_is_in_range(int16_t value)
+{
+    return ((value >= -512) && (value <= 511));
+}
+
+bool glider_mission_polar_lift_is_in_phys_range(float value)
+{
+    return ((value >= -0.512f) && (value <= 0.511f));
+}
+
+uint16_t glider_mission_polar_lift_sigma_encode(float value)
+{
+    return (uint16_t)(cantools_unsigned_from_double(value / 0.001f));
+}
+
+float glider_mission_polar_lift_sigma_decode(uint16_t value)
+{
+    return ((float)value * 0.001f);
+}
+
+bool glider_mission_polar_lift_sigma_is_in_range(uint16_t value)
+{
+    return (value <= 1023u);
+}
+
+bool glider_mission_polar_lift_sigma_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 1.023f));
+}
+
+uint8_t glider_mission_polar_counter_encode(float value)
+{
+    return (uint8_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_mission_polar_counter_decode(uint8_t value)
+{
+    return ((float)value);
+}
+
+bool glider_mission_polar_counter_is_in_range(uint8_t value)
+{
+    return (value <= 15u);
+}
+
+bool glider_mission_polar_counter_is_in_phys_range(float value)
+{
+    return ((value >= 0.0f) && (value <= 15.0f));
+}
+
+uint8_t glider_mission_polar_crc_encode(float value)
+{
+    return (uint8_t)(cantools_unsigned_from_double(value));
+}
+
+float glider_mission_polar_crc_decode(uint8_t value)
+{
+    return ((float)value);
+}
+
+bool glider_mission_polar_crc_is_in_range(uint8_t value)
+{
+    (void)value;
+
+    return (true);
+}
+
+bool glider_mission_polar_crc_is_in_phys_range(float value)
 {
     return ((value >= 0.0f) && (value <= 255.0f));
 }

@@ -63,10 +63,12 @@ extern "C" {
 #define GLIDER_GUIDANCE_NAV_FRAME_ID (0x303u)
 #define GLIDER_GUIDANCE_DAC_FRAME_ID (0x304u)
 #define GLIDER_GUIDANCE_ID_FRAME_ID (0x305u)
+#define GLIDER_GUIDANCE_POLAR_FRAME_ID (0x306u)
 #define GLIDER_MISSION_HEADER_FRAME_ID (0x400u)
 #define GLIDER_MISSION_BAND_FRAME_ID (0x401u)
 #define GLIDER_MISSION_WAYPOINT_FRAME_ID (0x402u)
 #define GLIDER_MISSION_PRIORS_FRAME_ID (0x403u)
+#define GLIDER_MISSION_POLAR_FRAME_ID (0x404u)
 #define GLIDER_MISSION_ACK_FRAME_ID (0x410u)
 #define GLIDER_STEP_DONE_FRAME_ID (0x7f0u)
 
@@ -89,10 +91,12 @@ extern "C" {
 #define GLIDER_GUIDANCE_NAV_LENGTH (8u)
 #define GLIDER_GUIDANCE_DAC_LENGTH (8u)
 #define GLIDER_GUIDANCE_ID_LENGTH (8u)
+#define GLIDER_GUIDANCE_POLAR_LENGTH (8u)
 #define GLIDER_MISSION_HEADER_LENGTH (8u)
 #define GLIDER_MISSION_BAND_LENGTH (8u)
 #define GLIDER_MISSION_WAYPOINT_LENGTH (8u)
 #define GLIDER_MISSION_PRIORS_LENGTH (8u)
+#define GLIDER_MISSION_POLAR_LENGTH (8u)
 #define GLIDER_MISSION_ACK_LENGTH (8u)
 #define GLIDER_STEP_DONE_LENGTH (8u)
 
@@ -115,10 +119,12 @@ extern "C" {
 #define GLIDER_GUIDANCE_NAV_IS_EXTENDED (0)
 #define GLIDER_GUIDANCE_DAC_IS_EXTENDED (0)
 #define GLIDER_GUIDANCE_ID_IS_EXTENDED (0)
+#define GLIDER_GUIDANCE_POLAR_IS_EXTENDED (0)
 #define GLIDER_MISSION_HEADER_IS_EXTENDED (0)
 #define GLIDER_MISSION_BAND_IS_EXTENDED (0)
 #define GLIDER_MISSION_WAYPOINT_IS_EXTENDED (0)
 #define GLIDER_MISSION_PRIORS_IS_EXTENDED (0)
+#define GLIDER_MISSION_POLAR_IS_EXTENDED (0)
 #define GLIDER_MISSION_ACK_IS_EXTENDED (0)
 #define GLIDER_STEP_DONE_IS_EXTENDED (0)
 
@@ -133,6 +139,7 @@ extern "C" {
 #define GLIDER_GUIDANCE_STATUS_CYCLE_TIME_MS (100u)
 #define GLIDER_GUIDANCE_EST_CYCLE_TIME_MS (100u)
 #define GLIDER_GUIDANCE_ID_CYCLE_TIME_MS (1000u)
+#define GLIDER_GUIDANCE_POLAR_CYCLE_TIME_MS (1000u)
 #define GLIDER_STEP_DONE_CYCLE_TIME_MS (100u)
 
 /* Signal choices. */
@@ -269,10 +276,12 @@ extern "C" {
 #define GLIDER_GUIDANCE_NAV_NAME "GUIDANCE_NAV"
 #define GLIDER_GUIDANCE_DAC_NAME "GUIDANCE_DAC"
 #define GLIDER_GUIDANCE_ID_NAME "GUIDANCE_ID"
+#define GLIDER_GUIDANCE_POLAR_NAME "GUIDANCE_POLAR"
 #define GLIDER_MISSION_HEADER_NAME "MISSION_HEADER"
 #define GLIDER_MISSION_BAND_NAME "MISSION_BAND"
 #define GLIDER_MISSION_WAYPOINT_NAME "MISSION_WAYPOINT"
 #define GLIDER_MISSION_PRIORS_NAME "MISSION_PRIORS"
+#define GLIDER_MISSION_POLAR_NAME "MISSION_POLAR"
 #define GLIDER_MISSION_ACK_NAME "MISSION_ACK"
 #define GLIDER_STEP_DONE_NAME "STEP_DONE"
 
@@ -383,6 +392,13 @@ extern "C" {
 #define GLIDER_GUIDANCE_ID_VALID_NAME "valid"
 #define GLIDER_GUIDANCE_ID_COUNTER_NAME "counter"
 #define GLIDER_GUIDANCE_ID_CRC_NAME "crc"
+#define GLIDER_GUIDANCE_POLAR_K_NAME "K"
+#define GLIDER_GUIDANCE_POLAR_K_SIGMA_NAME "K_sigma"
+#define GLIDER_GUIDANCE_POLAR_LIFT_NAME "lift"
+#define GLIDER_GUIDANCE_POLAR_LIFT_SIGMA_NAME "lift_sigma"
+#define GLIDER_GUIDANCE_POLAR_VALID_NAME "valid"
+#define GLIDER_GUIDANCE_POLAR_COUNTER_NAME "counter"
+#define GLIDER_GUIDANCE_POLAR_CRC_NAME "crc"
 #define GLIDER_MISSION_HEADER_VERSION_NAME "version"
 #define GLIDER_MISSION_HEADER_WAYPOINTS_NAME "waypoints"
 #define GLIDER_MISSION_HEADER_GUIDANCE_NAME "guidance"
@@ -409,6 +425,12 @@ extern "C" {
 #define GLIDER_MISSION_PRIORS_BALLAST_SIGMA_NAME "ballast_sigma"
 #define GLIDER_MISSION_PRIORS_COUNTER_NAME "counter"
 #define GLIDER_MISSION_PRIORS_CRC_NAME "crc"
+#define GLIDER_MISSION_POLAR_K_NAME "K"
+#define GLIDER_MISSION_POLAR_K_SIGMA_NAME "K_sigma"
+#define GLIDER_MISSION_POLAR_LIFT_NAME "lift"
+#define GLIDER_MISSION_POLAR_LIFT_SIGMA_NAME "lift_sigma"
+#define GLIDER_MISSION_POLAR_COUNTER_NAME "counter"
+#define GLIDER_MISSION_POLAR_CRC_NAME "crc"
 #define GLIDER_MISSION_ACK_REASON_NAME "reason"
 #define GLIDER_MISSION_ACK_VERSION_NAME "version"
 #define GLIDER_MISSION_ACK_WAYPOINTS_NAME "waypoints"
@@ -1427,9 +1449,77 @@ struct glider_guidance_id_t {
 };
 
 /**
+ * Signals in message GUIDANCE_POLAR.
+ *
+ * The polar's shape the vehicle flies, every GGCycleSteps steps (half a cycle after GUIDANCE_ID), in MISSION_POLAR's layout and scaling: a polar fit's once one is flown (polar_fit.hpp), else the mission's priors; a log's last valid frame is the next mission's (glider-tools telemetry priors).
+ *
+ * All signal values are as on the CAN bus.
+ */
+struct glider_guidance_polar_t {
+    /**
+     * Induced-drag factor K flown, as a fraction of the vehicle file's, less 1 (saturated at the ends of its range).
+     *
+     * Range: -512..511 (-0.512..0.511 -)
+     * Scale: 0.001
+     * Offset: 0
+     */
+    int16_t k;
+
+    /**
+     * 1-sigma of that K, as a fraction of the file's: the fit's posterior, or the prior's (saturated at the top of its range).
+     *
+     * Range: 0..1023 (0..1.023 -)
+     * Scale: 0.001
+     * Offset: 0
+     */
+    uint16_t k_sigma;
+
+    /**
+     * Lift slope C_L_alpha flown, as a fraction of the vehicle file's, less 1 (saturated at the ends of its range).
+     *
+     * Range: -512..511 (-0.512..0.511 -)
+     * Scale: 0.001
+     * Offset: 0
+     */
+    int16_t lift;
+
+    /**
+     * 1-sigma of that lift slope, as a fraction of the file's (saturated at the top of its range).
+     *
+     * Range: 0..1023 (0..1.023 -)
+     * Scale: 0.001
+     * Offset: 0
+     */
+    uint16_t lift_sigma;
+
+    /**
+     * 0: not to be carried over: the estimator has diverged or is not finite.
+     *
+     * Range: 0..1 (0..1 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t valid;
+
+    /**
+     * Range: 0..15 (0..15 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t counter;
+
+    /**
+     * Range: 0..255 (0..255 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t crc;
+};
+
+/**
  * Signals in message MISSION_HEADER.
  *
- * Mission upload (issue 12), first frame of a block: a header starts a new block. The block is the header, MISSION_BAND, MISSION_PRIORS and one MISSION_WAYPOINT per waypoint (any order after the header); the firmware answers MISSION_ACK once it has them all. Taken before the first step only.
+ * Mission upload (issue 12), first frame of a block: a header starts a new block. The block is the header, MISSION_BAND, MISSION_PRIORS, MISSION_POLAR and one MISSION_WAYPOINT per waypoint (any order after the header); the firmware answers MISSION_ACK once it has them all. Taken before the first step only.
  *
  * All signal values are as on the CAN bus.
  */
@@ -1498,7 +1588,7 @@ struct glider_mission_header_t {
     uint8_t identify_polar;
 
     /**
-     * CRC-16/CCITT-FALSE (poly 0x1021, init 0xFFFF, no reflection, no xor-out) over bytes 0..3 of this header, bytes 0..5 of MISSION_BAND, bytes 0..5 of MISSION_PRIORS, then bytes 0..5 of each MISSION_WAYPOINT in index order.
+     * CRC-16/CCITT-FALSE (poly 0x1021, init 0xFFFF, no reflection, no xor-out) over bytes 0..3 of this header, bytes 0..5 of MISSION_BAND, bytes 0..5 of MISSION_PRIORS, bytes 0..5 of MISSION_POLAR, then bytes 0..5 of each MISSION_WAYPOINT in index order.
      *
      * Range: 0..65535 (0..65535 -)
      * Scale: 1
@@ -1620,7 +1710,7 @@ struct glider_mission_waypoint_t {
 /**
  * Signals in message MISSION_PRIORS.
  *
- * Mission upload (format 2): what the vehicle is believed to be at the start, the priors of its identification (the mission spec's prior_* keys, whose ranges the firmware checks).
+ * Mission upload (format 2): what the vehicle is believed to be at the start, the priors of its identification (the mission spec's prior_drag and prior_ballast keys and their sigmas, whose ranges the firmware checks).
  *
  * All signal values are as on the CAN bus.
  */
@@ -1660,6 +1750,65 @@ struct glider_mission_priors_t {
      * Offset: 0
      */
     uint16_t ballast_sigma;
+
+    /**
+     * Range: 0..15 (0..15 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t counter;
+
+    /**
+     * Range: 0..255 (0..255 -)
+     * Scale: 1
+     * Offset: 0
+     */
+    uint8_t crc;
+};
+
+/**
+ * Signals in message MISSION_POLAR.
+ *
+ * Mission upload (format 3): the polar's shape at the start, the priors of the polar fit (the mission spec's prior_K and prior_lift keys and their sigmas, whose ranges the firmware checks).
+ *
+ * All signal values are as on the CAN bus.
+ */
+struct glider_mission_polar_t {
+    /**
+     * Induced-drag factor K at the start as a fraction of the vehicle file's, less 1.
+     *
+     * Range: -512..511 (-0.512..0.511 -)
+     * Scale: 0.001
+     * Offset: 0
+     */
+    int16_t k;
+
+    /**
+     * 1-sigma of that K, as a fraction of the file's.
+     *
+     * Range: 0..1023 (0..1.023 -)
+     * Scale: 0.001
+     * Offset: 0
+     */
+    uint16_t k_sigma;
+
+    /**
+     * Lift slope C_L_alpha at the start as a fraction of the vehicle file's, less 1.
+     *
+     * Range: -512..511 (-0.512..0.511 -)
+     * Scale: 0.001
+     * Offset: 0
+     */
+    int16_t lift;
+
+    /**
+     * 1-sigma of that lift slope, as a fraction of the file's.
+     *
+     * Range: 0..1023 (0..1.023 -)
+     * Scale: 0.001
+     * Offset: 0
+     */
+    uint16_t lift_sigma;
 
     /**
      * Range: 0..15 (0..15 -)
@@ -6675,6 +6824,323 @@ bool glider_guidance_id_crc_is_in_range(uint8_t value);
 bool glider_guidance_id_crc_is_in_phys_range(float value);
 
 /**
+ * Pack message GUIDANCE_POLAR.
+ *
+ * @param[out] dst_p Buffer to pack the message into.
+ * @param[in] src_p Data to pack.
+ * @param[in] size Size of dst_p.
+ *
+ * @return Size of packed data, or negative error code.
+ */
+int glider_guidance_polar_pack(
+    uint8_t *dst_p,
+    const struct glider_guidance_polar_t *src_p,
+    size_t size);
+
+/**
+ * Unpack message GUIDANCE_POLAR.
+ *
+ * @param[out] dst_p Object to unpack the message into.
+ * @param[in] src_p Message to unpack.
+ * @param[in] size Size of src_p.
+ *
+ * @return zero(0) or negative error code.
+ */
+int glider_guidance_polar_unpack(
+    struct glider_guidance_polar_t *dst_p,
+    const uint8_t *src_p,
+    size_t size);
+
+/**
+ * Init message fields to default values from GUIDANCE_POLAR.
+ *
+ * @param[in] msg_p Message to init.
+ *
+ * @return zero(0) on success or (-1) in case of nullptr argument.
+ */
+int glider_guidance_polar_init(struct glider_guidance_polar_t *msg_p);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+int16_t glider_guidance_polar_k_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_guidance_polar_k_decode(int16_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_polar_k_is_in_range(int16_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_polar_k_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint16_t glider_guidance_polar_k_sigma_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_guidance_polar_k_sigma_decode(uint16_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_polar_k_sigma_is_in_range(uint16_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_polar_k_sigma_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+int16_t glider_guidance_polar_lift_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_guidance_polar_lift_decode(int16_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_polar_lift_is_in_range(int16_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_polar_lift_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint16_t glider_guidance_polar_lift_sigma_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_guidance_polar_lift_sigma_decode(uint16_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_polar_lift_sigma_is_in_range(uint16_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_polar_lift_sigma_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_guidance_polar_valid_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_guidance_polar_valid_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_polar_valid_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_polar_valid_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_guidance_polar_counter_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_guidance_polar_counter_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_polar_counter_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_polar_counter_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_guidance_polar_crc_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_guidance_polar_crc_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_polar_crc_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_guidance_polar_crc_is_in_phys_range(float value);
+
+/**
  * Pack message MISSION_HEADER.
  *
  * @param[out] dst_p Buffer to pack the message into.
@@ -7861,6 +8327,283 @@ bool glider_mission_priors_crc_is_in_range(uint8_t value);
  * @return true if in range, false otherwise.
  */
 bool glider_mission_priors_crc_is_in_phys_range(float value);
+
+/**
+ * Pack message MISSION_POLAR.
+ *
+ * @param[out] dst_p Buffer to pack the message into.
+ * @param[in] src_p Data to pack.
+ * @param[in] size Size of dst_p.
+ *
+ * @return Size of packed data, or negative error code.
+ */
+int glider_mission_polar_pack(
+    uint8_t *dst_p,
+    const struct glider_mission_polar_t *src_p,
+    size_t size);
+
+/**
+ * Unpack message MISSION_POLAR.
+ *
+ * @param[out] dst_p Object to unpack the message into.
+ * @param[in] src_p Message to unpack.
+ * @param[in] size Size of src_p.
+ *
+ * @return zero(0) or negative error code.
+ */
+int glider_mission_polar_unpack(
+    struct glider_mission_polar_t *dst_p,
+    const uint8_t *src_p,
+    size_t size);
+
+/**
+ * Init message fields to default values from MISSION_POLAR.
+ *
+ * @param[in] msg_p Message to init.
+ *
+ * @return zero(0) on success or (-1) in case of nullptr argument.
+ */
+int glider_mission_polar_init(struct glider_mission_polar_t *msg_p);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+int16_t glider_mission_polar_k_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_mission_polar_k_decode(int16_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_polar_k_is_in_range(int16_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_polar_k_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint16_t glider_mission_polar_k_sigma_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_mission_polar_k_sigma_decode(uint16_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_polar_k_sigma_is_in_range(uint16_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_polar_k_sigma_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+int16_t glider_mission_polar_lift_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_mission_polar_lift_decode(int16_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_polar_lift_is_in_range(int16_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_polar_lift_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint16_t glider_mission_polar_lift_sigma_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_mission_polar_lift_sigma_decode(uint16_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_polar_lift_sigma_is_in_range(uint16_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_polar_lift_sigma_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_mission_polar_counter_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_mission_polar_counter_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_polar_counter_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_polar_counter_is_in_phys_range(float value);
+
+/**
+ * Encode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to encode.
+ *
+ * @return Encoded signal.
+ */
+uint8_t glider_mission_polar_crc_encode(float value);
+
+/**
+ * Decode given signal by applying scaling and offset.
+ *
+ * @param[in] value Signal to decode.
+ *
+ * @return Decoded signal.
+ */
+float glider_mission_polar_crc_decode(uint8_t value);
+
+/**
+ * Check that given signal is in allowed range.
+ *
+ * @param[in] value Signal to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_polar_crc_is_in_range(uint8_t value);
+
+/**
+ * Check that given physical value is in allowed range before encoding.
+ *
+ * Use this BEFORE calling _encode() to avoid silent integer overflow:
+ *   encode(-1.0) on a [0,100] signal wraps to 255 and passes is_in_range().
+ *   is_in_phys_range(-1.0) correctly returns false.
+ *
+ * @param[in] value Physical signal value to check.
+ *
+ * @return true if in range, false otherwise.
+ */
+bool glider_mission_polar_crc_is_in_phys_range(float value);
 
 /**
  * Pack message MISSION_ACK.

@@ -16,6 +16,8 @@
 namespace {
 namespace cv = gg::generated::can_vectors;
 constexpr int block_frames = static_cast<int>(sizeof(cv::mission_block) / sizeof(cv::mission_block[0]));
+// The block's order as glider_tools.mission_block sends it (checked by TheBlockIsSentInItsOrder)
+constexpr int kHeader = 0, kBand = 1, kPriors = 2, kPolar = 3, kWaypoint0 = 4;
 
 std::uint32_t no_cost(bool) { return 0; }
 
@@ -88,10 +90,25 @@ TEST(MissionUpload, TheEncodedBlockIsTheMissionItDescribes) {
     EXPECT_NEAR(c.priors.drag_sigma, 0.05f, 1e-6f);
     EXPECT_NEAR(c.priors.ballast, -15e-6f, 1e-11f);
     EXPECT_NEAR(c.priors.ballast_sigma, 5e-6f, 1e-11f);
+    // the polar's shape (MISSION_POLAR): LSB 0.001, exact to float
+    EXPECT_NEAR(c.priors.K, 0.14f, 1e-6f);
+    EXPECT_NEAR(c.priors.K_sigma, 0.04f, 1e-6f);
+    EXPECT_NEAR(c.priors.lift, -0.09f, 1e-6f);
+    EXPECT_NEAR(c.priors.lift_sigma, 0.03f, 1e-6f);
+    EXPECT_TRUE(c.priors.polar_known()) << "a carried fit is flown from the start";
     gg::bus::CanFrame out[gg::Lockstep::max_out];
     const int n = first_tick(ls, out);
     EXPECT_EQ(ls.steps(), 1u);
     EXPECT_GE(n, 8) << "a waypoint mission's step sends the rudder and the navigation frames";
+}
+
+TEST(MissionUpload, TheBlockIsSentInItsOrder) {
+    ASSERT_EQ(block_frames, kWaypoint0 + 3);
+    EXPECT_EQ(cv::mission_block[kHeader].id, GLIDER_MISSION_HEADER_FRAME_ID);
+    EXPECT_EQ(cv::mission_block[kBand].id, GLIDER_MISSION_BAND_FRAME_ID);
+    EXPECT_EQ(cv::mission_block[kPriors].id, GLIDER_MISSION_PRIORS_FRAME_ID);
+    EXPECT_EQ(cv::mission_block[kPolar].id, GLIDER_MISSION_POLAR_FRAME_ID);
+    for (int i = kWaypoint0; i < block_frames; ++i) EXPECT_EQ(cv::mission_block[i].id, GLIDER_MISSION_WAYPOINT_FRAME_ID);
 }
 
 // The frames of one ID keep their counter's order (a frame from the past is refused), but the band,
@@ -100,7 +117,8 @@ TEST(MissionUpload, TheBandMayComeAfterTheWaypoints) {
     gg::Lockstep ls(gg::Config{}, no_cost);
     gg::bus::CanFrame out[gg::Lockstep::max_out];
     int n = 0;
-    for (int i : {0, 3, 4, 5, 2, 1}) n = ls.on_frame(frame(cv::mission_block[i]), out);
+    for (int i : {kHeader, kWaypoint0, kWaypoint0 + 1, kPolar, kWaypoint0 + 2, kPriors, kBand})
+        n = ls.on_frame(frame(cv::mission_block[i]), out);
     EXPECT_EQ(n, 1);
     EXPECT_EQ(ls.mission().state(), gg::bus::MissionLoader::State::ACCEPTED);
 }
@@ -142,15 +160,15 @@ TEST(MissionUpload, AnotherFormatVersionIsRefused) {
 TEST(MissionUpload, AWaypointBeyondTheCountIsRefused) {
     gg::Lockstep ls(gg::Config{}, no_cost);
     const int r = upload(ls, [](int i, gg::bus::CanFrame& f) {
-        if (i == 3) f.data[0] = static_cast<std::uint8_t>((f.data[0] & 0xF0u) | 0x05u);  // index 5 of 3
-        return i == 3;
+        if (i == kWaypoint0) f.data[0] = static_cast<std::uint8_t>((f.data[0] & 0xF0u) | 0x05u);  // index 5 of 3
+        return i == kWaypoint0;
     });
     EXPECT_EQ(r, reason(gg::Refusal::WAYPOINT_INDEX));
 }
 
 TEST(MissionUpload, AMissingWaypointLeavesItIncomplete) {
     gg::Lockstep ls(gg::Config{}, no_cost);
-    EXPECT_EQ(upload(ls, unchanged, 3), -1);
+    EXPECT_EQ(upload(ls, unchanged, kWaypoint0 + 1), -1);
     EXPECT_EQ(ls.mission().state(), gg::bus::MissionLoader::State::RECEIVING);
     gg::bus::CanFrame out[gg::Lockstep::max_out];
     EXPECT_EQ(first_tick(ls, out), 2);
@@ -238,6 +256,14 @@ TEST(CheckMission, RulesOfTheMissionSpec) {
     c = gg::Config{};
     c.priors.ballast = std::numeric_limits<float>::quiet_NaN();
     EXPECT_EQ(gg::check_mission(c), gg::Refusal::OUT_OF_RANGE);
+    c = gg::Config{};
+    c.priors.K = 0.6f;  // spec prior_K max +50 %
+    EXPECT_EQ(gg::check_mission(c), gg::Refusal::OUT_OF_RANGE);
+    c = gg::Config{};
+    c.priors.lift_sigma = std::numeric_limits<float>::quiet_NaN();
+    EXPECT_EQ(gg::check_mission(c), gg::Refusal::OUT_OF_RANGE);
+    c = gg::Config{};
+    EXPECT_FALSE(c.priors.polar_known()) << "the spec's defaults are the file's shape";
 }
 
 // The priors at the spec's edges, as the wire carries them (the raw value Python's encoder rounds to,
@@ -256,18 +282,33 @@ TEST(CheckMission, ThePriorsAtTheSpecsEdgesSurviveTheWire) {
         c.priors.ballast = wire(glider_mission_priors_ballast_decode, hi ? gg::spec::prior_ballast_max : gg::spec::prior_ballast_min);
         c.priors.ballast_sigma = wire(glider_mission_priors_ballast_sigma_decode,
                                       hi ? gg::spec::prior_ballast_sigma_max : gg::spec::prior_ballast_sigma_min);
+        c.priors.K = wire(glider_mission_polar_k_decode, hi ? gg::spec::prior_K_max : gg::spec::prior_K_min);
+        c.priors.K_sigma = wire(glider_mission_polar_k_sigma_decode, hi ? gg::spec::prior_K_sigma_max : gg::spec::prior_K_sigma_min);
+        c.priors.lift = wire(glider_mission_polar_lift_decode, hi ? gg::spec::prior_lift_max : gg::spec::prior_lift_min);
+        c.priors.lift_sigma = wire(glider_mission_polar_lift_sigma_decode,
+                                   hi ? gg::spec::prior_lift_sigma_max : gg::spec::prior_lift_sigma_min);
         EXPECT_EQ(gg::check_mission(c), gg::Refusal::ACCEPTED) << (hi ? "max" : "min") << " ballast " << c.priors.ballast;
     }
 }
 
-// Without MISSION_PRIORS the block is incomplete (format 2 carries it): never flown.
+// Without MISSION_PRIORS (format 2 on) or MISSION_POLAR (format 3) the block is incomplete: never flown.
 TEST(MissionUpload, ABlockWithoutItsPriorsIsIncomplete) {
     gg::Lockstep ls(gg::Config{}, no_cost);
     gg::bus::CanFrame out[gg::Lockstep::max_out];
     int n = 0;
-    for (int i : {0, 1, 3, 4, 5}) n = ls.on_frame(frame(cv::mission_block[i]), out);
+    for (int i = 0; i < block_frames; ++i)
+        if (i != kPriors) n = ls.on_frame(frame(cv::mission_block[i]), out);
     EXPECT_EQ(n, 0);
     EXPECT_EQ(ls.mission().state(), gg::bus::MissionLoader::State::RECEIVING);
+    EXPECT_EQ(first_tick(ls, out), 2) << "the refusal (INCOMPLETE) and STEP_DONE";
+    EXPECT_EQ(ls.steps(), 0u);
+}
+
+TEST(MissionUpload, ABlockWithoutItsPolarIsIncomplete) {
+    gg::Lockstep ls(gg::Config{}, no_cost);
+    EXPECT_EQ(upload(ls, unchanged, kPolar), -1);
+    EXPECT_EQ(ls.mission().state(), gg::bus::MissionLoader::State::RECEIVING);
+    gg::bus::CanFrame out[gg::Lockstep::max_out];
     EXPECT_EQ(first_tick(ls, out), 2) << "the refusal (INCOMPLETE) and STEP_DONE";
     EXPECT_EQ(ls.steps(), 0u);
 }

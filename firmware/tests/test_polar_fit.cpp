@@ -6,6 +6,7 @@
 #include <Eigen/LU>
 
 #include <cmath>
+#include <cstdio>
 
 #include "params.hpp"
 #include "polar_fit.hpp"
@@ -146,4 +147,31 @@ TEST(PolarFit, ThePosteriorCovarianceShrinksWithEachGlide) {
     EXPECT_LT(std::sqrt(two.covariance()(2, 2)), prior_lift);
     EXPECT_LT(three.covariance()(2, 2), two.covariance()(2, 2));
     EXPECT_LT(three.covariance()(1, 1), two.covariance()(1, 1));
+}
+
+// A carried fit (MISSION_POLAR: the last deployment's K and lift slope, at a sigma a third of the
+// spec's) is where the next fit starts and what its priors pull to: two glides of combo_updraft's
+// vehicle leave one direction to the priors, and centred on the truth's shape they keep it there
+// (offline: K -15.0 %, lift -9.9 %, C_D0 +24.8 %) where the file's left them at -17.9 %, -5.9 %, +23.5 %.
+TEST(PolarFit, ACarriedShapeIsThePriorTheNextFitStartsFrom) {
+    const gg::GlideReading r[2] = {reading_at(0.22f), reading_at(0.325f)};
+    const gg::PolarFit file = fitted(r, 2);
+    gg::FitPriors carried = kSpecPriors;
+    carried.K = kK;
+    carried.lift = kLift;
+    carried.K_sigma = kSpecPriors.K_sigma / 3.0f;
+    carried.lift_sigma = kSpecPriors.lift_sigma / 3.0f;
+    const gg::PolarFit next = fitted(r, 2, carried);
+    ASSERT_EQ(file.state(), gg::PolarFit::State::ACCEPTED);
+    ASSERT_EQ(next.state(), gg::PolarFit::State::ACCEPTED);
+    const auto err = [](const gg::PolarFit& f) {
+        return std::fabs(f.K() / vp::K - 1.0f - kK) + std::fabs(f.lift_scale() - 1.0f - kLift);
+    };
+    std::printf("K %+.4f lift %+.4f C_D0 %+.4f (file's priors: %+.4f %+.4f %+.4f)\n", next.K() / vp::K - 1.0f,
+                next.lift_scale() - 1.0f, next.C_D0() / vp::C_D0 - 1.0f, file.K() / vp::K - 1.0f, file.lift_scale() - 1.0f,
+                file.C_D0() / vp::C_D0 - 1.0f);
+    EXPECT_LT(err(next), 0.5f * err(file));
+    EXPECT_NEAR(next.K() / vp::K - 1.0f, kK, 0.02f);
+    EXPECT_NEAR(next.lift_scale() - 1.0f, kLift, 0.02f);
+    EXPECT_NEAR(next.C_D0() / vp::C_D0 - 1.0f, kDrag, 0.02f);
 }

@@ -339,6 +339,7 @@ CAN_VECTORS = [
     ("CMD_PUMP", {"pump_volume": 2.4343e-4, "step": 77, "drop_weight": 1}, 4),
     ("STEP_DONE", {"step": 77, "cost": 48211}, 4),
     ("GUIDANCE_ID", {"drag": 0.123, "drag_sigma": 0.031, "ballast": 2.85e-5, "ballast_sigma": 3.6e-6, "valid": 1}, 4),
+    ("GUIDANCE_POLAR", {"K": 0.13, "K_sigma": 0.042, "lift": -0.087, "lift_sigma": 0.031, "valid": 1}, 5),
 ]
 
 
@@ -346,7 +347,8 @@ CAN_VECTORS = [
 MISSION_VECTOR = {"target_depth": 100.0, "dives": 12, "guidance": "optimal", "depth_min": 5.0, "yos_per_surfacing": 3,
                   "capture_radius": 100.0, "steering": "crab",
                   "waypoints": [(1500.0, 0.0), (1500.0, 1500.5), (-250.5, 1500.0)],
-                  "prior_drag": 0.12, "prior_drag_sigma": 0.05, "prior_ballast": -15e-6, "prior_ballast_sigma": 5e-6}
+                  "prior_drag": 0.12, "prior_drag_sigma": 0.05, "prior_ballast": -15e-6, "prior_ballast_sigma": 5e-6,
+                  "prior_K": 0.14, "prior_K_sigma": 0.04, "prior_lift": -0.09, "prior_lift_sigma": 0.03}
 
 
 def _vector_row(fid: int, counter: int, data: bytes, what: str) -> str:

@@ -1,7 +1,8 @@
 """A mission as the frames that upload it (interfaces/glider.dbc: MISSION_HEADER, MISSION_BAND,
-MISSION_PRIORS, MISSION_WAYPOINT; the firmware answers MISSION_ACK). The layout, scaling and value
-tables are the DBC's, encoded by cantools; the block CRC is the DBC's CRC-16/CCITT-FALSE over bytes
-0..3 of the header and bytes 0..5 of the band, of the priors and of each waypoint in index order.
+MISSION_PRIORS, MISSION_POLAR, MISSION_WAYPOINT; the firmware answers MISSION_ACK). The layout,
+scaling and value tables are the DBC's, encoded by cantools; the block CRC is the DBC's
+CRC-16/CCITT-FALSE over bytes 0..3 of the header and bytes 0..5 of the band, of the priors, of the
+polar and of each waypoint in index order.
 The firmware's decoder is firmware/bus/mission_upload.cpp; its unit tests decode blocks this module
 wrote (generated/can_vectors.hpp)."""
 from __future__ import annotations
@@ -12,10 +13,22 @@ from dataclasses import dataclass, field
 from .can_codec import Encoder, load_db
 from .mission_spec import spec
 
-HEADER, BAND, PRIORS, WAYPOINT, ACK = "MISSION_HEADER", "MISSION_BAND", "MISSION_PRIORS", "MISSION_WAYPOINT", "MISSION_ACK"
-# MissionBlock's prior fields (the mission spec's prior_* keys) and the MISSION_PRIORS signals that
-# carry them: the key less its prefix
-PRIOR_SIGNALS = {k: k.removeprefix("prior_") for k in spec().mission if k.startswith("prior_")}
+HEADER, BAND, PRIORS, POLAR, WAYPOINT, ACK = ("MISSION_HEADER", "MISSION_BAND", "MISSION_PRIORS", "MISSION_POLAR",
+                                             "MISSION_WAYPOINT", "MISSION_ACK")
+# MissionBlock's prior fields (the mission spec's prior_* keys) and the signals that carry them, the
+# key less its prefix: in MISSION_PRIORS (drag, ballast) or MISSION_POLAR (K, lift), whichever has it
+_PRIOR_KEYS = [k for k in spec().mission if k.startswith("prior_")]
+
+
+def _prior_signals(frame: str) -> dict[str, str]:
+    names = {s.name for s in load_db().get_message_by_name(frame).signals}
+    return {k: k.removeprefix("prior_") for k in _PRIOR_KEYS if k.removeprefix("prior_") in names}
+
+
+PRIOR_SIGNALS, POLAR_SIGNALS = _prior_signals(PRIORS), _prior_signals(POLAR)
+if sorted(PRIOR_SIGNALS | POLAR_SIGNALS) != sorted(_PRIOR_KEYS):
+    raise RuntimeError(f"interfaces/mission.toml's prior_* keys {_PRIOR_KEYS} are not all MISSION_PRIORS or MISSION_POLAR "
+                       f"signals of interfaces/glider.dbc")
 PAYLOAD = 6  # data bytes 0..5 carry the signals (6: counter, 7: CRC-8)
 
 
@@ -41,6 +54,10 @@ class MissionBlock:
     prior_drag_sigma: float = field(default_factory=lambda: spec().mission["prior_drag_sigma"].value)
     prior_ballast: float = field(default_factory=lambda: spec().mission["prior_ballast"].value)
     prior_ballast_sigma: float = field(default_factory=lambda: spec().mission["prior_ballast_sigma"].value)
+    prior_K: float = field(default_factory=lambda: spec().mission["prior_K"].value)
+    prior_K_sigma: float = field(default_factory=lambda: spec().mission["prior_K_sigma"].value)
+    prior_lift: float = field(default_factory=lambda: spec().mission["prior_lift"].value)
+    prior_lift_sigma: float = field(default_factory=lambda: spec().mission["prior_lift_sigma"].value)
     version: int = field(default_factory=lambda: spec().params["mission_format_version"].value)
 
 
@@ -58,7 +75,8 @@ def block_values(m: MissionBlock) -> list[tuple[str, dict]]:
               "identify_polar": int(m.identify_polar)}
     out = [(HEADER, header), (BAND, {"depth_min": m.depth_min, "depth_max": m.target_depth,
                                      "capture_radius": m.capture_radius}),
-           (PRIORS, {sig: getattr(m, key) for key, sig in PRIOR_SIGNALS.items()})]
+           (PRIORS, {sig: getattr(m, key) for key, sig in PRIOR_SIGNALS.items()}),
+           (POLAR, {sig: getattr(m, key) for key, sig in POLAR_SIGNALS.items()})]
     out += [(WAYPOINT, {"index": i, "east": e, "north": n}) for i, (e, n) in enumerate(m.waypoints)]
     return out
 
@@ -118,8 +136,8 @@ def accepted_mission(frames) -> MissionBlock | None:
             break
         if name == BAND:
             m.depth_min, m.target_depth, m.capture_radius = v["depth_min"], v["depth_max"], v["capture_radius"]
-        elif name == PRIORS:
-            for key, sig in PRIOR_SIGNALS.items():
+        elif name in (PRIORS, POLAR):
+            for key, sig in (PRIOR_SIGNALS if name == PRIORS else POLAR_SIGNALS).items():
                 setattr(m, key, float(v[sig]))
         elif name == WAYPOINT:
             wps[int(v["index"])] = (float(v["east"]), float(v["north"]))

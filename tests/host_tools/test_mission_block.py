@@ -7,8 +7,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from glider_tools.can_codec import Checker, Encoder, load_db
-from glider_tools.mission_block import (ACK, PRIOR_SIGNALS, MissionBlock, accepted_mission, block_crc,
-                                        crc16_ccitt, encode_block)
+from glider_tools.mission_block import (ACK, POLAR_SIGNALS, PRIOR_SIGNALS, MissionBlock, accepted_mission,
+                                        block_crc, crc16_ccitt, encode_block)
 from glider_tools.mission_spec import spec
 
 S = spec()
@@ -29,7 +29,8 @@ def test_the_frames_carry_every_mission_the_spec_allows():
     for (msg, name), key in {("MISSION_BAND", "depth_max"): "target_depth", ("MISSION_BAND", "depth_min"): "depth_min",
                              ("MISSION_BAND", "capture_radius"): "capture_radius", ("MISSION_HEADER", "dives"): "dives",
                              ("MISSION_HEADER", "yos"): "yos_per_surfacing",
-                             **{("MISSION_PRIORS", sig): key for key, sig in PRIOR_SIGNALS.items()}}.items():
+                             **{("MISSION_PRIORS", sig): key for key, sig in PRIOR_SIGNALS.items()},
+                             **{("MISSION_POLAR", sig): key for key, sig in POLAR_SIGNALS.items()}}.items():
         lo, hi = _range(key)
         assert sig(msg, name).minimum <= lo and hi <= sig(msg, name).maximum, (msg, name)
     n = S.params["max_waypoints"].value
@@ -59,7 +60,7 @@ missions = st.builds(
     waypoints=st.lists(st.tuples(st.floats(-1e6, 1e6), st.floats(-1e6, 1e6)), max_size=S.params["max_waypoints"].value),
     depth_min=st.floats(*_range("depth_min")), yos_per_surfacing=st.integers(*_range("yos_per_surfacing")),
     capture_radius=st.floats(*_range("capture_radius")), steering=st.sampled_from(S.mission["steering"].choices),
-    identify_polar=st.booleans(), **{key: st.floats(*_range(key)) for key in PRIOR_SIGNALS})
+    identify_polar=st.booleans(), **{key: st.floats(*_range(key)) for key in PRIOR_SIGNALS | POLAR_SIGNALS})
 
 
 @settings(max_examples=60, deadline=None)
@@ -67,7 +68,8 @@ missions = st.builds(
 def test_a_mission_comes_back_from_its_frames(m):
     frames = encode_block(m, Encoder())
     dec = _decoded(frames)
-    assert [n for n, _ in dec] == ["MISSION_HEADER", "MISSION_BAND", "MISSION_PRIORS"] + ["MISSION_WAYPOINT"] * len(m.waypoints)
+    assert [n for n, _ in dec] == (["MISSION_HEADER", "MISSION_BAND", "MISSION_PRIORS", "MISSION_POLAR"]
+                                   + ["MISSION_WAYPOINT"] * len(m.waypoints))
     header_bytes = frames[0][1]
     assert dec[0][1]["block_crc"] == block_crc(header_bytes, [d for _, d in frames[1:]])
     ack = (ACK, {"reason": 0, "block_crc": dec[0][1]["block_crc"]})
@@ -80,7 +82,7 @@ def test_a_mission_comes_back_from_its_frames(m):
     assert len(back.waypoints) == len(m.waypoints)
     for (e, n), (e2, n2) in zip(m.waypoints, back.waypoints):
         assert abs(e - e2) <= 0.25 and abs(n - n2) <= 0.25                  # 0.5 m LSB, rounded
-    for key in ("prior_drag", "prior_drag_sigma"):                          # 0.001 LSB, rounded
+    for key in ("prior_drag", "prior_drag_sigma", *POLAR_SIGNALS):          # 0.001 LSB, rounded
         assert getattr(back, key) == pytest.approx(getattr(m, key), abs=0.0005 + 1e-12)
     for key in ("prior_ballast", "prior_ballast_sigma"):                    # 0.1 cc LSB, rounded
         assert getattr(back, key) == pytest.approx(getattr(m, key), abs=0.5e-7 + 1e-15)
@@ -107,3 +109,5 @@ def test_what_the_frames_cannot_carry_is_refused_with_its_signal():
         encode_block(MissionBlock(steering="zigzag"))
     with pytest.raises(ValueError, match="MISSION_PRIORS.drag_sigma"):
         encode_block(MissionBlock(prior_drag_sigma=2.0))
+    with pytest.raises(ValueError, match="MISSION_POLAR.K"):
+        encode_block(MissionBlock(prior_K=0.6))

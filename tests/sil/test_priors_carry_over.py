@@ -49,3 +49,32 @@ def test_the_next_deployment_starts_from_what_the_last_one_learnt(tmp_path):
     achievable = optima.achievable(sc, plant_vehicle(sc)).range_m
     assert not res.stalled and res.surfaced
     assert res.range_m / achievable >= 0.997  # measured 0.9986; the first flight 0.9972
+
+
+def test_a_fitted_polar_shape_is_carried_to_the_next_deployment(tmp_path):
+    """K +15 % in a -0.1 m/s head current. The first flight flies the identification leg
+    (identify_polar) and fits C_D0 and K apart; its GUIDANCE_POLAR frames carry the fitted K and lift
+    slope with their posterior sigmas, and the next flight, without a leg, flies that shape from its
+    first step (MISSION_POLAR). [Measured 2026-12-24: see the figures printed; the first flight
+    0.9904 of the achievable optimum, without the leg and without priors 0.9882.]"""
+    first_sc = load_scenario("mismatch_induced_plus15_identify.toml")
+    file = load_vehicle(DEFAULT_VEHICLE)
+    first = tmp_path / "first"
+    run(first_sc, first)
+    got = priors_from(read_frames(first / "can.log"), widen_drag=WIDEN_DRAG)
+    p = got["priors"]
+    last = _guidance(first)[-1]
+    assert p["K"] == pytest.approx(last["x_K"] / file.K - 1.0, abs=0.5e-3 + 1e-6)  # half the frame's LSB
+    assert p["lift"] == pytest.approx(last["x_lift_scale"] - 1.0, abs=0.5e-3 + 1e-6)
+    assert 0.08 < p["K"] < 0.22 and p["K_sigma"] < 0.15  # it learnt K the truth's way, better than the spec's prior
+
+    sc = dataclasses.replace(first_sc, mission=dataclasses.replace(first_sc.mission, identify_polar=False),
+                             priors=Priors(**p))
+    second = tmp_path / "second"
+    res = run(sc, second)
+    g0 = _guidance(second)[0]
+    assert g0["x_K"] == pytest.approx(file.K * (1.0 + p["K"]), rel=1e-5)  # flown from the first step
+    achievable = optima.achievable(sc, plant_vehicle(sc)).range_m
+    print(p, f"second flight {res.range_m / achievable:.4f} of the achievable optimum")
+    assert not res.stalled and res.surfaced
+    assert res.range_m / achievable >= 0.99
