@@ -62,16 +62,20 @@ GlideTarget glide_target(float u_c, const FlightEstimator& est, Guidance guidanc
 }
 
 // A polar shape carried from the last deployment (MISSION_POLAR: its fit, GUIDANCE_POLAR) is flown
-// from the start, as that flight flew it once fitted: its K and lift scale with the prior drag, and
-// the priors' sigmas as the fit's covariance (uncorrelated: the frame carries no correlations, so a
-// held glide's alpha sigma is the wider for it). Later fits start from it (follow_polar_fit). Its
-// landmarks are searched here (about 23,000 M4F instructions, once, before the first step).
+// from the start, as that flight flew it once fitted: its K and lift scale with the prior drag. Later
+// fits start from it and are pulled to it at its sigmas (follow_polar_fit). The stall cap of a held
+// glide (held_alpha_sigma) reads it at no less than the spec's sigmas until this flight's own fit is
+// accepted: a fit's posterior says what its own glides left unknown, not how far the vehicle is from
+// it. Carried at its posterior (lift -0.8 % at 6.6 %, K -19 % at 3 %; truth -10 %, -15 %), combo_updraft
+// seed 3's next flight held alpha 0.133 read, 0.178 true, past the stall (SIL, measured 2026-12-24).
+// Its landmarks are searched here (about 23,000 M4F instructions, once, before the first step).
 [[gnu::cold]] void GuidanceLoop::carry_polar_prior() {
     const Priors& p = cfg_.priors;
     if (!p.polar_known()) return;
     fit_K_ = vp::K * (1.0f + p.K);
     fit_lift_ = 1.0f + p.lift;
-    fit_cov_ = Eigen::Vector3f(p.drag_sigma * p.drag_sigma, p.K_sigma * p.K_sigma, p.lift_sigma * p.lift_sigma).asDiagonal();
+    const float sK = std::fmax(p.K_sigma, spec::prior_K_sigma), sL = std::fmax(p.lift_sigma, spec::prior_lift_sigma);
+    fit_cov_ = Eigen::Vector3f(p.drag_sigma * p.drag_sigma, sK * sK, sL * sL).asDiagonal();
     fit_flown_ = true;
     polar_ = Polar::make(vp::C_D0 + est_.drag_offset(), fit_K_, fit_lift_);  // its landmarks now, at init
 }

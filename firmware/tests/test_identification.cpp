@@ -357,3 +357,27 @@ TEST(Identification, TheMissionsDragPriorStartsTheEstimateButNotTheFloor) {
     }
     EXPECT_GT(floored, 100);
 }
+
+// A polar shape carried from the last deployment (MISSION_POLAR) is flown from the first step, and
+// the fit starts from it; the stall cap of a held glide reads it at no less than the spec's sigmas
+// until this flight's own fit (combo_updraft seed 3's shape, carried at its posterior, was 9 % off in
+// lift at a 6.6 % sigma, and its next flight held past the stall: GuidanceLoop::carry_polar_prior).
+TEST(Identification, ACarriedPolarShapeIsFlownFromTheFirstStepAtTheSpecsSigmasOrMore) {
+    DraggyDive d;
+    d.cfg.priors.K = -0.19f;
+    d.cfg.priors.K_sigma = 0.03f;
+    d.cfg.priors.lift = -0.008f;
+    d.cfg.priors.lift_sigma = 0.066f;
+    ASSERT_TRUE(d.cfg.priors.polar_known());
+    d.loop = gg::GuidanceLoop(d.cfg);
+    d.step();
+    EXPECT_FLOAT_EQ(d.out.K_est, vp::K * (1.0f - 0.19f));
+    EXPECT_FLOAT_EQ(d.out.lift_scale_est, 1.0f - 0.008f);
+    EXPECT_TRUE(has(d.out, gg::FLAG_DRAG_IDENTIFIED)) << "the carried polar, not the compiled one";
+    EXPECT_FLOAT_EQ(d.out.K_sigma, gg::spec::prior_K_sigma);
+    EXPECT_FLOAT_EQ(d.out.lift_sigma, gg::spec::prior_lift_sigma);
+    DraggyDive file;  // the spec's priors: the file's shape, as before
+    file.step();
+    EXPECT_FLOAT_EQ(file.out.K_est, vp::K);
+    EXPECT_FLOAT_EQ(file.out.lift_scale_est, 1.0f);
+}

@@ -55,8 +55,9 @@ def test_a_fitted_polar_shape_is_carried_to_the_next_deployment(tmp_path):
     """K +15 % in a -0.1 m/s head current. The first flight flies the identification leg
     (identify_polar) and fits C_D0 and K apart; its GUIDANCE_POLAR frames carry the fitted K and lift
     slope with their posterior sigmas, and the next flight, without a leg, flies that shape from its
-    first step (MISSION_POLAR). [Measured 2026-12-24: see the figures printed; the first flight
-    0.9904 of the achievable optimum, without the leg and without priors 0.9882.]"""
+    first step (MISSION_POLAR). [Measured 2026-12-24: carried K +13.0 % (sigma 4.7 %), lift +2.4 %;
+    the second flight 0.9996 of the achievable optimum, the first 0.9904, without the leg and without
+    priors 0.9882.]"""
     first_sc = load_scenario("mismatch_induced_plus15_identify.toml")
     file = load_vehicle(DEFAULT_VEHICLE)
     first = tmp_path / "first"
@@ -78,3 +79,24 @@ def test_a_fitted_polar_shape_is_carried_to_the_next_deployment(tmp_path):
     print(p, f"second flight {res.range_m / achievable:.4f} of the achievable optimum")
     assert not res.stalled and res.surfaced
     assert res.range_m / achievable >= 0.99
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [1, 3])
+def test_a_carried_fit_of_a_held_glide_never_stalls_the_next_one(tmp_path, seed):
+    """combo_updraft (C_D0 +25 %, K -15 %, C_L_alpha -10 %, C_m_alpha +20 %, 0.05 m/s updraft): its held
+    dive fits the polar, and the next flight starts from that fit. Seed 3's fit is off (lift -0.8 %,
+    K -19 %) at posterior sigmas that do not cover it (6.6 %, 3 %): carried at them, the next flight
+    held alpha 0.178, past the stall (0.172). The stall cap now reads a carried shape at no less than
+    the spec's sigmas until the flight's own fit. [Measured 2026-12-24, first / second flight: seed 1
+    0.9784 / 0.9895 of the achievable optimum, max alpha 0.151 / 0.146, alpha RMS 0.41 / 0.14 deg;
+    seed 3 0.9724 / 0.9840, 0.171 / 0.163.]"""
+    sc = dataclasses.replace(load_scenario("mismatch_combo_updraft.toml"), seed=seed)
+    v = plant_vehicle(sc)
+    run(sc, tmp_path / "first")
+    p = priors_from(read_frames(tmp_path / "first" / "can.log"), widen_drag=WIDEN_DRAG)["priors"]
+    res = run(dataclasses.replace(sc, priors=Priors(**p)), tmp_path / "second")
+    frac = res.range_m / optima.achievable(sc, v).range_m
+    print(p, f"second flight {frac:.4f}, max alpha {res.max_alpha:.3f}")
+    assert not res.stalled and res.max_alpha < v.stall_margin * v.alpha_stall
+    assert frac >= 0.98
