@@ -6,6 +6,19 @@
 
 namespace gg::bus {
 
+namespace {
+// A kept payload (data bytes 0..5) as its message: the generated unpacker reads a whole 8-byte frame.
+template <class M, int N, class Unpack>
+M unpacked(const std::uint8_t (&kept)[N], Unpack unpack) {
+    static_assert(N <= 8, "a payload is part of one frame");
+    std::uint8_t frame[8] = {};
+    for (int i = 0; i < N; ++i) frame[i] = kept[i];
+    M m{};
+    unpack(&m, frame, 8);
+    return m;
+}
+}  // namespace
+
 bool is_mission_frame(std::uint32_t id) {
     return id == GLIDER_MISSION_HEADER_FRAME_ID || id == GLIDER_MISSION_BAND_FRAME_ID || id == GLIDER_MISSION_PRIORS_FRAME_ID ||
            id == GLIDER_MISSION_POLAR_FRAME_ID || id == GLIDER_MISSION_WAYPOINT_FRAME_ID;
@@ -67,9 +80,7 @@ bool MissionLoader::complete(const Config& base, MissionAck& ack) {
     glider_mission_header_t h;
     std::uint8_t frame[8] = {header_[0], header_[1], header_[2], header_[3], 0, 0, 0, 0};
     glider_mission_header_unpack(&h, frame, 8);
-    glider_mission_band_t b;
-    for (int i = 0; i < payload; ++i) frame[i] = band_[i];
-    glider_mission_band_unpack(&b, frame, 8);
+    const auto b = unpacked<glider_mission_band_t>(band_, glider_mission_band_unpack);
     Config c = base;
     c.target_depth = glider_mission_band_depth_max_decode(b.depth_max);
     c.depth_min = glider_mission_band_depth_min_decode(b.depth_min);
@@ -82,9 +93,7 @@ bool MissionLoader::complete(const Config& base, MissionAck& ack) {
     c.nav.count = n;
     decode_priors(c.priors);
     for (int i = 0; i < n; ++i) {
-        glider_mission_waypoint_t w;
-        for (int k = 0; k < payload; ++k) frame[k] = waypoints_[i][k];
-        glider_mission_waypoint_unpack(&w, frame, 8);
+        const auto w = unpacked<glider_mission_waypoint_t>(waypoints_[i], glider_mission_waypoint_unpack);
         c.nav.waypoints[i].east = glider_mission_waypoint_east_decode(w.east);
         c.nav.waypoints[i].north = glider_mission_waypoint_north_decode(w.north);
     }
@@ -99,17 +108,12 @@ bool MissionLoader::complete(const Config& base, MissionAck& ack) {
 
 // The priors of the vehicle's identification: MISSION_PRIORS (drag, ballast) and MISSION_POLAR (K, lift).
 void MissionLoader::decode_priors(Priors& p) const {
-    std::uint8_t frame[8] = {};
-    glider_mission_priors_t m;
-    for (int i = 0; i < payload; ++i) frame[i] = priors_[i];
-    glider_mission_priors_unpack(&m, frame, 8);
+    const auto m = unpacked<glider_mission_priors_t>(priors_, glider_mission_priors_unpack);
     p.drag = glider_mission_priors_drag_decode(m.drag);
     p.drag_sigma = glider_mission_priors_drag_sigma_decode(m.drag_sigma);
     p.ballast = glider_mission_priors_ballast_decode(m.ballast);
     p.ballast_sigma = glider_mission_priors_ballast_sigma_decode(m.ballast_sigma);
-    glider_mission_polar_t q;
-    for (int i = 0; i < payload; ++i) frame[i] = polar_[i];
-    glider_mission_polar_unpack(&q, frame, 8);
+    const auto q = unpacked<glider_mission_polar_t>(polar_, glider_mission_polar_unpack);
     p.K = glider_mission_polar_k_decode(q.k);
     p.K_sigma = glider_mission_polar_k_sigma_decode(q.k_sigma);
     p.lift = glider_mission_polar_lift_decode(q.lift);
