@@ -19,6 +19,7 @@ from glider_tools.mission_spec import spec  # noqa: E402
 from glider_tools.telemetry.mavlink_bridge import CUSTOM_MODE_BASE  # noqa: E402
 from glider_tools.telemetry.mavlink_params import parameters  # noqa: E402
 from glider_tools.vehicle import DEFAULT_VEHICLE  # noqa: E402
+from synthetic_dive import X_K_FRACTION, X_LIFT_SCALE  # noqa: E402
 
 
 class GroundStation:
@@ -87,10 +88,15 @@ def test_stream_has_submarine_heartbeat_our_modes_and_exact_times(netns, dive_lo
     assert abs(got["VFR_HUD"][-1].alt + 8.0) < 1e-3
     assert abs(got["LOCAL_POSITION_NED"][-1].z - 8.0) < 1e-6
     names = {n.name for n in got["NAMED_VALUE_FLOAT"]}
-    assert {"mass_pos", "pump_vol", "u_c_est", "w_c_est", "alpha_est", "drag_est", "ballast", "pitch_true",
-            "alpha_true"} == names
-    drag = [n.value for n in got["NAMED_VALUE_FLOAT"] if n.name == "drag_est"]
-    assert drag and all(abs(d - 0.10) < 1e-5 for d in drag)  # the synthetic log's x_C_D0 (0.0616) over the file's 0.056, less 1
+    assert {"mass_pos", "pump_vol", "u_c_est", "w_c_est", "alpha_est", "drag_est", "ballast", "K_est", "lift_est",
+            "alpha_sig", "mass_trim", "pitch_true", "alpha_true"} == names
+
+    def values(name):
+        return [n.value for n in got["NAMED_VALUE_FLOAT"] if n.name == name]
+    # what the glider learnt, as the frames that carry it to the next mission say it; float32 on the wire
+    assert values("drag_est") and all(abs(d - 0.10) < 1e-5 for d in values("drag_est"))  # 0.0616 over 0.056, less 1
+    assert values("K_est") and all(abs(k - X_K_FRACTION) < 1e-5 for k in values("K_est"))
+    assert values("lift_est") and all(abs(c - (X_LIFT_SCALE - 1.0)) < 1e-5 for c in values("lift_est"))
     # time_boot_ms is the sample's time, never 1 ms early (int(t*1000) of 0.1 k was, 95 of 10916)
     att = got["ATTITUDE"]
     assert all(a.time_boot_ms % 100 == 0 for a in att)

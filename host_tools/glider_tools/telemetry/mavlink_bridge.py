@@ -23,9 +23,11 @@ at any --speed, and nothing is dropped on the way):
   is; a real one dead-reckons: its estimate is in NAV_CONTROLLER_OUTPUT's bearing and distance).
 - In a waypoint mission (issue 12): MISSION_CURRENT 1 Hz and NAV_CONTROLLER_OUTPUT 2 Hz, and the
   uploaded waypoints on request (mavlink_nav.py); ATTITUDE's yaw is then the compass heading.
-- NAMED_VALUE_FLOAT 2 Hz: mass_pos, pump_vol, u_c_est, w_c_est, alpha_est, drag_est and ballast (the
-  identified C_D0 as a fraction of the vehicle file's less 1, and the ballast offset in m^3: what
-  GUIDANCE_ID carries), pitch_true, alpha_true.
+- NAMED_VALUE_FLOAT 2 Hz: mass_pos, pump_vol, u_c_est, w_c_est, alpha_est; what the glider has
+  learnt: drag_est and ballast (the identified C_D0 as a fraction of the vehicle file's less 1, and
+  the ballast offset in m^3: what GUIDANCE_ID carries), K_est and lift_est (the polar shape flown, K
+  and C_L_alpha as fractions of the file's less 1: what GUIDANCE_POLAR carries), alpha_sig (the held
+  alpha's 1-sigma, rad) and mass_trim (the pitch trim learnt, m); pitch_true, alpha_true.
 Answers: PARAM_REQUEST_LIST / PARAM_REQUEST_READ (mavlink_params.py), REQUEST_DATA_STREAM,
 MAV_CMD_SET/GET_MESSAGE_INTERVAL, MAV_CMD_REQUEST_MESSAGE, MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES,
 MAV_CMD_GET_HOME_POSITION, MISSION_REQUEST_LIST / MISSION_REQUEST_INT (the waypoints the firmware
@@ -309,7 +311,10 @@ class Bridge:
             vals += [("mass_pos", g["m_mass_position"]), ("pump_vol", g["m_pump_volume"]), ("u_c_est", g["x_u_c"]),
                      ("w_c_est", g["x_w_c"]), ("alpha_est", g["x_alpha"]),
                      # what it has learnt, as GUIDANCE_ID says it: C_D0 as a fraction of the file's less 1, m^3
-                     ("drag_est", g["x_C_D0"] / self.v.C_D0 - 1.0), ("ballast", g["x_ballast"])]
+                     ("drag_est", g["x_C_D0"] / self.v.C_D0 - 1.0), ("ballast", g["x_ballast"]),
+                     # and the polar shape flown, as GUIDANCE_POLAR says it (fractions of the file's less 1)
+                     ("K_est", g["x_K"] / self.v.K - 1.0), ("lift_est", g["x_lift_scale"] - 1.0),
+                     ("alpha_sig", g["x_alpha_sigma"]), ("mass_trim", g["x_mass_trim"])]
         if tr:
             vals += [("pitch_true", tr["s_theta"]), ("alpha_true", tr["s_alpha"])]
         for name, val in vals:
