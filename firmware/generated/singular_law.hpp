@@ -58,7 +58,7 @@ inline Result evaluate(float V, float gamma, float theta, float q, float W_m, fl
     const float t29 = t2*t5;
     const float t30 = V*V*V*V;
     const float t31 = alpha*t30;
-    const float t32 = powf(V, 5);
+    const float t32 = V*V*V*V*V;
     const float t33 = t30*t6;
     const float t34 = W_m*W_m;
     const float t35 = t17*t34;
@@ -78,7 +78,7 @@ inline Result evaluate(float V, float gamma, float theta, float q, float W_m, fl
     const float S3_g = t10*t12 + t16 - 8.27672086F*t4 + 16.8263216F*t5 + 45.2017508F*t7;
     const float S4a_x = V*(43.690492F*V*q*t0 + 35.4137711F*W_m*t19 + 0.374911169F*alpha*t0*t13 - t0*t22*t4 + 0.0710231209F*t13*t2 - 16.5534417F*t18 - t2*t23 + 16.2269106F*t2*t5 - t20*t21 - t20*t25);
     const float S4a_z = V*(W_m*t19*t22 + 87.3809839F*alpha*t18 + t0*t16 - t0*t23 - 51.9672128F*t0*t4 + 16.2269106F*t0*t5 - t15*t2 + t21*t29 + t25*t29 - t28*t3);
-    const float S4a_V = -0.00643427794F*powf(V, 6)*alpha + 87.3809839F*V*W_m*q*t2 + 2.99928935F*W_m*alpha*t13*t2 + 76.4415971F*W_m*alpha*t2*t5 + 15.5439658F*W_m*t0*t5 + 477.214772F*W_m*t2*t24*t5 + 0.162909342F*alpha*t32 + 35.4137711F*t0*t2*t34 - 0.303888048F*t10*t13 - 444.611653F*t10*t7 - t12*t36 - t22*t35 - 987.443365F*t24*t30 + 24.5700801F*t24*t32 - 365.088791F*t31;
+    const float S4a_V = 87.3809839F*V*W_m*q*t2 + 2.99928935F*W_m*alpha*t13*t2 + 76.4415971F*W_m*alpha*t2*t5 + 15.5439658F*W_m*t0*t5 + 477.214772F*W_m*t2*t24*t5 + 0.162909342F*alpha*t32 - 0.00643427794F*alpha*V*V*V*V*V*V + 35.4137711F*t0*t2*t34 - 0.303888048F*t10*t13 - 444.611653F*t10*t7 - t12*t36 - t22*t35 - 987.443365F*t24*t30 + 24.5700801F*t24*t32 - 365.088791F*t31;
     const float S4a_g = 129.428922F*W_m*alpha*t1 + 180.807003F*alpha*q*t5 + 0.374911169F*alpha*t10*t5 - t0*t2*t22*t34*t9 + t10*t28 - 561.183411F*t13*t6 + 66.9607089F*t13 - 987.443365F*t13*alpha*alpha*alpha*alpha + 0.257914162F*t30 + 0.00121890874F*t32 - 3.87879386F*t33 + 8.27672086F*t35*t9 + 47.8288524F*t36*t9 - 406.815757F*t37*t6 - 84.7310189F*t37 - 0.568184967F*t4*t5;
     const float S4b_x = 0;
     const float S4b_z = 0;

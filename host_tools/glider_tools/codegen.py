@@ -124,7 +124,9 @@ def singular_law_hpp(v: Vehicle) -> str:
     alpha = sp.Symbol("alpha", real=True)
     # Written in alpha = theta - gamma: expanding (theta - gamma)^2 in float cancels ~40x.
     exprs = [sp.expand(sp.sympify(c).subs(consts).subs(theta, alpha + gamma)) for row in rows for c in row]
-    expand_pow = create_expand_pow_optimization(4)
+    # every integer power as products (V^5 and V^6 are the highest the rows hold): libm's powf was
+    # 2.1 KiB of the M4F's flash and about 240 instructions a call, twice a step (QEMU icount)
+    expand_pow = create_expand_pow_optimization(6)
     repl, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("t"), optimizations="basic")
     # Chopped after the common subexpressions are found, so what remains is evaluated exactly as
     # before in single precision (the dropped terms lie below half an ulp of their sums).
