@@ -280,6 +280,10 @@ void GuidanceLoop::low_pass_pitch(bool att_ok, float dt) {
     theta_lp_started_ = true;
 }
 
+// A glide's target either learns drag or is held: one between the two gates does neither (mission.toml).
+static_assert(params::drag_id_alpha_fraction >= params::alpha_hold_from_fraction,
+              "drag_id_alpha_fraction below alpha_hold_from_fraction leaves glides that learn nothing");
+
 // The depth-rate residual against the steady glide of the low-passed pitch (z' = -V_r sin + w_c),
 // and its sensitivity to C_D0 by a finite difference on the same branch.
 void GuidanceLoop::update_from_depth_rate(Step& s) {
