@@ -772,8 +772,13 @@ void GuidanceLoop::on_dive(Step& s, Outputs& out) {
     const float leave_depth = steep_start_ ? params::dive_start_depth : params::underwater_depth;
     // From rest the vehicle sinks before it moves forward, at a flow angle beyond stall: on a
     // fraction of the dive weight that transient stays slow until the flow has turned.
-    const float volume = steep_start_ && last_depth_ < leave_depth ? params::dive_start_weight_fraction * params::dive_volume
-                                                                     : params::dive_volume;
+    float volume = steep_start_ && last_depth_ < leave_depth ? params::dive_start_weight_fraction * params::dive_volume
+                                                               : params::dive_volume;
+    // Past it, the rest of the weight comes in at dive_start_pump_rate: still slow, the vehicle sinks
+    // faster than it speeds up on a step of weight, and the flow angle overshoots (mission.toml).
+    // Volumes heavier are lower: the target falls toward the dive volume, never past it.
+    if (steep_start_ && last_depth_ >= leave_depth)
+        volume = std::fmax(volume, pump_target_ - params::dive_start_pump_rate * cfg_.dt);
     // Waiting holds the command where it is, not the feedback: a pump reading 30 cc high, held at
     // its reading each step, ran to full buoyancy in 8 s (the servo follows the command).
     pump_target_ = nose_down || s.t - mode_since_ > params::dive_wait_max ? volume : pump_cmd_ + pump_trim();

@@ -322,3 +322,40 @@ INSTANTIATE_TEST_SUITE_P(
                       StaleCase{"actuators", gg::Reason::STALE_ACTUATOR, false,
                                 [](gg::Inputs& in) { in.mass_position.value = std::nanf(""); }}),
     [](const ::testing::TestParamInfo<StaleCase>& i) { return std::string(i.param.name); });
+
+// A dive that leaves the surface from rest sinks on a fraction of the dive weight to
+// dive_start_depth, then takes the rest at dive_start_pump_rate, not at the pump's own 130 cc/s:
+// a step of weight on a vehicle still slow from rest overshot alpha to 0.1728 against a 0.1719
+// stall (SIL: 15 % less induced drag than the file's, a second dive's entry).
+TEST(Mission, AStartFromRestTakesTheDiveWeightGraduallyPastTheStartDepth) {
+    gg::Config cfg;
+    cfg.target_depth = 30.0f;
+    gg::GuidanceLoop loop(cfg);
+    test::Kinematic k;
+    k.volume = vp::pump_volume_max;  // floating, buoyant
+    k.theta = 0.3f;
+    gg::Outputs out;
+    const float light = gg::params::dive_start_weight_fraction * gg::params::dive_volume;
+    const float max_fall = gg::params::dive_start_pump_rate * cfg.dt;
+    float prev = k.volume, deepest_light = 0.0f;
+    int ramp_steps = 0;
+    for (int i = 0; i < 20000 && loop.mode() != gg::Mode::GLIDE_DOWN; ++i) {
+        loop.step(k.inputs(), out);
+        ASSERT_TRUE(std::isfinite(out.pump_volume_cmd));
+        if (k.depth < gg::params::dive_start_depth) {
+            EXPECT_GE(out.pump_volume_cmd, light - 1e-9f) << "at " << k.depth << " m";
+            if (out.pump_volume_cmd <= light + 1e-9f) deepest_light = k.depth;
+        } else if (out.pump_volume_cmd < light) {
+            EXPECT_GE(out.pump_volume_cmd - prev, -max_fall * 1.001f) << "at " << k.depth << " m";
+            ++ramp_steps;
+        }
+        prev = out.pump_volume_cmd;
+        k.advance(out, cfg.dt);
+    }
+    ASSERT_EQ(loop.mode(), gg::Mode::GLIDE_DOWN);
+    EXPECT_GT(deepest_light, 0.5f * gg::params::dive_start_depth);  // it did sink light first
+    EXPECT_NEAR(out.pump_volume_cmd, gg::params::dive_volume, gg::params::volume_tolerance);
+    // The rest of the weight took its ramp's time: (1 - fraction) of the dive volume at the rate.
+    const float ramp_s = (light - gg::params::dive_volume) / gg::params::dive_start_pump_rate;
+    EXPECT_NEAR(ramp_steps * cfg.dt, ramp_s, 1.0f);
+}

@@ -10,6 +10,7 @@ flew, where it was measured. Issue 10 asks >= 0.95 and no stall everywhere: ever
 """
 import dataclasses
 import math
+from pathlib import Path
 
 import pytest
 
@@ -290,6 +291,44 @@ def test_the_first_dive_from_the_surface_teaches_no_drag(firmware, tmp_path):
     assert main.max_alpha <= 0.12  # the glide's own 0.08-0.10 and the pull-up's, with a margin
     assert abs(est["C_D0"]["error_fraction"]) < spec().params["drag_fly_fraction"].value
 
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+def test_a_second_dive_from_the_surface_does_not_stall(firmware, tmp_path, seed):
+    """15 % less induced drag than the file's in a +0.1 m/s tail current (mismatch_induced_minus15),
+    two 30 m dives: the second leaves the surface from rest. It sinks light to
+    dive_start_depth, then took the rest of the dive weight at the pump's 130 cc/s while still slow
+    (0.15 m/s): alpha overshot to 0.1703 at 30 m (0.1726-0.1728 in 100 m dives, seeds 1-3: a stall
+    against 0.1719). At dive_start_pump_rate (15 cc/s) 0.1338, seed 2 0.1404 (0.1356 at 100 m); measured. The
+    first dive, from the seed's glide, reaches 0.108. Asserted: no stall, and alpha within 0.15 rad
+    (an eighth under the stall) for the whole mission."""
+    sc = load_scenario("mismatch_induced_minus15.toml")
+    sc = dataclasses.replace(sc, seed=seed, dives=2, target_depth=30.0)
+    v = plant_vehicle(sc)
+    main = run(sc, tmp_path / "main")
+    print(f"max alpha {main.max_alpha:.4f}", main.dives)
+    assert len(main.dives) == 2 and all(d["range_m"] is not None for d in main.dives)
+    assert not main.stalled, f"stalled: max alpha {main.max_alpha:.3f} rad against {v.alpha_stall:.3f}"
+    assert main.max_alpha <= 0.15
+
+
+MISMATCH_CASES = sorted(p.stem for p in (Path(__file__).parents[2] / "sil_harness" / "scenarios").glob("mismatch_*.toml"))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", MISMATCH_CASES)
+def test_every_mismatch_case_leaves_the_surface_again_without_stalling(firmware, tmp_path, name):
+    """Issue 10's "no stall anywhere" past the first dive: each mismatch case (one dive from the
+    seed's glide) flown as two, the second from rest at the surface with what the first learnt.
+    Before dive_start_pump_rate induced_minus15 stalled there (0.1728); the rest of the six measured
+    reached 0.111-0.138 in that entry, 0.087-0.136 after (2026-12-25)."""
+    sc = load_scenario(f"{name}.toml")
+    sc = dataclasses.replace(sc, dives=max(sc.dives, 2))
+    v = plant_vehicle(sc)
+    main = run(sc, tmp_path / "main")
+    print(name, f"max alpha {main.max_alpha:.4f}", [(d["range_m"], d["time_s"]) for d in main.dives])
+    assert len(main.dives) == sc.dives and all(d["range_m"] is not None for d in main.dives)
+    assert not main.stalled, f"stalled: max alpha {main.max_alpha:.3f} rad against {v.alpha_stall:.3f}"
 
 def test_a_trim_error_is_learnt_and_flown(firmware, tmp_path):
     """The centre of gravity 10 mm (of moving mass) forward of the file's. The trim is learnt from
