@@ -398,14 +398,22 @@ void GuidanceLoop::watch_depth_rate_steadiness(float t) {
 
 // The polar fit's first reading: a steady dive where pitch pins alpha, its drag being learnt
 // (update_from_depth_rate; the pitch floor's, in a glide whose optimum is held). A window whose pitch
-// moves (the floor rises as the drag sigma falls) starts again; the last complete one is kept.
+// moves (the floor rises as the drag sigma falls) starts again; the last complete one is kept. So
+// does one across which the vertical current learnt moves by more than the fit's sink sigma: its sink
+// through the water is read against that current, and the fit takes it as good to polar_fit_sink_sigma.
+// With current_walk_w 5e-4 one update split a residual into w_c -3.9 mm/s and C_D0 -10 %, the window
+// read the next 100 s as w_c decayed to -1.9, and the fit took K -8.9 % on the file's own vehicle: it
+// held alpha 0.14 at a true 0.21, a stall (table33_up015; now 338.4 m, K the file's; SIL, measured).
 [[gnu::cold]] void GuidanceLoop::read_pinned_glide(const Step& s) {
     if (mode_ != Mode::GLIDE_DOWN || fit_.state() != PolarFit::State::IDLE || id_leg_ != IdLeg::WAITING) return;
     GlideReading& w = pinned_window_;
     const float sink = est_.depth_rate() - est_.w_c();
     // Pitch pins alpha here: the sink rate moves with pitch steeply, and the floor is let go within a
     // minute (combo_updraft: 6 steady updates), so the window is the drag's steadiness, not the hold's.
-    if (!w.holds(theta_lp_, sink, params::polar_fit_pinned_window_pitch, params::drag_steady_tolerance)) w.clear();
+    if (!w.holds(theta_lp_, sink, params::polar_fit_pinned_window_pitch, params::drag_steady_tolerance) ||
+        std::fabs(est_.w_c() - pinned_w_c_) > params::polar_fit_sink_sigma)
+        w.clear();
+    if (w.n == 0) pinned_w_c_ = est_.w_c();
     w.add(theta_lp_, sink, std::fabs(s.W_m), s.t);
     if (w.n >= params::polar_fit_pinned_samples) readings_[0] = w;
 }

@@ -119,6 +119,7 @@ private:
     // (the last complete window where pitch pins alpha, the first held one, the latest held one), the
     // fit, and whether its K and lift are flown.
     GlideReading pinned_window_, held_window_;
+    float pinned_w_c_ = 0.0f;  // m/s, the vertical current at the pinned window's start
     GlideReading readings_[PolarFit::max_readings];
     bool held_ready_ = false;  // a held (or identification leg's) window completed since the last fit started
     // The identification leg (Config::identify_polar): a steeper steady glide in a dive where pitch
