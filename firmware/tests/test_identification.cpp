@@ -107,8 +107,9 @@ TEST(Identification, PitchNoiseNearTheGateTeachesNoDrag) {
 // within a dive drag and lightness look the same); the climb's fast rise tells them apart (drag
 // slows the climb, lightness speeds it). By the second pull-up the ballast is known within 7 cc
 // (measured 24.0 cc; 23.96 since the dive from rest takes its weight at dive_start_pump_rate: 1.25 of
-// its posterior sigma, 4.8 cc, short of the truth; the bound is 1.5 of it) and flown: the pump trims it out, so the second dive flies the buoyancy the tables were built
-// for. What the first dive put into drag comes back slowly: within 8 % of the file's by then.
+// its posterior sigma, 4.8 cc, short of the truth; the bound is 1.5 of it) and flown: the pump
+// trims it out, so the second dive flies the buoyancy the tables were built for. What the first
+// dive put into drag comes back slowly: within 8 % of the file's by then.
 TEST(Identification, LearnsABallastErrorFromTheDiveClimbPairAndTrimsItOut) {
     DraggyDive d(1.0f, 2);
     d.k.ballast = 30e-6f;

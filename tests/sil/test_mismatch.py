@@ -10,14 +10,13 @@ flew, where it was measured. Issue 10 asks >= 0.95 and no stall everywhere: ever
 """
 import dataclasses
 import math
-from pathlib import Path
 
 import pytest
 
 import optima  # tests/optima.py: the optima shared by the session
 from glider_sil.estimator_report import estimator_errors
 from glider_sil.runner import run
-from glider_sil.scenario import load_scenario, plant_vehicle
+from glider_sil.scenario import SCENARIO_DIR, load_scenario, plant_vehicle
 from glider_tools.mission_spec import spec
 from glider_tools.vehicle import DEFAULT_VEHICLE, load_vehicle
 
@@ -292,27 +291,32 @@ def test_the_first_dive_from_the_surface_teaches_no_drag(firmware, tmp_path):
     assert abs(est["C_D0"]["error_fraction"]) < spec().params["drag_fly_fraction"].value
 
 
+def _fly_dives_from_the_surface(tmp_path, sc):
+    """sc flown (its dives after the first leave the surface from rest): every dive reaches its
+    depth and none stalls. The run, for what else a test asserts of it."""
+    v = plant_vehicle(sc)
+    main = run(sc, tmp_path / "main")
+    print(sc.name, f"max alpha {main.max_alpha:.4f}", [(d["range_m"], d["time_s"]) for d in main.dives])
+    assert len(main.dives) == sc.dives and all(d["range_m"] is not None for d in main.dives)
+    assert not main.stalled, f"stalled: max alpha {main.max_alpha:.3f} rad against {v.alpha_stall:.3f}"
+    return main
+
 
 @pytest.mark.parametrize("seed", [1, 2])
 def test_a_second_dive_from_the_surface_does_not_stall(firmware, tmp_path, seed):
     """15 % less induced drag than the file's in a +0.1 m/s tail current (mismatch_induced_minus15),
-    two 30 m dives: the second leaves the surface from rest. It sinks light to
-    dive_start_depth, then took the rest of the dive weight at the pump's 130 cc/s while still slow
-    (0.15 m/s): alpha overshot to 0.1703 at 30 m (0.1726-0.1728 in 100 m dives, seeds 1-3: a stall
-    against 0.1719). At dive_start_pump_rate (15 cc/s) 0.1338, seed 2 0.1404 (0.1356 at 100 m); measured. The
-    first dive, from the seed's glide, reaches 0.108. Asserted: no stall, and alpha within 0.15 rad
-    (an eighth under the stall) for the whole mission."""
+    two 30 m dives: the second leaves the surface from rest. It sinks light to dive_start_depth,
+    then took the rest of the dive weight at the pump's 130 cc/s while still slow (0.15 m/s): alpha
+    overshot to 0.1703 at 30 m (0.1726-0.1728 in 100 m dives, seeds 1-3: a stall against 0.1719).
+    At dive_start_pump_rate (15 cc/s) 0.1338, seed 2 0.1404 (0.1356 at 100 m); measured. The first
+    dive, from the seed's glide, reaches 0.108. Asserted: no stall, and alpha within 0.15 rad (an
+    eighth under the stall) for the whole mission."""
     sc = load_scenario("mismatch_induced_minus15.toml")
-    sc = dataclasses.replace(sc, seed=seed, dives=2, target_depth=30.0)
-    v = plant_vehicle(sc)
-    main = run(sc, tmp_path / "main")
-    print(f"max alpha {main.max_alpha:.4f}", main.dives)
-    assert len(main.dives) == 2 and all(d["range_m"] is not None for d in main.dives)
-    assert not main.stalled, f"stalled: max alpha {main.max_alpha:.3f} rad against {v.alpha_stall:.3f}"
+    main = _fly_dives_from_the_surface(tmp_path, dataclasses.replace(sc, seed=seed, dives=2, target_depth=30.0))
     assert main.max_alpha <= 0.15
 
 
-MISMATCH_CASES = sorted(p.stem for p in (Path(__file__).parents[2] / "sil_harness" / "scenarios").glob("mismatch_*.toml"))
+MISMATCH_CASES = sorted(p.stem for p in SCENARIO_DIR.glob("mismatch_*.toml"))
 
 
 @pytest.mark.slow
@@ -323,12 +327,8 @@ def test_every_mismatch_case_leaves_the_surface_again_without_stalling(firmware,
     Before dive_start_pump_rate induced_minus15 stalled there (0.1728); the rest of the six measured
     reached 0.111-0.138 in that entry, 0.087-0.136 after (2026-12-25)."""
     sc = load_scenario(f"{name}.toml")
-    sc = dataclasses.replace(sc, dives=max(sc.dives, 2))
-    v = plant_vehicle(sc)
-    main = run(sc, tmp_path / "main")
-    print(name, f"max alpha {main.max_alpha:.4f}", [(d["range_m"], d["time_s"]) for d in main.dives])
-    assert len(main.dives) == sc.dives and all(d["range_m"] is not None for d in main.dives)
-    assert not main.stalled, f"stalled: max alpha {main.max_alpha:.3f} rad against {v.alpha_stall:.3f}"
+    _fly_dives_from_the_surface(tmp_path, dataclasses.replace(sc, dives=max(sc.dives, 2)))
+
 
 def test_a_trim_error_is_learnt_and_flown(firmware, tmp_path):
     """The centre of gravity 10 mm (of moving mass) forward of the file's. The trim is learnt from
